@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(rollout VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(ROLLOUT_WERROR "Treat warnings as errors (CI)" OFF)
+set(ROLLOUT_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(ROLLOUT_BUILD_SERVER "Build the HTTP/WebSocket service" ON)
+option(ROLLOUT_BUILD_TESTS "Build the tests" ON)
+option(ROLLOUT_BUILD_BENCH "Build the benchmarks" ON)
+
+# One place for every target's warnings and sanitizer flags (STYLE.md, Build).
+function(rollout_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wold-style-cast
+                         -Wnon-virtual-dtor -Woverloaded-virtual)
+  if(ROLLOUT_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(ROLLOUT_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=${ROLLOUT_SANITIZE} -fno-omit-frame-pointer
+                           -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=${ROLLOUT_SANITIZE})
+  endif()
+endfunction()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.81 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_definitions(ROLLOUT_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(core)
+add_subdirectory(api)
+add_subdirectory(server)
+if(ROLLOUT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROLLOUT_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,7 @@
+# rollout_api: the wire contract's C++ side (JSON codec of scenarios, params, summaries, runs).
+file(GLOB ROLLOUT_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(rollout_api STATIC ${ROLLOUT_API_SOURCES})
+target_include_directories(rollout_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rollout_api PUBLIC rollout_core nlohmann_json::nlohmann_json)
+target_compile_definitions(rollout_api PUBLIC ROLLOUT_API_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+rollout_target_defaults(rollout_api)

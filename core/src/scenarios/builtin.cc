@@ -1,0 +1,23 @@
+// The built-in scenarios: one line per preset (ARCHITECTURE.md). Each system keeps its
+// schemas and factories next to its controllers; this file only lists them, in the order the
+// API and the viewer show them.
+#include "rollout/core/scenario.h"
+#include "rollout/core/scenarios/builtin_list.h"
+
+namespace rollout::core {
+
+const std::vector<Scenario>& Scenarios() {
+  static const std::vector<Scenario> all = [] {
+    std::vector<Scenario> list;
+    // ball-plate (ball-plate.md section 13)
+    // -- BALL-PLATE SCENARIOS --
+    // arm (tbg-arm-unicycle.md section 7)
+    // -- ARM SCENARIOS --
+    // unicycle (tbg-arm-unicycle.md section 7)
+    // -- UNICYCLE SCENARIOS --
+    return list;
+  }();
+  return all;
+}
+
+}  // namespace rollout::core

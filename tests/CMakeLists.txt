@@ -1,0 +1,30 @@
+# Catch2 2.13 (Debian, single header). One binary per layer; catch_discover_tests registers each
+# TEST_CASE with CTest so `ctest -j` runs them in parallel.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(rollout_catch_main STATIC support/catch_main.cc)
+target_link_libraries(rollout_catch_main PUBLIC Catch2::Catch2)
+target_include_directories(rollout_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(rollout_catch_main PUBLIC
+  ROLLOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ROLLOUT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+function(rollout_test_binary name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE rollout_catch_main ${ARGN})
+  rollout_target_defaults(${name})
+  catch_discover_tests(${name} TEST_PREFIX "${dir}: " PROPERTIES TIMEOUT 600)
+endfunction()
+
+rollout_test_binary(rollout_core_tests core rollout_core)
+rollout_test_binary(rollout_api_tests api rollout_api rollout_core)
+if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
+  rollout_test_binary(rollout_server_tests server rollout_server_lib)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
+  add_subdirectory(e2e)
+endif()
