@@ -1,0 +1,3 @@
+add_executable(rollout_bench core_bench.cc)
+target_link_libraries(rollout_bench PRIVATE rollout_core benchmark::benchmark)
+rollout_target_defaults(rollout_bench)
