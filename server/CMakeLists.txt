@@ -5,3 +5,26 @@ target_link_libraries(rollout PRIVATE rollout_api CLI11::CLI11)
 rollout_target_defaults(rollout)
 
 # -- SERVER TARGETS --
+# rollout_server_lib: everything of the service but main() (store, jobs, stream, net, handlers).
+if(ROLLOUT_BUILD_SERVER)
+  find_package(SQLiteCpp REQUIRED)
+  find_package(spdlog REQUIRED)
+  file(GLOB_RECURSE ROLLOUT_SERVER_SOURCES CONFIGURE_DEPENDS
+       ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cc
+       ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/net/*.cc
+       ${CMAKE_CURRENT_SOURCE_DIR}/handlers/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc)
+  if(ROLLOUT_SERVER_SOURCES)
+    add_library(rollout_server_lib STATIC ${ROLLOUT_SERVER_SOURCES})
+    target_include_directories(rollout_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(rollout_server_lib PUBLIC rollout_api SQLiteCpp spdlog::spdlog
+                          Boost::headers Threads::Threads)
+    target_compile_definitions(rollout_server_lib PUBLIC BOOST_ASIO_NO_DEPRECATED
+                               ROLLOUT_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+    rollout_target_defaults(rollout_server_lib)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
+      add_executable(rollout-server main.cc)
+      target_link_libraries(rollout-server PRIVATE rollout_server_lib)
+      rollout_target_defaults(rollout-server)
+    endif()
+  endif()
+endif()
