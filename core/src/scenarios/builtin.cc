@@ -13,6 +13,10 @@ const std::vector<Scenario>& Scenarios() {
     // -- BALL-PLATE SCENARIOS --
     // arm (tbg-arm-unicycle.md section 7)
     // -- ARM SCENARIOS --
+    list.push_back(arm::NoSubtaskScenario());
+    list.push_back(arm::JointTargetScenario());
+    list.push_back(arm::ManipulabilityScenario());
+    list.push_back(arm::PolarCircleScenario());
     // unicycle (tbg-arm-unicycle.md section 7)
     // -- UNICYCLE SCENARIOS --
     return list;

@@ -39,6 +39,12 @@ class TimeBaseGenerator {
   double RateDerivative(double xi) const;
   // xi'' = f'(xi) f(xi) (eq. 9 for the symmetric TBG).
   double Acceleration(double xi) const;
+  // xi''' = (f''(xi) f(xi) + f'(xi)^2) f(xi) (eq. 10 for the symmetric TBG), evaluated with the
+  // powers of xi and 1 - xi combined so that the ends give 0 / inf rather than 0 * inf.
+  double Jerk(double xi) const;
+  // Complement form c = 1 - xi: c' = -f(1 - c) = gamma (1 - c)^beta1 c^beta2 (section 2.4,
+  // pitfall 3), for integrating small eps without losing the digits of 1 - xi.
+  double ComplementRate(double c) const;
   // a(xi) = -p f(xi)/xi = p gamma xi^(beta1-1) (1-xi)^beta2 (eq. 12). Infinite at xi = 0: never
   // evaluate a law there (section 2.4, pitfall 4).
   double TimeScale(double xi, double p) const;

@@ -1,0 +1,148 @@
+#include "rollout/api/run_request.h"
+
+#include <cmath>
+#include <set>
+
+namespace rollout::api {
+namespace {
+
+constexpr double kMaxSpeed = 1000.0;   // live pacing: simulated s per wall s, (0, 1000]
+constexpr size_t kMaxLabelLength = 200;
+
+const std::set<std::string>& KnownFields() {
+  static const std::set<std::string> fields = {"scenario", "params", "mode",    "speed",
+                                               "seed",     "label",  "duration"};
+  return fields;
+}
+
+// Merges a top-level convenience field (`duration`, `seed`) into `params` under the scenario's
+// parameter of the same name, checked against that parameter's spec; errors point at the field.
+void MergeTopLevel(const std::string& name, double value, const core::ScenarioInfo& info,
+                   RunRequest& request, std::vector<FieldError>& errors) {
+  const core::ParamSpec* spec = info.FindParam(name);
+  const std::string ptr = "/" + name;
+  if (spec == nullptr) {
+    errors.push_back({ptr, "scenario " + info.id + " has no '" + name + "' parameter"});
+    return;
+  }
+  if (request.params.count(name) != 0) {
+    errors.push_back({ptr, "given twice (also at /params/" + name + ")"});
+    return;
+  }
+  if (core::Status s = spec->Check(value); !s.ok()) {
+    errors.push_back({ptr, s.message()});
+    return;
+  }
+  request.params[name] = value;
+}
+
+}  // namespace
+
+std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldError>& errors) {
+  const size_t errors_before = errors.size();
+  if (!body.is_object()) {
+    errors.push_back({"", "the request body must be a JSON object"});
+    return std::nullopt;
+  }
+  for (const auto& [key, value] : body.items()) {
+    if (KnownFields().count(key) == 0) {
+      errors.push_back({"/" + PointerToken(key), "unknown field"});
+    }
+  }
+
+  RunRequest request;
+  const core::Scenario* scenario = nullptr;
+  if (auto it = body.find("scenario"); it == body.end()) {
+    errors.push_back({"/scenario", "is required"});
+  } else if (!it->is_string()) {
+    errors.push_back({"/scenario", "must be a string"});
+  } else {
+    request.scenario = it->get<std::string>();
+    scenario = core::FindScenario(request.scenario);
+    if (scenario == nullptr) {
+      errors.push_back({"/scenario", "unknown scenario '" + request.scenario +
+                                         "' (see GET /api/scenarios)"});
+    }
+  }
+
+  if (auto it = body.find("mode"); it != body.end()) {
+    if (*it == "batch") {
+      request.mode = RunMode::kBatch;
+    } else if (*it == "live") {
+      request.mode = RunMode::kLive;
+    } else {
+      errors.push_back({"/mode", "must be one of \"batch\", \"live\""});
+    }
+  }
+
+  if (auto it = body.find("speed"); it != body.end()) {
+    if (!it->is_number()) {
+      errors.push_back({"/speed", "must be a number"});
+    } else {
+      const double speed = it->get<double>();
+      if (!(speed > 0.0 && speed <= kMaxSpeed)) {
+        errors.push_back({"/speed", "must be in (0, 1000]"});
+      } else {
+        request.speed = speed;
+      }
+    }
+  }
+
+  if (auto it = body.find("label"); it != body.end()) {
+    if (!it->is_string()) {
+      errors.push_back({"/label", "must be a string"});
+    } else if (it->get_ref<const std::string&>().size() > kMaxLabelLength) {
+      errors.push_back({"/label", "must be at most 200 characters"});
+    } else {
+      request.label = it->get<std::string>();
+    }
+  }
+
+  std::optional<double> seed_value;
+  if (auto it = body.find("seed"); it != body.end()) {
+    const bool non_negative_integer =
+        it->is_number_unsigned() || (it->is_number_integer() && it->get<std::int64_t>() >= 0);
+    if (!non_negative_integer) {
+      errors.push_back({"/seed", "must be a non-negative integer"});
+    } else {
+      request.seed = it->get<std::uint64_t>();
+      seed_value = static_cast<double>(*request.seed);
+    }
+  }
+
+  std::optional<double> duration_value;
+  if (auto it = body.find("duration"); it != body.end()) {
+    if (!it->is_number()) {
+      errors.push_back({"/duration", "must be a number"});
+    } else {
+      duration_value = it->get<double>();
+    }
+  }
+
+  if (scenario != nullptr) {
+    const Json params = body.contains("params") ? body.at("params") : Json();
+    request.params = ParamsFromJson(params, scenario->info, errors);
+    if (duration_value) {
+      MergeTopLevel("duration", *duration_value, scenario->info, request, errors);
+      request.duration = duration_value;
+    }
+    // A seed only matters to scenarios with random inputs; for the others it is kept as the
+    // run's seed (so a client may always send one) but has nothing to merge into.
+    if (seed_value && scenario->info.FindParam("seed") != nullptr) {
+      MergeTopLevel("seed", *seed_value, scenario->info, request, errors);
+    }
+    if (auto p = request.params.find("seed"); !request.seed && p != request.params.end()) {
+      if (const double* v = std::get_if<double>(&p->second)) {
+        request.seed = static_cast<std::uint64_t>(*v);
+      }
+    }
+  } else if (body.contains("params") && !body.at("params").is_object() &&
+             !body.at("params").is_null()) {
+    errors.push_back({"/params", "must be an object"});
+  }
+
+  if (errors.size() != errors_before) return std::nullopt;
+  return request;
+}
+
+}  // namespace rollout::api

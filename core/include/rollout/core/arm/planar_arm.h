@@ -1,0 +1,83 @@
+#pragma once
+// A planar arm of n revolute joints with relative angles (tbg-arm-unicycle.md sections 4.1, 4.2):
+// forward kinematics, the position Jacobian J_p and its drift J_p' q', dJ_p/dq_k, Yoshikawa's
+// manipulability w = sqrt(det(J_p J_p^T)) and its gradient, and the dynamics
+// M(q) q'' + h(q, q') + g(q) = tau by the planar recursive Newton-Euler algorithm (RNEA).
+// The object is immutable (STYLE.md 1); workspaces are fixed-capacity stack objects
+// (arm_types.h), so no evaluation allocates.
+#include <Eigen/Core>
+#include <vector>
+
+#include "rollout/core/arm/arm_types.h"
+#include "rollout/core/plant.h"
+#include "rollout/core/status.h"
+
+namespace rollout::core::arm {
+
+// Link i: length l_i [m], mass m_i [kg], centre of mass at lc_i [m] from joint i along the link,
+// inertia I_i [kg m^2] about the centre of mass (Tables I and II of the paper).
+struct LinkTable {
+  std::vector<double> l, m, lc, I;
+
+  int num_links() const { return static_cast<int>(l.size()); }
+  // Same lengths (2..kMaxLinks), l > 0, m > 0, 0 <= lc <= l, I >= 0. The Status names the
+  // parameter ("l", "m", "lc", "I"; an element as "lc/1").
+  Status Validate() const;
+};
+
+// Kinematic quantities at one state (q, q'), computed together because they share the absolute
+// angles th_i = q_1 + ... + q_i (section 4.1).
+struct ArmKinematics {
+  JointVector cos_th, sin_th;  // cos, sin of the absolute link angles
+  JointVector th_dot;          // th_i' = q_1' + ... + q_i' [rad/s]
+  // tail_k = sum_{m >= k} l_m u(th_m): vector from joint k to the end effector [m].
+  Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxLinks> tail;
+  Eigen::Vector2d p_ee;        // end-effector position [m]
+  TaskJacobian J;              // J_p: column j = sum_{k >= j} l_k u_perp(th_k) [m/rad]
+  Eigen::Vector2d Jdot_qdot;   // J_p' q' = -sum_k l_k (th_k')^2 u(th_k) [m/s^2]
+};
+
+class PlanarArm {
+ public:
+  // Precondition: links.Validate().ok(). g0 [m/s^2] is gravity along -y (0: horizontal plane).
+  PlanarArm(LinkTable links, double g0);
+
+  int num_links() const { return n_; }
+  const LinkTable& links() const { return links_; }
+  double g0() const { return g0_; }
+
+  // Forward kinematics, Jacobian and drift at (q, q') (section 4.1).
+  void CalcKinematics(const ConstVecRef& q, const ConstVecRef& qdot, ArmKinematics& kin) const;
+  Eigen::Vector2d EndEffector(const ConstVecRef& q) const;
+  // dJ_p/dq_k (k is 0-based): column j = -sum_{m >= max(j, k)} l_m u(th_m) (section 4.1).
+  void CalcJacobianDerivative(const ArmKinematics& kin, int k, TaskJacobian& dJ) const;
+
+  // Planar RNEA (section 4.2): tau = M(q) qddot + h(q, qdot) + g(q) with gravity g0_override
+  // (the base accelerates upward at g0 to model gravity).
+  void InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot, const ConstVecRef& qddot,
+                       double gravity, VecRef tau) const;
+  // M(q): column k is RNEA(q, 0, e_k; g0 = 0). Symmetrised (the two triangles agree to rounding).
+  void CalcMassMatrix(const ConstVecRef& q, Eigen::Ref<Eigen::MatrixXd> M) const;
+  // h(q, q') + g(q) = RNEA(q, q', 0; g0) in one pass: the only combination the TBG laws and the
+  // plant need (section 4.3).
+  void CalcBiasForces(const ConstVecRef& q, const ConstVecRef& qdot, VecRef h_plus_g) const;
+  // h(q, q') alone (g0 = 0) and g(q) alone, for tests and outputs.
+  void CalcCoriolis(const ConstVecRef& q, const ConstVecRef& qdot, VecRef h) const;
+  void CalcGravity(const ConstVecRef& q, VecRef g) const;
+
+  // Total mechanical energy T + U [J] (section 4.2), for the energy-conservation test.
+  double Energy(const ConstVecRef& q, const ConstVecRef& qdot) const;
+
+  // Yoshikawa's manipulability w = sqrt(det(J_p J_p^T)) (the subtask potential Q3, eq. 52).
+  static double Manipulability(const ArmKinematics& kin);
+  // w and dw/dq_k = w trace(J_p^T (J_p J_p^T)^-1 dJ_p/dq_k) (section 4.3). The gradient is set
+  // to zero where w < 1e-9 (near a singularity it is ill-defined). Returns w.
+  double CalcManipulabilityGradient(const ArmKinematics& kin, VecRef grad) const;
+
+ private:
+  LinkTable links_;
+  int n_ = 0;
+  double g0_ = 0.0;
+};
+
+}  // namespace rollout::core::arm

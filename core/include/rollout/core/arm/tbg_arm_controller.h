@@ -1,0 +1,117 @@
+#pragma once
+// The TBG potential-field law for a redundant planar arm (tbg-arm-unicycle.md section 4.3,
+// eqs. 25-49 of the paper): a time-scaled task-space law F_c (eq. 40) realised through Khatib's
+// dynamically consistent operational-space dynamics, plus a time-scaled null-space law r
+// (eq. 48) that descends (or ascends) a subtask potential Q. It ends with the terminal hold of
+// section 2.5 once xi <= xi_sw.
+//
+// The law reads xi from the plant's clock state (tbg_arm_plant.h), so it is a function of the
+// state only. ControllerMemory holds the phase, the hold posture q_sw and the previous accepted
+// polar angle phi_prev (branch tracking, section 4.1).
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rollout/core/arm/arm_types.h"
+#include "rollout/core/arm/planar_arm.h"
+#include "rollout/core/arm/task_space.h"
+#include "rollout/core/controller.h"
+#include "rollout/core/time_base_generator.h"
+
+namespace rollout::core::arm {
+
+// Subtask potentials (eqs. 50-52).
+enum class Subtask {
+  kNone,            // Q1 = 0
+  kJointTarget,     // Q2 = 1/2 (q1* - q1)^2, minimised (sign +1)
+  kManipulability,  // Q3 = w = sqrt(det(J_p J_p^T)), maximised (sign -1, eq. 53)
+};
+
+struct TbgArmSettings {
+  Eigen::Vector2d x_target = Eigen::Vector2d(0.0, 1.5);  // x* in task units
+  Eigen::Vector2d K1 = Eigen::Vector2d(0.25, 0.25);      // task stiffness diagonal [1]
+  Eigen::Vector2d K2 = Eigen::Vector2d(1.0, 1.0);        // task damping diagonal [1]
+  std::vector<double> K3;                                // joint damping diagonal (size n) [1]
+  double p = 8.0;           // TBG law exponent: a = -p xi'/xi (eq. 12)
+  double k_c = 1.0;         // subtask weight: zeta = sign k_c xi^2 (eq. 47)
+  Subtask subtask = Subtask::kNone;
+  double q1_target = 2.6179938779914944;  // q1* = 5 pi / 6 [rad] (Q2)
+  double xi_sw = 1e-6;      // terminal-hold threshold (section 2.5)
+  double omega_hold = 20.0; // hold-law bandwidth [rad/s]
+  // Numerical failure when cond(J M^-1 J^T) exceeds this (section 4.3).
+  double max_condition = 1e12;
+};
+
+// Every intermediate of the law at one (q, q', xi), for tests and outputs.
+struct TbgArmTerms {
+  double xi = 0.0, a = 0.0, c = 0.0, zeta = 0.0;  // c = a'/a
+  TaskValues task;
+  Eigen::Vector2d e = Eigen::Vector2d::Zero();     // x - x*
+  Eigen::Vector2d F_c = Eigen::Vector2d::Zero();   // eq. 40
+  Eigen::Matrix2d M_x = Eigen::Matrix2d::Zero();   // eq. 25
+  Eigen::Vector2d F = Eigen::Vector2d::Zero();     // eq. 41
+  double condition = 0.0;                          // cond(J M^-1 J^T)
+  JointVector grad_Q;                              // dQ/dq
+  JointVector r, tau_star, tau;                    // eqs. 48, 49, 29
+};
+
+struct TbgArmMemory final : ControllerMemory {
+  enum class Phase { kTbg, kHold };
+  Phase phase = Phase::kTbg;
+  bool t_f_reached = false;
+  double phi_prev = 0.0;  // last accepted polar angle [rad]
+  JointVector q_sw;       // posture at the switch to the hold
+};
+
+class TbgArmController final : public FeedbackLaw {
+ public:
+  // `arm` is the controller's nominal model. Preconditions: settings.K3.size() == n, p > 0.
+  TbgArmController(PlanarArm arm, TaskSpace task, const TimeBaseGenerator& tbg,
+                   TbgArmSettings settings);
+
+  const PlanarArm& arm() const { return arm_; }
+  const TaskSpace& task() const { return task_; }
+  const TimeBaseGenerator& tbg() const { return tbg_; }
+  const TbgArmSettings& settings() const { return settings_; }
+
+  // The TBG law (section 4.3) at (q, q', xi) with branch reference phi_prev. Returns false if
+  // J M^-1 J^T could not be factorised (terms.condition is then infinite).
+  bool CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot, double xi, double phi_prev,
+                  TbgArmTerms& terms) const;
+  // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
+  void CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot, const ConstVecRef& q_sw,
+                   VecRef tau) const;
+  // Q and dQ/dq of the configured subtask (Q2 is not wrapped).
+  double CalcSubtask(const ConstVecRef& q, const ArmKinematics& kin, VecRef grad) const;
+
+  // Controller.
+  // xi, xi_dot, a, s, q1..qn, dq1..dqn, tau1..taun, ee_x, ee_y, task1, task2, ee_speed,
+  // qdot_sq, Q2, Q3, phase (section 7).
+  std::vector<ChannelInfo> channels() const override;
+  std::unique_ptr<ControllerMemory> MakeMemory(const ConstVecRef& x0) const override;
+  void CalcOutputs(double t, const ConstVecRef& x, const ConstVecRef& u,
+                   const ControllerMemory& memory, VecRef out) const override;
+  std::unique_ptr<Summarizer> MakeSummarizer() const override;
+
+  // FeedbackLaw.
+  void CalcInput(double t, const ConstVecRef& x, const ControllerMemory& memory,
+                 VecRef u) const override;
+  // TBG phase: xi - xi_sw. Hold phase before t_f: t_f - t ("t_f_reached"). Then never.
+  double SwitchingFunction(double t, const ConstVecRef& x,
+                           const ControllerMemory& memory) const override;
+  void OnSwitch(double t, const ConstVecRef& x, ControllerMemory& memory,
+                std::vector<Event>& events) const override;
+  // Tracks phi_prev; reports a numerical failure when cond(J M^-1 J^T) > max_condition.
+  std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
+                        std::vector<Event>& events) const override;
+
+ private:
+  double XiOf(const ConstVecRef& x) const;
+  PlanarArm arm_;
+  TaskSpace task_;
+  TimeBaseGenerator tbg_;
+  TbgArmSettings settings_;
+};
+
+}  // namespace rollout::core::arm

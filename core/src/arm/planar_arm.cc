@@ -1,0 +1,223 @@
+#include "rollout/core/arm/planar_arm.h"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "rollout/core/format.h"
+
+namespace rollout::core::arm {
+namespace {
+
+// Planar cross product a x b = a_x b_y - a_y b_x and the rotation by +90 degrees (section 4.2).
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+Eigen::Vector2d Perp(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
+
+Status CheckTable(const std::vector<double>& v, const char* name, int n, bool positive) {
+  if (static_cast<int>(v.size()) != n) {
+    return Status::Invalid(name, "must have " + std::to_string(n) +
+                                     " elements, one per link (got " + std::to_string(v.size()) +
+                                     ")");
+  }
+  for (int i = 0; i < n; ++i) {
+    const double x = v[static_cast<size_t>(i)];
+    if (!std::isfinite(x) || (positive ? !(x > 0) : !(x >= 0))) {
+      return Status::Invalid(std::string(name) + "/" + std::to_string(i),
+                             positive ? "must be > 0" : "must be >= 0");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status LinkTable::Validate() const {
+  const int n = num_links();
+  if (n < 2 || n > kMaxLinks) {
+    return Status::Invalid("l", "the arm needs 2 to " + std::to_string(kMaxLinks) +
+                                    " links (got " + std::to_string(n) + ")");
+  }
+  if (Status s = CheckTable(l, "l", n, true); !s.ok()) return s;
+  if (Status s = CheckTable(m, "m", n, true); !s.ok()) return s;
+  if (Status s = CheckTable(lc, "lc", n, false); !s.ok()) return s;
+  if (Status s = CheckTable(I, "I", n, false); !s.ok()) return s;
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<size_t>(i);
+    if (lc[k] > l[k]) {
+      return Status::Invalid("lc/" + std::to_string(i),
+                             "must not exceed the link length l/" + std::to_string(i) + " = " +
+                                 FormatNumber(l[k]) + " m");
+    }
+  }
+  return Status::Ok();
+}
+
+PlanarArm::PlanarArm(LinkTable links, double g0)
+    : links_(std::move(links)), n_(links_.num_links()), g0_(g0) {
+  assert(links_.Validate().ok());
+}
+
+void PlanarArm::CalcKinematics(const ConstVecRef& q, const ConstVecRef& qdot,
+                               ArmKinematics& kin) const {
+  assert(q.size() == n_ && qdot.size() == n_);
+  kin.cos_th.resize(n_);
+  kin.sin_th.resize(n_);
+  kin.th_dot.resize(n_);
+  kin.tail.resize(2, n_);
+  kin.J.resize(2, n_);
+  double th = 0.0, th_dot = 0.0;
+  kin.Jdot_qdot.setZero();
+  for (int i = 0; i < n_; ++i) {
+    th += q[i];
+    th_dot += qdot[i];
+    kin.cos_th[i] = std::cos(th);
+    kin.sin_th[i] = std::sin(th);
+    kin.th_dot[i] = th_dot;
+    const double li = links_.l[static_cast<size_t>(i)];
+    kin.Jdot_qdot -= li * th_dot * th_dot * Eigen::Vector2d(kin.cos_th[i], kin.sin_th[i]);
+  }
+  Eigen::Vector2d tail = Eigen::Vector2d::Zero();
+  for (int i = n_ - 1; i >= 0; --i) {
+    tail += links_.l[static_cast<size_t>(i)] * Eigen::Vector2d(kin.cos_th[i], kin.sin_th[i]);
+    kin.tail.col(i) = tail;
+    kin.J.col(i) = Perp(tail);  // J_j = sum_{k >= j} l_k u_perp(th_k)
+  }
+  kin.p_ee = tail;
+}
+
+Eigen::Vector2d PlanarArm::EndEffector(const ConstVecRef& q) const {
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  double th = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    th += q[i];
+    p += links_.l[static_cast<size_t>(i)] * Eigen::Vector2d(std::cos(th), std::sin(th));
+  }
+  return p;
+}
+
+void PlanarArm::CalcJacobianDerivative(const ArmKinematics& kin, int k, TaskJacobian& dJ) const {
+  assert(k >= 0 && k < n_);
+  dJ.resize(2, n_);
+  for (int j = 0; j < n_; ++j) dJ.col(j) = -kin.tail.col(j > k ? j : k);
+}
+
+void PlanarArm::InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
+                                const ConstVecRef& qddot, double gravity, VecRef tau) const {
+  assert(q.size() == n_ && qdot.size() == n_ && qddot.size() == n_ && tau.size() == n_);
+  std::array<Eigen::Vector2d, kMaxLinks> a_c, r_c, r_l;
+  std::array<double, kMaxLinks> alpha{};
+  // Forward pass: the base accelerates upward at g0, which models gravity along -y.
+  Eigen::Vector2d a_joint(0.0, gravity);
+  double th = 0.0, omega = 0.0, alpha_i = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<size_t>(i);
+    th += q[i];
+    omega += qdot[i];
+    alpha_i += qddot[i];
+    const Eigen::Vector2d u(std::cos(th), std::sin(th));
+    r_c[k] = links_.lc[k] * u;
+    r_l[k] = links_.l[k] * u;
+    alpha[k] = alpha_i;
+    a_c[k] = a_joint + alpha_i * Perp(r_c[k]) - omega * omega * r_c[k];
+    a_joint += alpha_i * Perp(r_l[k]) - omega * omega * r_l[k];
+  }
+  // Backward pass: force f_i and moment n_i (about joint i) that link i-1 exerts on link i.
+  Eigen::Vector2d f_next = Eigen::Vector2d::Zero();
+  double n_next = 0.0;
+  for (int i = n_ - 1; i >= 0; --i) {
+    const auto k = static_cast<size_t>(i);
+    const Eigen::Vector2d inertial = links_.m[k] * a_c[k];
+    const double n_i =
+        links_.I[k] * alpha[k] + Cross(r_c[k], inertial) + Cross(r_l[k], f_next) + n_next;
+    f_next += inertial;
+    n_next = n_i;
+    tau[i] = n_i;
+  }
+}
+
+void PlanarArm::CalcMassMatrix(const ConstVecRef& q, Eigen::Ref<Eigen::MatrixXd> M) const {
+  assert(M.rows() == n_ && M.cols() == n_);
+  const JointVector zero = JointVector::Zero(n_);
+  JointVector e = JointVector::Zero(n_);
+  JointVector col(n_);
+  for (int k = 0; k < n_; ++k) {
+    e[k] = 1.0;
+    InverseDynamics(q, zero, e, 0.0, col);
+    M.col(k) = col;
+    e[k] = 0.0;
+  }
+  for (int i = 0; i < n_; ++i) {
+    for (int j = i + 1; j < n_; ++j) {
+      const double avg = 0.5 * (M(i, j) + M(j, i));
+      M(i, j) = avg;
+      M(j, i) = avg;
+    }
+  }
+}
+
+void PlanarArm::CalcBiasForces(const ConstVecRef& q, const ConstVecRef& qdot,
+                               VecRef h_plus_g) const {
+  const JointVector zero = JointVector::Zero(n_);
+  InverseDynamics(q, qdot, zero, g0_, h_plus_g);
+}
+
+void PlanarArm::CalcCoriolis(const ConstVecRef& q, const ConstVecRef& qdot, VecRef h) const {
+  const JointVector zero = JointVector::Zero(n_);
+  InverseDynamics(q, qdot, zero, 0.0, h);
+}
+
+void PlanarArm::CalcGravity(const ConstVecRef& q, VecRef g) const {
+  const JointVector zero = JointVector::Zero(n_);
+  InverseDynamics(q, zero, zero, g0_, g);
+}
+
+double PlanarArm::Energy(const ConstVecRef& q, const ConstVecRef& qdot) const {
+  // T = sum 1/2 m_i |c_i'|^2 + 1/2 I_i th_i'^2, U = sum m_i g0 c_i,y (section 4.2).
+  Eigen::Vector2d joint = Eigen::Vector2d::Zero(), joint_dot = Eigen::Vector2d::Zero();
+  double th = 0.0, omega = 0.0, energy = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<size_t>(i);
+    th += q[i];
+    omega += qdot[i];
+    const Eigen::Vector2d u(std::cos(th), std::sin(th));
+    const Eigen::Vector2d c = joint + links_.lc[k] * u;
+    const Eigen::Vector2d c_dot = joint_dot + omega * links_.lc[k] * Perp(u);
+    energy += 0.5 * links_.m[k] * c_dot.squaredNorm() + 0.5 * links_.I[k] * omega * omega +
+              links_.m[k] * g0_ * c.y();
+    joint += links_.l[k] * u;
+    joint_dot += omega * links_.l[k] * Perp(u);
+  }
+  return energy;
+}
+
+double PlanarArm::Manipulability(const ArmKinematics& kin) {
+  const Eigen::Matrix2d JJt = kin.J * kin.J.transpose();
+  return std::sqrt(std::max(0.0, JJt.determinant()));
+}
+
+double PlanarArm::CalcManipulabilityGradient(const ArmKinematics& kin, VecRef grad) const {
+  assert(grad.size() == n_);
+  const Eigen::Matrix2d JJt = kin.J * kin.J.transpose();
+  const double w = std::sqrt(std::max(0.0, JJt.determinant()));
+  if (w < 1e-9) {
+    grad.setZero();
+    return w;
+  }
+  // dw/dq_k = w trace(J^T A dJ_k) = w sum_ij (A J)_ij (dJ_k)_ij with A = (J J^T)^-1 symmetric;
+  // column j of dJ_k is -tail_max(j, k) (section 4.1).
+  const Eigen::Matrix2d A = JJt.inverse();  // 2 x 2 SPD, w >= 1e-9: the closed form is exact
+  const TaskJacobian AJ = A * kin.J;
+  for (int k = 0; k < n_; ++k) {
+    double trace = 0.0;
+    for (int j = 0; j < n_; ++j) trace -= AJ.col(j).dot(kin.tail.col(j > k ? j : k));
+    grad[k] = w * trace;
+  }
+  return w;
+}
+
+}  // namespace rollout::core::arm

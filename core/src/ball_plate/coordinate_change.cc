@@ -1,0 +1,59 @@
+// Lemma 4 coordinate change and the controller frame (ball-plate.md section 7).
+#include "rollout/core/ball_plate/coordinate_change.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "rollout/core/ball_plate/plant.h"
+
+namespace rollout::core::ball_plate {
+
+Eigen::Matrix2d Rot(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix2d m;
+  m << c, -s, s, c;
+  return m;
+}
+
+Eigen::Matrix3d Rz(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix3d m;
+  m << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  return m;
+}
+
+Eigen::Matrix3d Rx(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix3d m;
+  m << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
+  return m;
+}
+
+double Lemma4Angle(double u, double v) {
+  constexpr double kPi = std::numbers::pi;
+  double a = std::atan2(std::cos(u) * std::sin(v), std::sin(u));
+  if (a > kPi / 2) a -= kPi;
+  if (a <= -kPi / 2) a += kPi;
+  return a;
+}
+
+ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref,
+                                             double psi_ref) {
+  const Eigen::Matrix2d rot = Rot(A);
+  const Eigen::Vector2d b_c = rot * BallOf(x);
+  const Eigen::Vector2d p_c = rot * PlateOf(x);
+  const Eigen::Matrix3d R_c = Rz(A) * AttitudeOf(x) * Rx(A);
+  const Chart chart = ChartFromR(R_c);
+  ControllerFrameCoordinates q;
+  q.xb = b_c.x();
+  q.yb = b_c.y();
+  q.xp = p_c.x();
+  q.yp = p_c.y();
+  q.phi = x[kPhi];
+  q.u = chart.u;
+  q.v = UnwrapNear(chart.v, v_ref);
+  q.psi = UnwrapNear(chart.psi, psi_ref);
+  return q;
+}
+
+}  // namespace rollout::core::ball_plate

@@ -1,0 +1,90 @@
+// Simultaneous control with a virtual centre (ball-plate.md section 6).
+#include "rollout/core/ball_plate/simultaneous_control.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "rollout/core/ball_plate/plant.h"
+
+namespace rollout::core::ball_plate {
+
+Result<std::shared_ptr<const SimultaneousController>> SimultaneousController::Create(
+    const TimeStateConfig& config, double l, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+    double alpha) {
+  Result<TimeStateGains> gains =
+      DesignTimeStateGains(SimultaneousLinearization(config.rho_n, l), Q, R, alpha);
+  if (!gains.ok()) return gains.status();
+  return std::shared_ptr<const SimultaneousController>(
+      std::make_shared<SimultaneousController>(config, l, *gains));
+}
+
+SimultaneousController::SimultaneousController(const TimeStateConfig& config, double l,
+                                               const TimeStateGains& gains)
+    : TimeStateController(config, gains), l_(l) {}
+
+void SimultaneousController::FormStateControl(const ControllerFrameCoordinates& q,
+                                              StateControlValues& s) const {
+  const double tau = q.phi;
+  // c_c = p_c + Rot(phi) (-l, 0).
+  const double cx = q.xp - l_ * std::cos(q.phi);
+  const double cy = q.yp - l_ * std::sin(q.phi);
+  s.tau = tau;
+  s.xi[0] = q.xb;
+  s.xi[1] = q.yb - l_ * tau;
+  s.xi[2] = cx + l_;
+  s.xi[3] = cy - l_ * tau;
+  s.xi[4] = q.u;
+  s.xi[5] = q.psi;
+  s.eta = q.yb + config().rho_n * q.v;
+}
+
+SupervisorErrors SimultaneousController::CalcErrors(const XiVector& xi, double eta) const {
+  const double rho = config().rho_n;
+  const double positions = xi.head<4>().cwiseAbs().maxCoeff() / rho;
+  return {std::max({positions, std::abs(xi[4]), std::abs(xi[5])}), std::abs(eta) / rho};
+}
+
+Chart SimultaneousController::EstimateContactPoint(const XiVector& xi, double eta) const {
+  return {xi[4], (eta - xi[1]) / config().rho_n, xi[5]};
+}
+
+void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0,
+                                                const MuVector& mu, double A, VecRef u) const {
+  // Section 6.3: c_c_dot = u0 ((0, l) + mu); the plate centre compensates the exact chord of the
+  // offset's rotation over one period, [Rot(phi + u0 Ts) - Rot(phi)] (-l, 0) / Ts.
+  const double Ts = config().Ts;
+  const Eigen::Vector2d c_dot(u0 * mu[0], u0 * (l_ + mu[1]));
+  const double phi1 = q.phi + u0 * Ts;
+  const Eigen::Vector2d chord(-l_ * (std::cos(phi1) - std::cos(q.phi)),
+                              -l_ * (std::sin(phi1) - std::sin(q.phi)));
+  const Eigen::Vector2d p_c_dot = c_dot - chord / Ts;
+  const Eigen::Vector2d p_dot = Rot(-A) * p_c_dot;
+  u[kXpDot] = p_dot.x();
+  u[kYpDot] = p_dot.y();
+  u[kPhiDot] = u0;
+}
+
+Eigen::Vector2d SimultaneousController::VirtualCentre(const ConstVecRef& x, double A) const {
+  const Eigen::Vector2d d = Rot(x[kPhi] - A) * Eigen::Vector2d(-l_, 0.0);
+  return PlateOf(x) + d;
+}
+
+double SimultaneousController::PhysicalError(const ConstVecRef& x) const {
+  const double bp = std::max({std::abs(x[kXb]), std::abs(x[kYb]), std::abs(x[kXp]),
+                              std::abs(x[kYp])});
+  return std::max({bp / config().rho_n, std::abs(x[kPhi]), AttitudeError(AttitudeOf(x))});
+}
+
+std::vector<ChannelInfo> SimultaneousController::extra_channels() const {
+  return {{"cx", "m", "virtual centre x (ground frame)"},
+          {"cy", "m", "virtual centre y (ground frame)"}};
+}
+
+void SimultaneousController::CalcExtraOutputs(const ConstVecRef& x, const TimeStateMemory& m,
+                                              VecRef out) const {
+  const Eigen::Vector2d c = VirtualCentre(x, m.A);
+  out[0] = c.x();
+  out[1] = c.y();
+}
+
+}  // namespace rollout::core::ball_plate

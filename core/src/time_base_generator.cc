@@ -1,0 +1,120 @@
+#include "rollout/core/time_base_generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <boost/math/special_functions/beta.hpp>
+
+namespace rollout::core {
+namespace {
+
+// The inputs are validated before any Boost call, so no error policy can trigger; ignore_error
+// keeps the core free of exceptions should a corner case (x = 0 or 1) report one anyway.
+using BetaPolicy = boost::math::policies::policy<
+    boost::math::policies::domain_error<boost::math::policies::ignore_error>,
+    boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
+    boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+
+// Section 2.4, pitfall 1: a trial stage may step below 0; fractional powers need xi in [0, 1].
+double Clamp01(double xi) { return std::clamp(xi, 0.0, 1.0); }
+
+bool InOpenUnit(double v) { return v > 0.0 && v < 1.0; }
+
+}  // namespace
+
+Status TbgParams::Validate() const {
+  if (!(t_f > 0.0) || !std::isfinite(t_f)) return Status::Invalid("t_f", "must be > 0 s");
+  if (!InOpenUnit(beta1)) return Status::Invalid("beta1", "must be in (0, 1)");
+  if (!InOpenUnit(beta2)) return Status::Invalid("beta2", "must be in (0, 1)");
+  if (!(eps > 0.0 && eps < 0.5)) return Status::Invalid("eps", "must be in (0, 0.5)");
+  return Status::Ok();
+}
+
+TimeBaseGenerator::TimeBaseGenerator(const TbgParams& params) : params_(params) {
+  assert(params_.Validate().ok());
+  const double a = 1.0 - params_.beta1;
+  const double b = 1.0 - params_.beta2;
+  beta_complete_ = boost::math::beta(a, b, BetaPolicy());
+  i_xi0_ = IncompleteBeta(xi0());
+  // Section 2.2: exact mode puts xi = 0 at t_f; paper mode uses eq. (8).
+  gamma_ = (params_.gamma_mode == GammaMode::kExact ? i_xi0_ : beta_complete_) / params_.t_f;
+  t_c_ = i_xi0_ / gamma_;
+}
+
+double TimeBaseGenerator::Rate(double xi) const {
+  const double x = Clamp01(xi);
+  return -gamma_ * std::pow(x, params_.beta1) * std::pow(1.0 - x, params_.beta2);
+}
+
+double TimeBaseGenerator::RateDerivative(double xi) const {
+  // f' = -gamma xi^(b1-1) (1-xi)^(b2-1) [b1 (1 - xi) - b2 xi].
+  const double x = Clamp01(xi);
+  const double b1 = params_.beta1, b2 = params_.beta2;
+  return -gamma_ * std::pow(x, b1 - 1.0) * std::pow(1.0 - x, b2 - 1.0) *
+         (b1 * (1.0 - x) - b2 * x);
+}
+
+double TimeBaseGenerator::Acceleration(double xi) const {
+  // f' f = gamma^2 xi^(2b1-1) (1-xi)^(2b2-1) [b1 (1 - xi) - b2 xi]  (eq. 9 generalised).
+  const double x = Clamp01(xi);
+  const double b1 = params_.beta1, b2 = params_.beta2;
+  return gamma_ * gamma_ * std::pow(x, 2.0 * b1 - 1.0) * std::pow(1.0 - x, 2.0 * b2 - 1.0) *
+         (b1 * (1.0 - x) - b2 * x);
+}
+
+double TimeBaseGenerator::Jerk(double xi) const {
+  // (f'' f + f'^2) f = -gamma^3 xi^(3b1-2) (1-xi)^(3b2-2)
+  //   [k^2 + ((b1-1)(1-xi) - (b2-1) xi) k - (b1+b2) xi (1-xi)],  k = b1 (1-xi) - b2 xi
+  // which reduces to eq. (10) for b1 = b2.
+  const double x = Clamp01(xi);
+  const double b1 = params_.beta1, b2 = params_.beta2;
+  const double k = b1 * (1.0 - x) - b2 * x;
+  const double bracket =
+      k * k + ((b1 - 1.0) * (1.0 - x) - (b2 - 1.0) * x) * k - (b1 + b2) * x * (1.0 - x);
+  return -gamma_ * gamma_ * gamma_ * std::pow(x, 3.0 * b1 - 2.0) *
+         std::pow(1.0 - x, 3.0 * b2 - 2.0) * bracket;
+}
+
+double TimeBaseGenerator::ComplementRate(double c) const {
+  const double cc = Clamp01(c);
+  return gamma_ * std::pow(1.0 - cc, params_.beta1) * std::pow(cc, params_.beta2);
+}
+
+double TimeBaseGenerator::TimeScale(double xi, double p) const {
+  const double x = Clamp01(xi);
+  return p * gamma_ * std::pow(x, params_.beta1 - 1.0) * std::pow(1.0 - x, params_.beta2);
+}
+
+double TimeBaseGenerator::TimeScaleRateRatio(double xi) const {
+  const double x = Clamp01(xi);
+  const double b1 = params_.beta1, b2 = params_.beta2;
+  return gamma_ * std::pow(x, b1 - 1.0) * std::pow(1.0 - x, b2 - 1.0) *
+         ((1.0 - b1) * (1.0 - x) + b2 * x);
+}
+
+double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }
+
+double TimeBaseGenerator::IncompleteBeta(double x) const {
+  const double xc = Clamp01(x);
+  if (xc == 0.0) return 0.0;
+  // boost::math::beta(a, b, x) is the non-regularised incomplete Beta function.
+  return boost::math::beta(1.0 - params_.beta1, 1.0 - params_.beta2, xc, BetaPolicy());
+}
+
+double TimeBaseGenerator::CompleteBeta() const { return beta_complete_; }
+
+double TimeBaseGenerator::XiAt(double t) const {
+  if (t <= 0.0) return xi0();
+  const double remaining = i_xi0_ - gamma_ * t;  // I(xi(t))
+  if (t >= t_c_ || remaining <= 0.0) return 0.0;
+  // ibeta_inv inverts the regularised function I(x)/B.
+  return boost::math::ibeta_inv(1.0 - params_.beta1, 1.0 - params_.beta2,
+                                remaining / beta_complete_, BetaPolicy());
+}
+
+double TimeBaseGenerator::TimeAt(double xi) const {
+  return (i_xi0_ - IncompleteBeta(xi)) / gamma_;
+}
+
+}  // namespace rollout::core

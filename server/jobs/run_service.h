@@ -1,0 +1,151 @@
+#pragma once
+// RunService: the facade the HTTP and WebSocket handlers call (STYLE.md 9: handlers parse, call
+// one function, format). It owns the job queue, the worker pool and the stream hub, and uses a
+// RunStore. Everything here is reachable by unit tests without a socket.
+//
+// PUBLISHED CONTRACT (stable; servernet codes against it)
+//   Submit(req)            -> RunRecord (status queued)       202 + Location: /api/runs/{id}
+//       kInvalid (pointer "/scenario", "/params/<name>", ...) 422; kQueueFull 429/503;
+//       kUnavailable (store cannot write) 503.
+//       Order: validate + build the model -> reserve a queue slot (full: kQueueFull, NOTHING is
+//       stored) -> store the run (queued) -> open its stream channel -> enqueue. So an accepted
+//       run is always stored, and a rejected one never is.
+//   Get(id)                -> RunRecord                        404 kNotFound
+//   List(filter)           -> RunPage {runs newest first, next_cursor}; see run_query.h for the
+//                             query-string parser (bad values: kInvalid with "/limit", "/cursor")
+//   Samples(id, query)     -> SampleTable; SamplesToJson / SamplesToCsv format it
+//                             (samples_format.h); unknown channel -> kInvalid "/channels"
+//   Events(id)             -> vector<core::Event> (api::ToJson each)
+//   Cancel(id)             -> RunRecord: queued -> cancelled at once; running -> cancel is
+//                             requested and the record returned is the one at the time of the
+//                             request (status running; it turns cancelled within one step);
+//                             finished -> kConflict 409
+//   Delete(id)             -> Done: finished only; queued/running -> kConflict ("cancel first")
+//   Pace(id, speed)        -> LiveState; speed in (0, 1000] else kInvalid "/speed"
+//   Pause(id) / Resume(id) -> LiveState
+//   Disturb(id, {name: v}) -> LiveState; names checked against the run's settable_states
+//                             (kInvalid "/set/<name>"), values finite (kInvalid "/set/<name>");
+//                             applied at the next step through RunControl::TakeResets and logged
+//                             as a "disturbance" event
+//       Live controls need a live run that is queued or running, else kConflict 409 (a batch run
+//       or a finished run). Pause/pace/disturb on a queued live run apply when it starts.
+//   HandleClientMessage(id, text) -> LiveState: parses a WS client message
+//       {"type":"pace","speed":2} | {"type":"pause"} | {"type":"resume"} |
+//       {"type":"disturb","set":{"x":8}} | {"type":"cancel"}
+//       bad JSON / unknown type -> kInvalid with pointer "" / "/type".
+//   SubscribeRun(id), SubscribeLifecycle() -> Subscription (stream/subscription.h)
+//
+// Threads: all methods are thread-safe and never block on a simulation; workers simulate and
+// write the store, never touch sockets (STYLE.md 11).
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rollout/api/run_request.h"
+#include "server/jobs/job_queue.h"
+#include "server/store/run_store.h"
+#include "server/stream/stream_hub.h"
+
+namespace rollout::server {
+
+struct RunServiceOptions {
+  // JOB QUEUE BOUND: at most queue_capacity runs wait (queued, not yet running); one more is
+  // refused with kQueueFull before anything is stored. Runs re-queued at start-up recovery are
+  // admitted even beyond the bound (they were accepted before).
+  std::size_t queue_capacity = 256;
+  int workers = 2;                   // simulation threads, 1..64
+  // A batch is written to the store (one transaction) and published when it holds batch_rows
+  // rows or spans batch_sim_s of simulated time, whichever first; live runs also flush at
+  // least every 1/live_publish_hz of wall time.
+  std::size_t batch_rows = 500;
+  double batch_sim_s = 0.1;
+  double live_publish_hz = 60.0;
+  double max_speed = 1000.0;          // live speed bound (simulated s per wall s)
+  StreamHubOptions hub;
+  std::int64_t max_sample_values = 20'000'000;  // per samples response (SampleRange)
+
+  // Empty if valid, else the first problem ("workers must be in 1..64").
+  std::string Validate() const;
+};
+
+// GET /api/runs/{id}/samples query, parsed (run_query.h parses the query string).
+struct SamplesQuery {
+  std::vector<std::string> channels;  // names of layout channels; empty = all ("t" always first)
+  std::int64_t every = 1;             // >= 1
+  std::optional<double> from;         // t >= from [s]
+  std::optional<double> to;           // t <= to [s]
+};
+
+struct SampleTable {
+  RunRecord run;
+  std::vector<core::ChannelInfo> channels;  // selected columns; channels[0] is t
+  SampleRows rows;
+};
+
+class RunService {
+ public:
+  // Runs start-up recovery on the store (running -> interrupted, queued re-queued), then starts
+  // the workers. kInvalid for bad options, the store's error if recovery fails.
+  static ServiceResult<std::unique_ptr<RunService>> Create(std::shared_ptr<RunStore> store,
+                                                           RunServiceOptions options = {});
+  ~RunService();  // Shutdown()
+  RunService(const RunService&) = delete;
+  RunService& operator=(const RunService&) = delete;
+
+  // Stops accepting runs, stops the running ones (they are stored as `interrupted`, like a
+  // crash, and keep their samples; queued ones stay queued for the next start) and joins the
+  // workers. Idempotent.
+  void Shutdown();
+
+  ServiceResult<RunRecord> Submit(const api::RunRequest& request);
+  ServiceResult<RunRecord> Get(const std::string& id);
+  ServiceResult<RunPage> List(const RunFilter& filter);
+  ServiceResult<SampleTable> Samples(const std::string& id, const SamplesQuery& query);
+  ServiceResult<std::vector<core::Event>> Events(const std::string& id);
+  ServiceResult<RunRecord> Cancel(const std::string& id);
+  ServiceResult<Done> Delete(const std::string& id);
+
+  ServiceResult<LiveState> Pace(const std::string& id, double speed);
+  ServiceResult<LiveState> Pause(const std::string& id);
+  ServiceResult<LiveState> Resume(const std::string& id);
+  ServiceResult<LiveState> Disturb(const std::string& id, const std::map<std::string, double>& set);
+  ServiceResult<LiveState> HandleClientMessage(const std::string& id, const std::string& text);
+
+  ServiceResult<std::shared_ptr<Subscription>> SubscribeRun(const std::string& id);
+  ServiceResult<std::shared_ptr<Subscription>> SubscribeLifecycle();
+
+  // Introspection (health endpoint, tests).
+  std::size_t queued() const { return queue_.size(); }
+  std::size_t running();
+  const RunServiceOptions& options() const { return options_; }
+  StreamHub& hub() { return *hub_; }
+  RunStore& store() { return *store_; }
+
+  class ActiveRun;  // a queued or running run's live control (jobs/active_run.h)
+
+ private:
+  RunService(std::shared_ptr<RunStore> store, RunServiceOptions options);
+  void WorkerLoop();
+  void Execute(const std::shared_ptr<ActiveRun>& run);
+  std::shared_ptr<ActiveRun> FindActive(const std::string& id);
+  ServiceResult<std::shared_ptr<ActiveRun>> FindLive(const std::string& id);
+  void Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record);
+
+  std::shared_ptr<RunStore> store_;
+  RunServiceOptions options_;
+  std::unique_ptr<StreamHub> hub_;
+  JobQueue<std::shared_ptr<ActiveRun>> queue_;
+  std::mutex active_mutex_;
+  std::map<std::string, std::shared_ptr<ActiveRun>> active_;  // queued or running
+  std::vector<std::thread> workers_;
+  std::mutex shutdown_mutex_;
+  bool shut_down_ = false;
+};
+
+}  // namespace rollout::server

@@ -1,0 +1,66 @@
+#pragma once
+// The server domain's expected failures as values (STYLE.md 3). Every function of store/, jobs/
+// and stream/ that can fail for a reason outside the program returns a ServiceResult; the HTTP
+// layer maps ServiceError::Kind to a status code in ONE place (servernet):
+//   kInvalid -> 422 (400 for malformed JSON is decided by the parser), kNotFound -> 404,
+//   kConflict -> 409, kQueueFull -> 429 (or 503), kUnavailable -> 503, kInternal -> 500.
+// kInternal is only for broken invariants and store corruption, never for bad input.
+#include <cassert>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "rollout/api/codec.h"
+
+namespace rollout::server {
+
+struct ServiceError {
+  enum class Kind { kInvalid, kNotFound, kConflict, kQueueFull, kUnavailable, kInternal };
+  Kind kind = Kind::kInternal;
+  std::string message;                  // one human sentence (the problem's `detail`)
+  std::vector<api::FieldError> errors;  // JSON pointers; query parameters as "/limit", "/cursor"
+
+  static ServiceError Invalid(std::string message, std::vector<api::FieldError> errors = {}) {
+    return {Kind::kInvalid, std::move(message), std::move(errors)};
+  }
+  // Convenience: one offending field.
+  static ServiceError InvalidField(std::string pointer, std::string message) {
+    std::string detail = pointer + ": " + message;
+    return {Kind::kInvalid, std::move(detail), {{std::move(pointer), std::move(message)}}};
+  }
+  static ServiceError NotFound(std::string message) { return {Kind::kNotFound, std::move(message), {}}; }
+  static ServiceError Conflict(std::string message) { return {Kind::kConflict, std::move(message), {}}; }
+  static ServiceError QueueFull(std::string message) { return {Kind::kQueueFull, std::move(message), {}}; }
+  static ServiceError Unavailable(std::string message) {
+    return {Kind::kUnavailable, std::move(message), {}};
+  }
+  static ServiceError Internal(std::string message) { return {Kind::kInternal, std::move(message), {}}; }
+};
+
+const char* ToString(ServiceError::Kind kind);  // "invalid", "not_found", "conflict", ...
+
+// "Nothing to return" for ServiceResult<Done>.
+struct Done {};
+
+// A value or the ServiceError that explains its absence.
+template <class T>
+class ServiceResult {
+ public:
+  ServiceResult(T value) : v_(std::move(value)) {}             // NOLINT(google-explicit-constructor)
+  ServiceResult(ServiceError error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
+  bool ok() const { return v_.index() == 0; }
+  T& value() & { assert(ok()); return std::get<0>(v_); }
+  const T& value() const& { assert(ok()); return std::get<0>(v_); }
+  T&& value() && { assert(ok()); return std::get<0>(std::move(v_)); }
+  const ServiceError& error() const { assert(!ok()); return std::get<1>(v_); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+  T& operator*() & { return value(); }
+  const T& operator*() const& { return value(); }
+
+ private:
+  std::variant<T, ServiceError> v_;
+};
+
+}  // namespace rollout::server

@@ -1,0 +1,639 @@
+#include "server/store/sqlite_run_store.h"
+
+#include <sqlite3.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+#include <utility>
+
+namespace rollout::server {
+namespace {
+
+// Migrations, applied in order; migration i brings the file to schema version i + 1. Never edit
+// a published one: add a new one.
+const std::vector<const char*>& Migrations() {
+  static const std::vector<const char*> m = {
+      // 1: runs, sample chunks, events.
+      R"sql(
+        CREATE TABLE runs (
+          seq         INTEGER PRIMARY KEY AUTOINCREMENT,
+          id          TEXT NOT NULL UNIQUE,
+          scenario    TEXT NOT NULL,
+          system      TEXT NOT NULL,
+          params      TEXT NOT NULL,
+          seed        INTEGER NOT NULL,
+          mode        TEXT NOT NULL,
+          speed       REAL NOT NULL,
+          status      TEXT NOT NULL,
+          label       TEXT NOT NULL DEFAULT '',
+          created_ms  INTEGER NOT NULL,
+          started_ms  INTEGER NOT NULL DEFAULT 0,
+          finished_ms INTEGER NOT NULL DEFAULT 0,
+          t           REAL NOT NULL DEFAULT 0,
+          progress    REAL NOT NULL DEFAULT 0,
+          num_samples INTEGER NOT NULL DEFAULT 0,
+          num_events  INTEGER NOT NULL DEFAULT 0,
+          layout      TEXT NOT NULL,
+          summary     TEXT,
+          error       TEXT,
+          end_status  TEXT);
+        CREATE TABLE sample_chunks (
+          run_seq   INTEGER NOT NULL REFERENCES runs(seq) ON DELETE CASCADE,
+          first_idx INTEGER NOT NULL,
+          n_rows    INTEGER NOT NULL,
+          width     INTEGER NOT NULL,
+          t_first   REAL NOT NULL,
+          t_last    REAL NOT NULL,
+          data      BLOB NOT NULL,
+          PRIMARY KEY (run_seq, first_idx)) WITHOUT ROWID;
+        CREATE TABLE events (
+          run_seq INTEGER NOT NULL REFERENCES runs(seq) ON DELETE CASCADE,
+          idx     INTEGER NOT NULL,
+          t       REAL NOT NULL,
+          type    TEXT NOT NULL,
+          detail  TEXT NOT NULL,
+          vals    TEXT NOT NULL,
+          PRIMARY KEY (run_seq, idx)) WITHOUT ROWID;
+      )sql",
+      // 2: indices for the list filters (newest first within each).
+      R"sql(
+        CREATE INDEX runs_by_status   ON runs(status, seq);
+        CREATE INDEX runs_by_scenario ON runs(scenario, seq);
+        CREATE INDEX runs_by_system   ON runs(system, seq);
+        CREATE INDEX runs_by_label    ON runs(label, seq);
+        CREATE INDEX runs_by_created  ON runs(created_ms);
+      )sql",
+  };
+  return m;
+}
+
+std::string Dump(const Json& j) {
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+Json ParseOr(const std::string& text, Json fallback) {
+  Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return j.is_discarded() ? fallback : j;
+}
+
+ServiceError FromSqlite(const SQLite::Exception& e, const std::string& what) {
+  const int code = e.getErrorCode() & 0xff;
+  std::string msg = what + ": " + e.what();
+  switch (code) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_FULL:
+    case SQLITE_READONLY:
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+    case SQLITE_NOMEM:
+      return ServiceError::Unavailable(std::move(msg));
+    default:
+      return ServiceError::Internal(std::move(msg));
+  }
+}
+
+// Runs `f`, turning the exceptions of SQLiteCpp and nlohmann into ServiceErrors.
+template <class F>
+auto Guard(const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const SQLite::Exception& e) {
+    return FromSqlite(e, what);
+  } catch (const std::exception& e) {
+    return ServiceError::Internal(what + ": " + e.what());
+  }
+}
+
+constexpr const char* kRunColumns =
+    "seq, id, scenario, system, params, seed, mode, speed, status, label, created_ms, "
+    "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, error, "
+    "end_status";
+
+std::string NullableText(const Json& j) { return j.is_null() ? std::string() : Dump(j); }
+
+RunRecord ReadRun(SQLite::Statement& q) {
+  RunRecord r;
+  r.seq = q.getColumn(0).getInt64();
+  r.id = q.getColumn(1).getString();
+  r.scenario = q.getColumn(2).getString();
+  r.system = q.getColumn(3).getString();
+  r.params = ParseOr(q.getColumn(4).getString(), Json::object());
+  r.seed = static_cast<std::uint64_t>(q.getColumn(5).getInt64());
+  r.mode = ParseRunMode(q.getColumn(6).getString()).value_or(api::RunMode::kBatch);
+  r.speed = q.getColumn(7).getDouble();
+  r.status = ParseRunStatus(q.getColumn(8).getString()).value_or(RunStatus::kFailed);
+  r.label = q.getColumn(9).getString();
+  r.created_ms = q.getColumn(10).getInt64();
+  r.started_ms = q.getColumn(11).getInt64();
+  r.finished_ms = q.getColumn(12).getInt64();
+  r.t = q.getColumn(13).getDouble();
+  r.progress = q.getColumn(14).getDouble();
+  r.num_samples = q.getColumn(15).getInt64();
+  r.num_events = q.getColumn(16).getInt64();
+  r.layout = ParseOr(q.getColumn(17).getString(), Json::object());
+  auto nullable = [&](int c) {
+    return q.getColumn(c).isNull() ? Json() : ParseOr(q.getColumn(c).getString(), Json());
+  };
+  r.summary = nullable(18);
+  r.error = nullable(19);
+  r.end = nullable(20);
+  return r;
+}
+
+void BindNullable(SQLite::Statement& q, int index, const Json& j) {
+  if (j.is_null()) {
+    q.bind(index);
+  } else {
+    q.bind(index, Dump(j));
+  }
+}
+
+bool ValidSummaryKey(const std::string& key) {
+  if (key.empty() || key.size() > 64) return false;
+  for (char c : key) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// (seq, num_samples, num_events) of a run, or nullopt.
+struct RunCounters {
+  std::int64_t seq, num_samples, num_events;
+};
+std::optional<RunCounters> FindCounters(SQLite::Database& db, const std::string& id) {
+  SQLite::Statement q(db, "SELECT seq, num_samples, num_events FROM runs WHERE id = ?");
+  q.bind(1, id);
+  if (!q.executeStep()) return std::nullopt;
+  return RunCounters{q.getColumn(0).getInt64(), q.getColumn(1).getInt64(),
+                     q.getColumn(2).getInt64()};
+}
+
+ServiceError UnknownRun(const std::string& id) {
+  return ServiceError::NotFound("no run with id '" + id + "'");
+}
+
+}  // namespace
+
+// A reader connection borrowed from the pool for one call.
+class SqliteRunStore::ReaderLease {
+ public:
+  ReaderLease(SqliteRunStore* store, std::unique_ptr<SQLite::Database> db)
+      : store_(store), db_(std::move(db)) {}
+  ReaderLease(ReaderLease&& other) noexcept = default;
+  ~ReaderLease() {
+    if (db_) store_->ReleaseReader(std::move(db_));
+  }
+  SQLite::Database& db() { return *db_; }
+
+ private:
+  SqliteRunStore* store_;
+  std::unique_ptr<SQLite::Database> db_;
+};
+
+SqliteRunStore::SqliteRunStore(std::string path, SqliteStoreOptions options)
+    : path_(std::move(path)), options_(options) {}
+
+SqliteRunStore::~SqliteRunStore() = default;
+
+int SqliteRunStore::LatestSchemaVersion() { return static_cast<int>(Migrations().size()); }
+
+std::unique_ptr<SQLite::Database> SqliteRunStore::OpenConnection(bool writer) const {
+  auto db = std::make_unique<SQLite::Database>(
+      path_, SQLite::OPEN_READWRITE | (writer ? SQLite::OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX,
+      options_.busy_timeout_ms);
+  db->exec("PRAGMA foreign_keys = ON");
+  db->exec("PRAGMA synchronous = NORMAL");
+  return db;
+}
+
+ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::string& path,
+                                                                    SqliteStoreOptions options) {
+  if (path.empty() || path == ":memory:" || path.rfind("file:", 0) == 0) {
+    return ServiceError::Invalid("database path must be a file path, got '" + path + "'");
+  }
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec) {
+      return ServiceError::Unavailable("cannot create the directory of database '" + path +
+                                       "': " + ec.message());
+    }
+  }
+  std::unique_ptr<SqliteRunStore> store(new SqliteRunStore(path, options));
+  try {
+    store->writer_ = store->OpenConnection(/*writer=*/true);
+    SQLite::Database& db = *store->writer_;
+    // WAL needs a writable directory for its -wal and -shm files; asking for it also proves
+    // the file is a database.
+    const std::string mode = db.execAndGet("PRAGMA journal_mode = WAL").getString();
+    if (mode != "wal") {
+      return ServiceError::Unavailable("database '" + path + "' cannot use WAL (journal_mode " +
+                                       mode + ")");
+    }
+    db.exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
+    int version = 0;
+    {
+      SQLite::Statement q(db, "SELECT MAX(version) FROM schema_version");
+      if (q.executeStep() && !q.getColumn(0).isNull()) version = q.getColumn(0).getInt();
+    }
+    const int latest = LatestSchemaVersion();
+    const int target = options.migrate_to > 0 ? std::min(options.migrate_to, latest) : latest;
+    if (version > latest) {
+      return ServiceError::Unavailable("database '" + path + "' has schema version " +
+                                       std::to_string(version) + ", newer than this build's " +
+                                       std::to_string(latest));
+    }
+    for (int v = version; v < target; ++v) {
+      SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+      db.exec(Migrations()[static_cast<size_t>(v)]);
+      SQLite::Statement ins(db, "INSERT INTO schema_version (version) VALUES (?)");
+      ins.bind(1, v + 1);
+      ins.exec();
+      tx.commit();
+    }
+    store->schema_version_ = std::max(version, target);
+  } catch (const SQLite::Exception& e) {
+    ServiceError err = FromSqlite(e, "cannot open database '" + path + "'");
+    if (err.kind == ServiceError::Kind::kInternal) err.kind = ServiceError::Kind::kUnavailable;
+    return err;
+  }
+  return store;
+}
+
+SqliteRunStore::ReaderLease SqliteRunStore::AcquireReader() {
+  {
+    std::lock_guard lock(readers_mutex_);
+    if (!idle_readers_.empty()) {
+      auto db = std::move(idle_readers_.back());
+      idle_readers_.pop_back();
+      return ReaderLease(this, std::move(db));
+    }
+  }
+  return ReaderLease(this, OpenConnection(/*writer=*/false));
+}
+
+void SqliteRunStore::ReleaseReader(std::unique_ptr<SQLite::Database> db) {
+  std::lock_guard lock(readers_mutex_);
+  if (idle_readers_.size() < static_cast<size_t>(std::max(0, options_.max_readers))) {
+    idle_readers_.push_back(std::move(db));
+  }
+}
+
+ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
+  return Guard("store: insert run " + run.id, [&]() -> ServiceResult<Done> {
+    std::lock_guard lock(writer_mutex_);
+    SQLite::Database& db = *writer_;
+    {
+      SQLite::Statement q(db, "SELECT 1 FROM runs WHERE id = ?");
+      q.bind(1, run.id);
+      if (q.executeStep()) return ServiceError::Conflict("run '" + run.id + "' already exists");
+    }
+    SQLite::Statement q(db,
+                        "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, "
+                        "status, label, created_ms, started_ms, finished_ms, t, progress, "
+                        "num_samples, num_events, layout, summary, error, end_status) VALUES "
+                        "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    q.bind(1, run.id);
+    q.bind(2, run.scenario);
+    q.bind(3, run.system);
+    q.bind(4, Dump(run.params));
+    q.bind(5, static_cast<std::int64_t>(run.seed));
+    q.bind(6, ToString(run.mode));
+    q.bind(7, run.speed);
+    q.bind(8, ToString(run.status));
+    q.bind(9, run.label);
+    q.bind(10, run.created_ms);
+    q.bind(11, run.started_ms);
+    q.bind(12, run.finished_ms);
+    q.bind(13, run.t);
+    q.bind(14, run.progress);
+    q.bind(15, run.num_samples);
+    q.bind(16, run.num_events);
+    q.bind(17, Dump(run.layout));
+    BindNullable(q, 18, run.summary);
+    BindNullable(q, 19, run.error);
+    BindNullable(q, 20, run.end);
+    q.exec();
+    run.seq = db.getLastInsertRowid();
+    return Done{};
+  });
+}
+
+ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
+  return Guard("store: update run " + run.id, [&]() -> ServiceResult<Done> {
+    std::lock_guard lock(writer_mutex_);
+    SQLite::Statement q(*writer_,
+                        "UPDATE runs SET status = ?, speed = ?, started_ms = ?, finished_ms = ?, "
+                        "t = ?, progress = ?, summary = ?, error = ?, end_status = ? "
+                        "WHERE id = ?");
+    q.bind(1, ToString(run.status));
+    q.bind(2, run.speed);
+    q.bind(3, run.started_ms);
+    q.bind(4, run.finished_ms);
+    q.bind(5, run.t);
+    q.bind(6, run.progress);
+    BindNullable(q, 7, run.summary);
+    BindNullable(q, 8, run.error);
+    BindNullable(q, 9, run.end);
+    q.bind(10, run.id);
+    if (q.exec() == 0) return UnknownRun(run.id);
+    return Done{};
+  });
+}
+
+ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
+  return Guard("store: get run " + id, [&]() -> ServiceResult<RunRecord> {
+    ReaderLease lease = AcquireReader();
+    SQLite::Statement q(lease.db(),
+                        std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
+    q.bind(1, id);
+    if (!q.executeStep()) return UnknownRun(id);
+    return ReadRun(q);
+  });
+}
+
+ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
+  if (f.limit < 1 || f.limit > 500) return ServiceError::InvalidField("/limit", "must be in 1..500");
+  if (f.summary_key && !ValidSummaryKey(*f.summary_key)) {
+    return ServiceError::InvalidField("/summary_key", "must match [A-Za-z0-9_]{1,64}");
+  }
+  return Guard("store: list runs", [&]() -> ServiceResult<RunPage> {
+    std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE 1";
+    if (f.scenario) sql += " AND scenario = :scenario";
+    if (f.system) sql += " AND system = :system";
+    if (f.label) sql += " AND label = :label";
+    if (!f.statuses.empty()) {
+      sql += " AND status IN (";
+      for (size_t i = 0; i < f.statuses.size(); ++i) {
+        sql += (i ? ",:st" : ":st") + std::to_string(i);
+      }
+      sql += ")";
+    }
+    if (f.created_from_ms) sql += " AND created_ms >= :cfrom";
+    if (f.created_to_ms) sql += " AND created_ms < :cto";
+    if (f.summary_key && f.summary_min) sql += " AND json_extract(summary, :skey) >= :smin";
+    if (f.summary_key && f.summary_max) sql += " AND json_extract(summary, :skey) <= :smax";
+    if (f.summary_key && !f.summary_min && !f.summary_max) {
+      sql += " AND json_type(summary, :skey) IN ('real', 'integer')";
+    }
+    if (f.before_seq) sql += " AND seq < :before";
+    sql += " ORDER BY seq DESC LIMIT :limit";
+
+    ReaderLease lease = AcquireReader();
+    SQLite::Statement q(lease.db(), sql);
+    if (f.scenario) q.bind(":scenario", *f.scenario);
+    if (f.system) q.bind(":system", *f.system);
+    if (f.label) q.bind(":label", *f.label);
+    for (size_t i = 0; i < f.statuses.size(); ++i) {
+      q.bind(":st" + std::to_string(i), ToString(f.statuses[i]));
+    }
+    if (f.created_from_ms) q.bind(":cfrom", *f.created_from_ms);
+    if (f.created_to_ms) q.bind(":cto", *f.created_to_ms);
+    if (f.summary_key) q.bind(":skey", "$." + *f.summary_key);
+    if (f.summary_key && f.summary_min) q.bind(":smin", *f.summary_min);
+    if (f.summary_key && f.summary_max) q.bind(":smax", *f.summary_max);
+    if (f.before_seq) q.bind(":before", *f.before_seq);
+    q.bind(":limit", f.limit + 1);
+    RunPage page;
+    while (q.executeStep()) page.runs.push_back(ReadRun(q));
+    if (page.runs.size() > static_cast<size_t>(f.limit)) {
+      page.runs.pop_back();
+      page.next_cursor = EncodeCursor(page.runs.back().seq);
+    }
+    return page;
+  });
+}
+
+ServiceResult<Done> SqliteRunStore::Delete(const std::string& id) {
+  return Guard("store: delete run " + id, [&]() -> ServiceResult<Done> {
+    std::lock_guard lock(writer_mutex_);
+    SQLite::Database& db = *writer_;
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    const auto counters = FindCounters(db, id);
+    if (!counters) return UnknownRun(id);
+    for (const char* sql : {"DELETE FROM sample_chunks WHERE run_seq = ?",
+                            "DELETE FROM events WHERE run_seq = ?",
+                            "DELETE FROM runs WHERE seq = ?"}) {
+      SQLite::Statement q(db, sql);
+      q.bind(1, counters->seq);
+      q.exec();
+    }
+    tx.commit();
+    return Done{};
+  });
+}
+
+ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
+  const std::int64_t rows = b.rows();
+  if (b.width <= 0 || static_cast<std::int64_t>(b.values.size()) != rows * b.width) {
+    return ServiceError::Internal("store: malformed sample batch for run " + b.run_id);
+  }
+  return Guard("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
+    std::lock_guard lock(writer_mutex_);
+    SQLite::Database& db = *writer_;
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    const auto counters = FindCounters(db, b.run_id);
+    if (!counters) return UnknownRun(b.run_id);
+    if (counters->num_samples != b.first_index) {
+      return ServiceError::Internal("store: run " + b.run_id + " has " +
+                                    std::to_string(counters->num_samples) +
+                                    " samples, batch starts at " +
+                                    std::to_string(b.first_index));
+    }
+    if (rows > 0) {
+      SQLite::Statement q(db,
+                          "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, "
+                          "t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
+      q.bind(1, counters->seq);
+      q.bind(2, b.first_index);
+      q.bind(3, rows);
+      q.bind(4, b.width);
+      q.bind(5, b.values.front());
+      q.bind(6, b.values[static_cast<size_t>((rows - 1) * b.width)]);
+      q.bindNoCopy(7, b.values.data(), static_cast<int>(b.values.size() * sizeof(double)));
+      q.exec();
+    }
+    if (!b.events.empty()) {
+      SQLite::Statement q(db,
+                          "INSERT INTO events (run_seq, idx, t, type, detail, vals) "
+                          "VALUES (?,?,?,?,?,?)");
+      std::int64_t idx = counters->num_events;
+      for (const core::Event& e : b.events) {
+        Json vals = Json::array();
+        for (const auto& [k, v] : e.values) vals.push_back({k, v});
+        q.bind(1, counters->seq);
+        q.bind(2, idx++);
+        q.bind(3, e.t);
+        q.bind(4, e.type);
+        q.bind(5, e.detail);
+        q.bind(6, Dump(vals));
+        q.exec();
+        q.reset();
+      }
+    }
+    SQLite::Statement u(db,
+                        "UPDATE runs SET t = ?, progress = ?, num_samples = ?, num_events = ? "
+                        "WHERE seq = ?");
+    u.bind(1, b.t);
+    u.bind(2, b.progress);
+    u.bind(3, counters->num_samples + rows);
+    u.bind(4, counters->num_events + static_cast<std::int64_t>(b.events.size()));
+    u.bind(5, counters->seq);
+    u.exec();
+    tx.commit();
+    return Done{};
+  });
+}
+
+ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
+                                                      const SampleRange& range) {
+  if (range.every < 1) return ServiceError::InvalidField("/every", "must be an integer >= 1");
+  return Guard("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
+    ReaderLease lease = AcquireReader();
+    SQLite::Database& db = lease.db();
+    std::int64_t seq = 0;
+    {
+      SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
+      q.bind(1, id);
+      if (!q.executeStep()) return UnknownRun(id);
+      seq = q.getColumn(0).getInt64();
+    }
+    std::string sql =
+        "SELECT first_idx, n_rows, width, data FROM sample_chunks WHERE run_seq = :seq "
+        "AND first_idx < :end AND first_idx + n_rows > :begin";
+    if (range.t_from) sql += " AND t_last >= :from";
+    if (range.t_to) sql += " AND t_first <= :to";
+    sql += " ORDER BY first_idx";
+    SQLite::Statement q(db, sql);
+    q.bind(":seq", seq);
+    q.bind(":end", range.end_index);
+    q.bind(":begin", range.begin_index);
+    if (range.t_from) q.bind(":from", *range.t_from);
+    if (range.t_to) q.bind(":to", *range.t_to);
+
+    SampleRows out;
+    std::vector<double> chunk;
+    while (q.executeStep()) {
+      const std::int64_t first = q.getColumn(0).getInt64();
+      const std::int64_t n = q.getColumn(1).getInt64();
+      const int width = q.getColumn(2).getInt();
+      const SQLite::Column data = q.getColumn(3);
+      if (width <= 0 || n <= 0 ||
+          static_cast<std::int64_t>(data.getBytes()) != n * width * static_cast<std::int64_t>(sizeof(double))) {
+        return ServiceError::Internal("store: corrupt sample chunk of run " + id);
+      }
+      for (int c : range.columns) {
+        if (c < 0 || c >= width) {
+          return ServiceError::Internal("store: column " + std::to_string(c) + " out of range");
+        }
+      }
+      chunk.resize(static_cast<size_t>(n * width));
+      std::memcpy(chunk.data(), data.getBlob(), static_cast<size_t>(data.getBytes()));
+      out.width = range.columns.empty() ? width : static_cast<int>(range.columns.size());
+      for (std::int64_t r = 0; r < n; ++r) {
+        const std::int64_t index = first + r;
+        if (index < range.begin_index || index >= range.end_index) continue;
+        if (index % range.every != 0) continue;
+        const double* row = chunk.data() + r * width;
+        if (range.t_from && row[0] < *range.t_from) continue;
+        if (range.t_to && row[0] > *range.t_to) continue;
+        if (static_cast<std::int64_t>(out.values.size()) + out.width > range.max_values) {
+          return ServiceError::InvalidField(
+              "/every", "the selection exceeds " + std::to_string(range.max_values) +
+                            " values; decimate with every= or narrow from=/to=");
+        }
+        out.indices.push_back(index);
+        if (range.columns.empty()) {
+          out.values.insert(out.values.end(), row, row + width);
+        } else {
+          for (int c : range.columns) out.values.push_back(row[c]);
+        }
+      }
+    }
+    if (out.width == 0) {
+      out.width = range.columns.empty() ? 0 : static_cast<int>(range.columns.size());
+    }
+    return out;
+  });
+}
+
+ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::string& id,
+                                                                   std::int64_t begin,
+                                                                   std::int64_t end) {
+  return Guard("store: read events of run " + id,
+               [&]() -> ServiceResult<std::vector<core::Event>> {
+                 ReaderLease lease = AcquireReader();
+                 SQLite::Database& db = lease.db();
+                 std::int64_t seq = 0;
+                 {
+                   SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
+                   q.bind(1, id);
+                   if (!q.executeStep()) return UnknownRun(id);
+                   seq = q.getColumn(0).getInt64();
+                 }
+                 SQLite::Statement q(db,
+                                     "SELECT t, type, detail, vals FROM events WHERE run_seq = ? "
+                                     "AND idx >= ? AND idx < ? ORDER BY idx");
+                 q.bind(1, seq);
+                 q.bind(2, begin);
+                 q.bind(3, end);
+                 std::vector<core::Event> out;
+                 while (q.executeStep()) {
+                   core::Event e;
+                   e.t = q.getColumn(0).getDouble();
+                   e.type = q.getColumn(1).getString();
+                   e.detail = q.getColumn(2).getString();
+                   const Json vals = ParseOr(q.getColumn(3).getString(), Json::array());
+                   if (vals.is_array()) {
+                     for (const Json& kv : vals) {
+                       if (kv.is_array() && kv.size() == 2 && kv[0].is_string() &&
+                           kv[1].is_number()) {
+                         e.values.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
+                       }
+                     }
+                   }
+                   out.push_back(std::move(e));
+                 }
+                 return out;
+               });
+}
+
+ServiceResult<std::vector<RunRecord>> SqliteRunStore::Recover(std::int64_t now_ms) {
+  return Guard("store: recovery", [&]() -> ServiceResult<std::vector<RunRecord>> {
+    std::lock_guard lock(writer_mutex_);
+    SQLite::Database& db = *writer_;
+    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+    SQLite::Statement u(db,
+                        "UPDATE runs SET status = 'interrupted', finished_ms = ?, error = ? "
+                        "WHERE status = 'running'");
+    u.bind(1, now_ms);
+    u.bind(2, Dump({{"code", "interrupted"},
+                    {"message",
+                     "the server stopped while the run was running; its samples up to the "
+                     "last stored batch are kept"}}));
+    u.exec();
+    SQLite::Statement q(db, std::string("SELECT ") + kRunColumns +
+                                " FROM runs WHERE status = 'queued' ORDER BY seq");
+    std::vector<RunRecord> queued;
+    while (q.executeStep()) queued.push_back(ReadRun(q));
+    tx.commit();
+    return queued;
+  });
+}
+
+ServiceResult<std::string> SqliteRunStore::IntegrityCheck() {
+  return Guard("store: integrity check", [&]() -> ServiceResult<std::string> {
+    ReaderLease lease = AcquireReader();
+    return lease.db().execAndGet("PRAGMA integrity_check").getString();
+  });
+}
+
+}  // namespace rollout::server

@@ -1,0 +1,284 @@
+// Time base generator (tbg-arm-unicycle.md section 2): the reference table of 2.2, closed forms
+// against quadrature, ODE integration and finite differences, and the shape of xi'(t).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include <boost/math/quadrature/tanh_sinh.hpp>
+#include <boost/numeric/odeint.hpp>
+
+#include "rollout/core/time_base_generator.h"
+
+using rollout::core::GammaMode;
+using rollout::core::TbgParams;
+using rollout::core::TimeBaseGenerator;
+
+namespace {
+
+TbgParams Params(double t_f, double beta1, double beta2,
+                 GammaMode mode = GammaMode::kExact) {
+  TbgParams p;
+  p.t_f = t_f;
+  p.beta1 = beta1;
+  p.beta2 = beta2;
+  p.eps = 1e-4;  // section 2.2: "Tests must use eps = 1e-4 exactly"
+  p.gamma_mode = mode;
+  return p;
+}
+
+// Row of the section 2.2 table.
+struct Row {
+  double t_f, beta1, beta2, B, I, gamma_exact, gamma_paper, t_c_paper, xi_half, max_rate, t_max;
+};
+
+const std::vector<Row>& Table() {
+  static const std::vector<Row> rows = {
+      {5, 0.75, 0.75, 7.416298709, 7.016292709, 1.403258542, 1.483259742, 4.730320, 0.4296402,
+       0.4961268, 2.357472},
+      {1, 0.75, 0.75, 7.416298709, 7.016292709, 7.016292709, 7.416298709, 0.946064, 0.4296402,
+       2.4806341, 0.471494},
+      {2, 0.75, 0.75, 7.416298709, 7.016292709, 3.508146354, 3.708149355, 1.892128, 0.4296402,
+       1.2403170, 0.942989},
+      {3, 0.75, 0.75, 7.416298709, 7.016292709, 2.338764236, 2.472099570, 2.838192, 0.4296402,
+       0.8268780, 1.414483},
+      {1, 0.5, 0.75, 5.244115109, 4.844111108, 4.844111108, 5.244115109, 0.923723, 0.7754386,
+       2.0886109, 0.705232},
+      {1, 0.75, 0.5, 5.244115109, 5.224114609, 5.224114609, 5.244115109, 0.996186, 0.1691575,
+       2.2524550, 0.269498},
+      {1, 0.5, 0.5, 3.141592654, 3.121592322, 3.121592322, 3.141592654, 0.993634, 0.4950000,
+       1.5607962, 0.496796},
+      {5, 0.5, 0.5, 3.141592654, 3.121592322, 0.624318464, 0.628318531, 4.968168, 0.4950000,
+       0.3121592, 2.483982},
+  };
+  return rows;
+}
+
+// The table prints 10 significant digits (7 for the last columns): half a unit of the last
+// printed digit, relative, with a margin of 2.
+constexpr double kTen = 1e-9;
+constexpr double kSeven = 2e-6;
+
+// Integrates xi' = f(xi) with a relative error control (section 2.4, pitfall 2: abs tol 1e-300).
+double IntegrateXi(const TimeBaseGenerator& tbg, double t_end) {
+  namespace odeint = boost::numeric::odeint;
+  using State = std::vector<double>;
+  State x{tbg.xi0()};
+  auto rhs = [&](const State& s, State& ds, double) { ds[0] = tbg.Rate(s[0]); };
+  odeint::integrate_adaptive(
+      odeint::make_controlled(1e-300, 1e-12, odeint::runge_kutta_dopri5<State>()), rhs, x, 0.0,
+      t_end, 1e-6);
+  return x[0];
+}
+
+}  // namespace
+
+TEST_CASE("TBG reference table of section 2.2", "[tbg]") {
+  for (const Row& r : Table()) {
+    CAPTURE(r.t_f, r.beta1, r.beta2);
+    const TimeBaseGenerator exact(Params(r.t_f, r.beta1, r.beta2));
+    const TimeBaseGenerator paper(Params(r.t_f, r.beta1, r.beta2, GammaMode::kPaper));
+    CHECK(exact.CompleteBeta() == Approx(r.B).epsilon(kTen));
+    CHECK(exact.IncompleteBeta(exact.xi0()) == Approx(r.I).epsilon(kTen));
+    CHECK(exact.gamma() == Approx(r.gamma_exact).epsilon(kTen));
+    CHECK(paper.gamma() == Approx(r.gamma_paper).epsilon(kTen));
+    CHECK(exact.t_c() == Approx(r.t_f).epsilon(1e-14));  // exact mode: xi = 0 at t_f
+    CHECK(paper.t_c() == Approx(r.t_c_paper).epsilon(kSeven));
+    CHECK(exact.XiAt(r.t_f / 2) == Approx(r.xi_half).epsilon(kSeven));
+    // Peak of |xi'| at xi* = beta1 / (beta1 + beta2) (section 2.1), its time from t(xi).
+    const double xi_star = r.beta1 / (r.beta1 + r.beta2);
+    CHECK(std::abs(exact.Rate(xi_star)) == Approx(r.max_rate).epsilon(kSeven));
+    CHECK(exact.TimeAt(xi_star) == Approx(r.t_max).epsilon(kSeven));
+    // The same peak found by sampling |xi'(t)| on a fine grid (grid spacing t_f / 20000).
+    double best = 0.0, t_best = 0.0;
+    for (int i = 1; i < 20000; ++i) {
+      const double t = r.t_f * i / 20000.0;
+      const double v = std::abs(exact.Rate(exact.XiAt(t)));
+      if (v > best) { best = v; t_best = t; }
+    }
+    CHECK(best == Approx(r.max_rate).epsilon(1e-6));  // flat top: error ~ (dt)^2 |xi'''|
+    CHECK(std::abs(t_best - r.t_max) <= r.t_f / 20000.0 + 1e-6);
+  }
+}
+
+TEST_CASE("TBG t_c formula agrees with quadrature of the ODE's time integral", "[tbg]") {
+  // t_c = int_0^xi0 dxi / |f(xi)| (eq. 7): tanh-sinh quadrature handles the endpoint singularity.
+  boost::math::quadrature::tanh_sinh<double> integrator;
+  for (const Row& r : Table()) {
+    CAPTURE(r.t_f, r.beta1, r.beta2);
+    for (GammaMode mode : {GammaMode::kExact, GammaMode::kPaper}) {
+      const TimeBaseGenerator tbg(Params(r.t_f, r.beta1, r.beta2, mode));
+      const double t_c = integrator.integrate(
+          [&](double xi) { return 1.0 / std::abs(tbg.Rate(xi)); }, 0.0, tbg.xi0());
+      CHECK(t_c == Approx(tbg.t_c()).epsilon(1e-10));  // quadrature accurate to ~1e-12
+      // eps -> 0: t_c -> B / gamma (eq. 8); symmetric B = Gamma(1-beta)^2 / Gamma(2-2beta).
+      if (r.beta1 == r.beta2) {
+        const double b = 1.0 - r.beta1;
+        CHECK(tbg.CompleteBeta() ==
+              Approx(std::tgamma(b) * std::tgamma(b) / std::tgamma(2 * b)).epsilon(1e-13));
+      }
+    }
+  }
+}
+
+TEST_CASE("TBG closed-form xi(t) agrees with integrating the ODE", "[tbg]") {
+  // Section 6: with eps = 1e-4 the ODE and ibeta_inv agree to 7e-11; 1e-9 leaves a margin for
+  // the quadrature-free inverse near xi -> 0 (compared relative to xi).
+  for (const Row& r : Table()) {
+    CAPTURE(r.t_f, r.beta1, r.beta2);
+    const TimeBaseGenerator tbg(Params(r.t_f, r.beta1, r.beta2));
+    for (double frac : {0.1, 0.3, 0.5, 0.8, 0.95, 0.99}) {
+      const double t = frac * r.t_f;
+      CAPTURE(t);
+      CHECK(IntegrateXi(tbg, t) == Approx(tbg.XiAt(t)).epsilon(1e-9));
+      CHECK(tbg.TimeAt(tbg.XiAt(t)) == Approx(t).epsilon(1e-10));
+    }
+  }
+}
+
+TEST_CASE("TBG derivatives (eqs. 9, 10, a'/a) agree with finite differences", "[tbg]") {
+  // Central differences with step h: truncation ~ h^2 f''', rounding ~ 1e-16 / h; h = 1e-5 in xi
+  // gives ~1e-9 relative, well inside the 1e-6 tolerance.
+  const double h = 1e-5;
+  const double p = 2.0;
+  for (auto [b1, b2] : {std::pair{0.75, 0.75}, {0.5, 0.75}, {0.75, 0.5}, {0.5, 0.5}, {0.4, 0.9}}) {
+    const TimeBaseGenerator tbg(Params(1.0, b1, b2));
+    for (double xi : {0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99}) {
+      CAPTURE(b1, b2, xi);
+      const double d_rate = (tbg.Rate(xi + h) - tbg.Rate(xi - h)) / (2 * h);
+      CHECK(tbg.RateDerivative(xi) == Approx(d_rate).epsilon(1e-6));
+      // xi'' = d f / dt = f'(xi) f(xi)
+      CHECK(tbg.Acceleration(xi) == Approx(d_rate * tbg.Rate(xi)).epsilon(1e-6));
+      // xi''' = d xi'' / dt
+      const double d_acc = (tbg.Acceleration(xi + h) - tbg.Acceleration(xi - h)) / (2 * h);
+      CHECK(tbg.Jerk(xi) == Approx(d_acc * tbg.Rate(xi)).epsilon(1e-6).margin(1e-9));
+      // a'/a = (da/dxi) f / a
+      const double d_a = (tbg.TimeScale(xi + h, p) - tbg.TimeScale(xi - h, p)) / (2 * h);
+      CHECK(tbg.TimeScaleRateRatio(xi) ==
+            Approx(d_a * tbg.Rate(xi) / tbg.TimeScale(xi, p)).epsilon(1e-6));
+      // a = -p xi'/xi (eq. 12) and s = -p ln xi (eq. 13)
+      CHECK(tbg.TimeScale(xi, p) == Approx(-p * tbg.Rate(xi) / xi).epsilon(1e-14));
+      CHECK(TimeBaseGenerator::VirtualTime(xi, p) == Approx(-p * std::log(xi)).epsilon(1e-15));
+    }
+  }
+  // Symmetric closed forms of eqs. (9) and (10) as printed.
+  const TimeBaseGenerator sym(Params(1.0, 0.75, 0.75));
+  const double g = sym.gamma(), b = 0.75;
+  for (double xi : {0.05, 0.3, 0.6, 0.95}) {
+    const double q = xi * (1 - xi);
+    CHECK(sym.Acceleration(xi) ==
+          Approx(g * g * b * (1 - 2 * xi) * std::pow(q, 2 * b - 1)).epsilon(1e-13));
+    CHECK(sym.Jerk(xi) ==
+          Approx(-g * g * g * b * ((2 * b - 1) * (1 - 2 * xi) * (1 - 2 * xi) - 2 * q) *
+                 std::pow(q, 3 * b - 2))
+              .epsilon(1e-13));
+  }
+}
+
+TEST_CASE("TBG speed is a single bell with the peak where section 2.2 says", "[tbg]") {
+  // Exact mode, t_f = 1, beta = 0.75: peak at 0.471494 s; paper mode: 0.446 s (not t_f / 2).
+  for (GammaMode mode : {GammaMode::kExact, GammaMode::kPaper}) {
+    const TimeBaseGenerator tbg(Params(1.0, 0.75, 0.75, mode));
+    const int n = 10000;
+    std::vector<double> speed(n + 1);
+    for (int i = 0; i <= n; ++i) speed[i] = std::abs(tbg.Rate(tbg.XiAt(static_cast<double>(i) / n)));
+    int maxima = 0, i_max = -1;
+    for (int i = 1; i < n; ++i) {
+      if (speed[i] > speed[i - 1] && speed[i] >= speed[i + 1]) { ++maxima; i_max = i; }
+    }
+    CHECK(maxima == 1);
+    const double t_peak = static_cast<double>(i_max) / n;
+    CHECK(t_peak == Approx(mode == GammaMode::kExact ? 0.471494 : 0.446064).margin(1.0 / n));
+    CHECK(speed[n] == 0.0);  // at and after t_c, xi = 0 and xi' = 0
+  }
+}
+
+TEST_CASE("TBG acceleration is bounded iff beta >= 1/2, jerk iff beta >= 2/3", "[tbg]") {
+  for (double beta : {0.5, 0.6, 0.75, 0.9}) {
+    const TimeBaseGenerator tbg(Params(1.0, beta, beta));
+    const double g2 = tbg.gamma() * tbg.gamma();
+    // (9): |xi''| <= gamma^2 beta (xi(1-xi))^(2beta-1) <= gamma^2 beta near both ends.
+    for (double xi : {1e-300, 1e-100, 1e-12, 1e-6, 1 - 1e-6, 1 - 1e-12}) {
+      CAPTURE(beta, xi);
+      CHECK(std::isfinite(tbg.Acceleration(xi)));
+      CHECK(std::abs(tbg.Acceleration(xi)) <= g2 * beta * (1 + 1e-12));
+    }
+    // beta = 1/2: xi''(0) = gamma^2 / 2 exactly; beta > 1/2: xi'' -> 0 at the ends.
+    if (beta == 0.5) {
+      CHECK(tbg.Acceleration(0.0) == Approx(g2 * 0.5).epsilon(1e-15));
+    } else {
+      CHECK(tbg.Acceleration(0.0) == 0.0);
+    }
+  }
+  // beta < 1/2: |xi''| grows without bound like xi^(2beta-1) as xi -> 0.
+  {
+    const TimeBaseGenerator tbg(Params(1.0, 0.4, 0.4));
+    double prev = 0.0;
+    for (double xi : {1e-2, 1e-4, 1e-8, 1e-16, 1e-32}) {
+      const double acc = std::abs(tbg.Acceleration(xi));
+      CHECK(acc > prev * 5.0);  // each step in xi (at least x1e-2) multiplies by >= 100^0.2 = 2.5^2
+      prev = acc;
+    }
+    CHECK(std::isinf(tbg.Acceleration(0.0)));
+  }
+  // Jerk (10): bounded at the ends for beta >= 2/3, unbounded for 1/2 <= beta < 2/3.
+  CHECK(std::isfinite(TimeBaseGenerator(Params(1.0, 0.75, 0.75)).Jerk(1e-300)));
+  CHECK(std::abs(TimeBaseGenerator(Params(1.0, 0.6, 0.6)).Jerk(1e-100)) > 1e10);
+}
+
+TEST_CASE("TBG beta = 1/2 has the elementary solution of section 2.2", "[tbg]") {
+  const double eps = 1e-4;
+  const double theta0 = std::acos(1 - 2 * eps);
+  for (double t_f : {1.0, 5.0}) {
+    const TimeBaseGenerator tbg(Params(t_f, 0.5, 0.5));
+    CHECK(tbg.gamma() == Approx((M_PI - theta0) / t_f).epsilon(1e-13));
+    for (double frac : {0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 0.999}) {
+      const double t = frac * t_f;
+      const double expected = (1 + std::cos(theta0 + tbg.gamma() * t)) / 2;
+      CAPTURE(t_f, t);
+      // ibeta_inv is accurate to a few ulps relative; 1e-12 absolute covers xi ~ 1e-6 at 0.999.
+      CHECK(tbg.XiAt(t) == Approx(expected).epsilon(1e-12).margin(1e-14));
+    }
+  }
+}
+
+TEST_CASE("TBG a(0) values of section 2.3 and behaviour at and after t_f", "[tbg]") {
+  // Arm presets: t_f = 5, p = 8, beta = 0.75; unicycle: t_f = 1, p = 2.
+  const TimeBaseGenerator arm(Params(5.0, 0.75, 0.75));
+  const TimeBaseGenerator uni(Params(1.0, 0.75, 0.75));
+  CHECK(arm.TimeScale(arm.xi0(), 8.0) == Approx(0.01122635).epsilon(1e-6));  // 7 digits printed
+  CHECK(uni.TimeScale(uni.xi0(), 2.0) == Approx(0.01403294).epsilon(1e-6));
+  CHECK(TimeBaseGenerator::VirtualTime(uni.xi0(), 2.0) == Approx(2e-4).epsilon(1e-4));  // ~ p eps
+  // xi is clamped: a negative trial value behaves as 0, never NaN (pitfall 1).
+  CHECK(uni.Rate(-1e-3) == 0.0);
+  CHECK(uni.XiAt(1.0) == 0.0);
+  CHECK(uni.XiAt(1.5) == 0.0);
+  CHECK(uni.XiAt(-1.0) == uni.xi0());
+  const TimeBaseGenerator paper(Params(1.0, 0.75, 0.75, GammaMode::kPaper));
+  CHECK(paper.XiAt(0.95) == 0.0);  // t_c = 0.946064 < 0.95
+  CHECK(paper.XiAt(0.94) > 0.0);
+  // Near t_f, xi ~ ((1 - beta1) gamma tau)^(1/(1 - beta1)) (section 2.3).
+  const double tau = 1e-4;
+  CHECK(uni.XiAt(1.0 - tau) ==
+        Approx(std::pow(0.25 * uni.gamma() * tau, 4.0)).epsilon(1e-3));  // O(xi^(1-beta1)) term
+  // Terminal-hold time t_sw = t_f - I(xi_sw) / gamma (section 2.5): arms, xi_sw = 1e-6.
+  CHECK(arm.TimeAt(1e-6) == Approx(4.909859).epsilon(2e-7));
+  // Complement form c' = gamma (1-c)^beta1 c^beta2 equals -f(xi).
+  CHECK(uni.ComplementRate(0.3) == Approx(-uni.Rate(0.7)).epsilon(1e-15));
+}
+
+TEST_CASE("TBG parameters are validated with the field named", "[tbg]") {
+  auto field = [](TbgParams p) { return p.Validate().field(); };
+  TbgParams p = Params(1.0, 0.75, 0.75);
+  CHECK(p.Validate().ok());
+  for (double bad : {0.0, -1.0, NAN}) {
+    TbgParams q = p; q.t_f = bad; CHECK(field(q) == "t_f");
+  }
+  for (double bad : {0.0, 1.0, -0.1, 1.5}) {
+    TbgParams q = p; q.beta1 = bad; CHECK(field(q) == "beta1");
+    TbgParams r = p; r.beta2 = bad; CHECK(field(r) == "beta2");
+  }
+  for (double bad : {0.0, 0.5, -1e-4}) {
+    TbgParams q = p; q.eps = bad; CHECK(field(q) == "eps");
+  }
+}

@@ -1,0 +1,123 @@
+// The REST client (API.md): thin fetch wrappers plus the pure helpers that shape queries and read
+// problem+json errors (RFC 9457). No DOM; `fetch` is the platform's.
+import { SeriesStore } from './series.js';
+
+export class ApiError extends Error {
+  constructor(status, problem, fallback) {
+    super((problem && (problem.detail || problem.title)) || fallback || `HTTP ${status}`);
+    this.status = status;
+    this.problem = problem || null;
+  }
+
+  // [{pointer, message}] of a problem document (may be empty).
+  get fieldErrors() {
+    return problemFieldErrors(this.problem);
+  }
+}
+
+export function problemFieldErrors(problem) {
+  if (!problem || !Array.isArray(problem.errors)) return [];
+  return problem.errors
+    .filter((e) => e && typeof e === 'object')
+    .map((e) => ({ pointer: String(e.pointer ?? e.field ?? ''), message: String(e.message ?? e.detail ?? 'invalid') }));
+}
+
+// RFC 6901: "/params/q0/2" -> ["params", "q0", "2"].
+export function pointerTokens(pointer) {
+  if (!pointer || pointer === '/') return [];
+  return pointer.replace(/^\//, '').split('/').map((t) => t.replace(/~1/g, '/').replace(/~0/g, '~'));
+}
+
+// The form field a pointer names: "/params/rho_n" -> "params.rho_n", "/params/q0/2" ->
+// "params.q0" (element 2 of a vector field), "/speed" -> "speed", "" -> null (whole request).
+export function fieldForPointer(pointer) {
+  const t = pointerTokens(pointer);
+  if (!t.length) return null;
+  if (t[0] === 'params') return t.length > 1 ? `params.${t[1]}` : 'params';
+  return t[0];
+}
+
+// {scenario: "a", status: "", limit: 20} -> "?scenario=a&limit=20" (empty values dropped).
+export function buildQuery(params) {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(params || {})) {
+    if (v === undefined || v === null || v === '') continue;
+    q.set(k, String(v));
+  }
+  const s = q.toString();
+  return s ? `?${s}` : '';
+}
+
+// Samples in JSON, as the server may shape them: {channels, rows} (rows [t, ...]), or
+// {channels, columns} / {channels, data} (one array per channel), or {t: [...], x: [...]}.
+// channels may be names or {name, unit, description}. Returns a SeriesStore.
+export function parseSamples(doc) {
+  if (!doc || typeof doc !== 'object') throw new Error('samples: not an object');
+  const channels = doc.channels || (doc.meta && doc.meta.channels);
+  if (Array.isArray(channels)) {
+    if (Array.isArray(doc.rows)) return SeriesStore.fromRows(channels, doc.rows);
+    const cols = doc.columns || doc.data;
+    if (Array.isArray(cols)) return SeriesStore.fromColumns(channels, cols);
+    if (cols && typeof cols === 'object') {
+      const names = channels.map((c) => (typeof c === 'string' ? c : c.name));
+      return SeriesStore.fromColumns(channels, names.map((n) => cols[n] || []));
+    }
+  }
+  if (Array.isArray(doc.t)) {
+    const names = ['t', ...Object.keys(doc).filter((k) => k !== 't' && Array.isArray(doc[k]))];
+    return SeriesStore.fromColumns(names, names.map((n) => doc[n]));
+  }
+  throw new Error('samples: unknown layout');
+}
+
+// Events may come as an array or {events: [...]}.
+export function parseEvents(doc) {
+  const list = Array.isArray(doc) ? doc : (doc && Array.isArray(doc.events) ? doc.events : []);
+  return list.map((e) => ({ t: Number(e.t), type: String(e.type), detail: e.detail || '', values: e.values || {} }));
+}
+
+export function parseRunList(doc) {
+  if (Array.isArray(doc)) return { runs: doc, next_cursor: null };
+  return { runs: (doc && (doc.runs || doc.items)) || [], next_cursor: (doc && (doc.next_cursor ?? doc.next)) || null };
+}
+
+export function isFinished(status) {
+  return ['succeeded', 'failed', 'cancelled', 'interrupted'].includes(status);
+}
+
+async function request(method, path, body) {
+  const init = { method, headers: { Accept: 'application/json, application/problem+json' } };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = JSON.stringify(body);
+  }
+  const res = await fetch(path, init);
+  const text = await res.text();
+  let doc = null;
+  if (text) {
+    try {
+      doc = JSON.parse(text);
+    } catch {
+      doc = null;
+    }
+  }
+  if (!res.ok) throw new ApiError(res.status, doc, text.slice(0, 200));
+  return doc;
+}
+
+export const api = {
+  health: () => request('GET', '/api/health'),
+  scenarios: async () => {
+    const doc = await request('GET', '/api/scenarios');
+    return Array.isArray(doc) ? doc : (doc && doc.scenarios) || [];
+  },
+  scenario: (id) => request('GET', `/api/scenarios/${encodeURIComponent(id)}`),
+  submitRun: (req) => request('POST', '/api/runs', req),
+  listRuns: async (filters) => parseRunList(await request('GET', `/api/runs${buildQuery(filters)}`)),
+  run: (id) => request('GET', `/api/runs/${encodeURIComponent(id)}`),
+  samples: async (id) => parseSamples(await request('GET', `/api/runs/${encodeURIComponent(id)}/samples?format=json`)),
+  events: async (id) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`)),
+  cancelRun: (id) => request('POST', `/api/runs/${encodeURIComponent(id)}/cancel`),
+  deleteRun: (id) => request('DELETE', `/api/runs/${encodeURIComponent(id)}`),
+  csvUrl: (id) => `/api/runs/${encodeURIComponent(id)}/samples?format=csv`,
+};

@@ -1,0 +1,246 @@
+// The ball in 3-D (three.js) with a marked surface: a lat/long grid painted in the chart
+// coordinates of ball-plate.md section 2 (north pole N = chart +z, equator and prime meridian
+// drawn bold, the desired contact point Q = (u, v) = (0, 0) = chart +x as a green dot), oriented
+// by R = G(psi) E(u,v)^T. At the target R = R0 puts Q at the bottom, on the red ring that marks
+// the contact with the lower plate. Without WebGL the same picture is drawn on a 2-D canvas.
+import * as THREE from 'three';
+import { chartToRotation, matVec } from '../transforms.js';
+
+const DEG = Math.PI / 180;
+// Mesh -> chart: three's SphereGeometry has its poles on mesh y; chart = P m turns mesh y to
+// chart z (a cyclic permutation, det +1).
+const P = [[0, 0, 1], [1, 0, 0], [0, 1, 0]];
+
+// Colour of the ball's surface at chart latitude u and west longitude v (radians).
+function surfaceColor(u, v) {
+  const lat = u / DEG, lon = v / DEG;
+  const dQ = Math.acos(Math.max(-1, Math.min(1, Math.cos(u) * Math.cos(v))));  // angle from Q
+  if (dQ < 7 * DEG) return [47, 158, 68];          // Q, the desired contact point
+  if (dQ < 8.5 * DEG) return [255, 255, 255];
+  if (lat > 82) return [33, 37, 41];                // N, the chart's north pole
+  if (Math.abs(lat) < 1.2) return [224, 49, 49];    // equator
+  if (Math.abs(lon) < 1.2 / Math.max(0.2, Math.cos(u))) return [25, 113, 194];  // prime meridian v = 0
+  const onGrid = Math.abs(lat - 15 * Math.round(lat / 15)) < 0.6 || Math.abs(lon - 15 * Math.round(lon / 15)) < 0.6 / Math.max(0.2, Math.cos(u));
+  if (onGrid) return [90, 90, 90];
+  const checker = (Math.floor((lat + 90) / 30) + Math.floor((lon + 180) / 30)) % 2;
+  if (u < 0) return checker ? [252, 236, 200] : [240, 214, 160];   // southern hemisphere warm
+  return checker ? [214, 232, 250] : [176, 206, 240];              // northern hemisphere cool
+}
+
+function paintTexture(width = 1024, height = 512) {
+  const canvas = document.createElement('canvas');
+  canvas.width = width;
+  canvas.height = height;
+  const ctx = canvas.getContext('2d');
+  const img = ctx.createImageData(width, height);
+  for (let j = 0; j < height; j++) {
+    const theta = (Math.PI * (j + 0.5)) / height;  // canvas top row = uv.y 1 = mesh +y
+    for (let i = 0; i < width; i++) {
+      const ph = (2 * Math.PI * (i + 0.5)) / width;
+      const m = [-Math.cos(ph) * Math.sin(theta), Math.cos(theta), Math.sin(ph) * Math.sin(theta)];
+      const c = matVec(P, m);
+      const u = Math.asin(Math.max(-1, Math.min(1, c[2])));
+      const v = Math.atan2(-c[1], c[0]);
+      const [r, g, b] = surfaceColor(u, v);
+      const k = 4 * (j * width + i);
+      img.data[k] = r; img.data[k + 1] = g; img.data[k + 2] = b; img.data[k + 3] = 255;
+    }
+  }
+  ctx.putImageData(img, 0, 0);
+  return canvas;
+}
+
+function webglAvailable() {
+  try {
+    const c = document.createElement('canvas');
+    return !!(c.getContext('webgl2') || c.getContext('webgl'));
+  } catch {
+    return false;
+  }
+}
+
+export function createBallView(container) {
+  if (webglAvailable()) {
+    try {
+      return new Ball3D(container);
+    } catch {
+      /* fall through to 2-D */
+    }
+  }
+  return new Ball2D(container);
+}
+
+function caption(container, text) {
+  const c = document.createElement('div');
+  c.className = 'view-caption';
+  c.textContent = text;
+  container.append(c);
+  return c;
+}
+
+class Ball3D {
+  constructor(container) {
+    this.kind = 'webgl';
+    this.container = container;
+    this.canvas = document.createElement('canvas');
+    this.canvas.className = 'world-canvas ball-canvas';
+    this.canvas.setAttribute('role', 'img');
+    this.canvas.setAttribute('aria-label', 'Ball attitude in 3-D');
+    this.canvas.dataset.renderer = 'webgl';
+    container.append(this.canvas);
+    this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red ring: contact');
+    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: true, alpha: true, preserveDrawingBuffer: true });
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(32, 1, 0.1, 50);
+    this.camera.up.set(0, 0, 1);  // ground frame: z up
+    this.camera.position.set(3.2, -3.6, -1.5);
+    this.camera.lookAt(0, 0, -0.25);
+    this.scene.add(new THREE.AmbientLight(0xffffff, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(2, -3, 1);
+    this.scene.add(sun);
+    const texture = new THREE.CanvasTexture(paintTexture());
+    texture.colorSpace = THREE.SRGBColorSpace;
+    texture.anisotropy = 4;
+    const mesh = new THREE.Mesh(new THREE.SphereGeometry(1, 64, 48), new THREE.MeshLambertMaterial({ map: texture }));
+    mesh.matrixAutoUpdate = false;
+    mesh.matrix.set(P[0][0], P[0][1], P[0][2], 0, P[1][0], P[1][1], P[1][2], 0, P[2][0], P[2][1], P[2][2], 0, 0, 0, 0, 1);
+    this.ball = new THREE.Group();
+    this.ball.matrixAutoUpdate = false;
+    this.ball.add(mesh);
+    this.scene.add(this.ball);
+    // the lower plate at z = -rho (rho = 1 here), see-through so the contact point shows
+    const plate = new THREE.Mesh(new THREE.PlaneGeometry(3.2, 3.2), new THREE.MeshBasicMaterial({ color: 0x8d99ae, transparent: true, opacity: 0.18, side: THREE.DoubleSide, depthWrite: false }));
+    plate.position.z = -1.001;
+    this.scene.add(plate);
+    const grid = new THREE.GridHelper(3.2, 8, 0x6c757d, 0xadb5bd);
+    grid.rotation.x = Math.PI / 2;
+    grid.position.z = -1.002;
+    this.scene.add(grid);
+    const ring = new THREE.Mesh(new THREE.RingGeometry(0.1, 0.15, 32), new THREE.MeshBasicMaterial({ color: 0xe03131, side: THREE.DoubleSide }));
+    ring.position.z = -1.004;
+    this.scene.add(ring);
+    const axes = new THREE.Group();
+    const addAxis = (dir, color) => axes.add(new THREE.ArrowHelper(new THREE.Vector3(...dir), new THREE.Vector3(-1.5, -1.5, -1.0), 0.6, color, 0.15, 0.08));
+    addAxis([1, 0, 0], 0xd9480f);
+    addAxis([0, 1, 0], 0x2f9e44);
+    this.scene.add(axes);
+    this.ro = new ResizeObserver(() => this.draw());
+    this.ro.observe(this.canvas);
+    this.setAttitude(0, 0, 0, 0);
+  }
+
+  setAttitude(u, v, psi) {
+    if (![u, v, psi].every(Number.isFinite)) return;
+    const R = chartToRotation(u, v, psi);
+    this.ball.matrix.set(R[0][0], R[0][1], R[0][2], 0, R[1][0], R[1][1], R[1][2], 0, R[2][0], R[2][1], R[2][2], 0, 0, 0, 0, 1);
+    this.ball.matrixWorldNeedsUpdate = true;
+    this.draw();
+  }
+
+  draw() {
+    const r = this.canvas.getBoundingClientRect();
+    const w = Math.max(1, Math.round(r.width));
+    const h = Math.max(1, Math.round(r.height));
+    const dpr = globalThis.devicePixelRatio || 1;
+    if (this.w !== w || this.h !== h) {
+      this.renderer.setPixelRatio(dpr);
+      this.renderer.setSize(w, h, false);
+      this.camera.aspect = w / h;
+      this.camera.updateProjectionMatrix();
+      this.w = w; this.h = h;
+    }
+    this.renderer.render(this.scene, this.camera);
+  }
+
+  destroy() {
+    this.ro.disconnect();
+    this.renderer.dispose();
+    this.canvas.remove();
+    this.caption.remove();
+  }
+}
+
+// The same ball, orthographic, from the same side and below, on a 2-D canvas.
+class Ball2D {
+  constructor(container) {
+    this.kind = '2d';
+    this.canvas = document.createElement('canvas');
+    this.canvas.className = 'world-canvas ball-canvas';
+    this.canvas.setAttribute('role', 'img');
+    this.canvas.setAttribute('aria-label', 'Ball attitude (2-D drawing)');
+    this.canvas.dataset.renderer = '2d';
+    container.append(this.canvas);
+    this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red: contact (2-D fallback)');
+    // view direction (towards the camera) and screen axes, in the ground frame
+    const d = normalize([3.2, -3.6, -1.5]);
+    const right = normalize(cross([0, 0, 1], d));
+    const up = cross(d, right);
+    this.basis = { d, right, up };
+    this.att = [0, 0, 0];
+    this.ro = new ResizeObserver(() => this.draw());
+    this.ro.observe(this.canvas);
+  }
+
+  setAttitude(u, v, psi) {
+    if (![u, v, psi].every(Number.isFinite)) return;
+    this.att = [u, v, psi];
+    this.draw();
+  }
+
+  draw() {
+    const r = this.canvas.getBoundingClientRect();
+    const dpr = globalThis.devicePixelRatio || 1;
+    const W = Math.max(1, Math.round(r.width * dpr)), H = Math.max(1, Math.round(r.height * dpr));
+    if (this.canvas.width !== W || this.canvas.height !== H) { this.canvas.width = W; this.canvas.height = H; }
+    const ctx = this.canvas.getContext('2d');
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const w = W / dpr, h = H / dpr;
+    ctx.clearRect(0, 0, w, h);
+    const rad = Math.min(w, h) * 0.36;
+    const ox = w / 2, oy = h / 2;
+    const R = chartToRotation(...this.att);
+    const { d, right, up } = this.basis;
+    const project = (g) => [ox + rad * dot(g, right), oy - rad * dot(g, up), dot(g, d)];
+    ctx.fillStyle = '#dbe7f5';
+    ctx.strokeStyle = '#495057';
+    ctx.beginPath(); ctx.arc(ox, oy, rad, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+    const curve = (f, n, color, width) => {
+      ctx.strokeStyle = color; ctx.lineWidth = width;
+      ctx.beginPath();
+      let pen = false;
+      for (let k = 0; k <= n; k++) {
+        const [sx, sy, z] = project(matVec(R, f(k / n)));
+        if (z < 0) { pen = false; continue; }
+        if (pen) ctx.lineTo(sx, sy); else ctx.moveTo(sx, sy);
+        pen = true;
+      }
+      ctx.stroke();
+    };
+    const nOf = (u, v) => [Math.cos(u) * Math.cos(v), -Math.cos(u) * Math.sin(v), Math.sin(u)];
+    for (let lat = -75; lat <= 75; lat += 15) if (lat !== 0) curve((s) => nOf(lat * DEG, 2 * Math.PI * s), 90, '#868e96', 0.7);
+    for (let lon = 0; lon < 360; lon += 15) if (lon !== 0) curve((s) => nOf(Math.PI * (s - 0.5), lon * DEG), 60, '#868e96', 0.7);
+    curve((s) => nOf(0, 2 * Math.PI * s), 120, '#e03131', 2);
+    curve((s) => nOf(Math.PI * (s - 0.5), 0), 60, '#1971c2', 2);
+    const dotAt = (g, color, size) => {
+      const [sx, sy, z] = project(g);
+      ctx.globalAlpha = z < 0 ? 0.25 : 1;
+      ctx.fillStyle = color;
+      ctx.beginPath(); ctx.arc(sx, sy, size, 0, 2 * Math.PI); ctx.fill();
+      ctx.globalAlpha = 1;
+    };
+    dotAt([0, 0, -1], '#e03131', 7);             // contact with the lower plate
+    dotAt(matVec(R, [1, 0, 0]), '#2f9e44', 5);   // Q
+    dotAt(matVec(R, [0, 0, 1]), '#212529', 4);   // N
+  }
+
+  destroy() {
+    this.ro.disconnect();
+    this.canvas.remove();
+    this.caption.remove();
+  }
+}
+
+function dot(a, b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+function cross(a, b) { return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]; }
+function normalize(a) { const n = Math.hypot(...a); return a.map((x) => x / n); }
