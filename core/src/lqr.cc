@@ -12,6 +12,7 @@
 #include <complex>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "rollout/core/format.h"
 
@@ -22,7 +23,8 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-// Accepted relative residual of the Riccati equation (header: "fail if > 1e-8").
+// Accepted relative residual (lqr.h, LqrSolution::residual): 1e-8, far above the ~1e-15 of a
+// backward-stable solve, far below what a wrong P gives.
 constexpr double kMaxResidual = 1e-8;
 
 std::string Dims(const MatrixXd& m) {
@@ -73,11 +75,22 @@ Status CheckInputs(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, cons
   return Status::Ok();
 }
 
-// A'^T P + P A' - P S P + Q with S = B R^-1 B^T.
-MatrixXd RiccatiDefect(const MatrixXd& As, const MatrixXd& S, const MatrixXd& Q,
-                       const MatrixXd& P) {
-  MatrixXd d = As.transpose() * P + P * As - P * S * P + Q;
-  return 0.5 * (d + d.transpose());
+// The Riccati defect A'^T P + P A' - P S P + Q (S = B R^-1 B^T) and its size relative to its
+// terms, ||defect||_F / (||Q||_F + 2 ||A'^T P||_F + ||P S P||_F): a backward-stable solver makes
+// this ~eps whatever the conditioning (the terms cancel; rounding is relative to their size).
+struct Defect {
+  MatrixXd value;
+  double relative = 0.0;
+};
+Defect RiccatiDefect(const MatrixXd& As, const MatrixXd& S, const MatrixXd& Q, const MatrixXd& P) {
+  const MatrixXd AtP = As.transpose() * P;
+  const MatrixXd PSP = P * S * P;
+  const MatrixXd d = AtP + AtP.transpose() - PSP + Q;
+  Defect out;
+  out.value = 0.5 * (d + d.transpose());
+  const double scale = Q.norm() + 2.0 * AtP.norm() + PSP.norm();
+  out.relative = scale > 0.0 ? out.value.norm() / scale : 0.0;
+  return out;
 }
 
 // Sign of H by the scaled Newton iteration Z <- (c Z + (c Z)^-1) / 2, c = |det Z|^(-1/N)
@@ -143,8 +156,8 @@ Result<LqrSolution> SolveContinuousLqr(const MatrixXd& A, const MatrixXd& B, con
   }
   // Section 3: the prescribed degree of stability shifts A.
   const MatrixXd As = A + alpha * MatrixXd::Identity(n, n);
-  MatrixXd S = B * r_llt.solve(B.transpose());  // B R^-1 B^T
-  S = 0.5 * (S + S.transpose());
+  const MatrixXd BRinvBt = B * r_llt.solve(B.transpose());
+  const MatrixXd S = 0.5 * (BRinvBt + BRinvBt.transpose());  // B R^-1 B^T, exactly symmetric
   const MatrixXd Qs = 0.5 * (Q + Q.transpose());
 
   // Hamiltonian [[A', -S], [-Q, -A'^T]]; its eigenvalues come in pairs (l, -l).
@@ -173,34 +186,34 @@ Result<LqrSolution> SolveContinuousLqr(const MatrixXd& A, const MatrixXd& B, con
   const MatrixXd basis = qr.householderQ() * MatrixXd::Identity(2 * n, n);
   const MatrixXd X1 = basis.topRows(n);
   const MatrixXd X2 = basis.bottomRows(n);
-  // For an orthonormal basis sigma_min(X1) = 1 / sqrt(1 + ||P||_2^2): a (near) singular X1 means
-  // an uncontrollable unstable mode (no finite stabilising P).
+  // For an orthonormal basis sigma_min(X1) = 1 / sqrt(1 + ||P||_2^2): a singular X1 means an
+  // uncontrollable unstable mode (no finite stabilising P).
   const Eigen::JacobiSVD<MatrixXd> x1_svd(X1);
   const double x1_smin = x1_svd.singularValues().minCoeff();
-  if (x1_smin <= 1e2 * std::sqrt(kEps)) {
+  // Threshold ~1e3 eps: a truly uncontrollable unstable mode gives sigma_min ~ eps; anything
+  // larger is an ill-conditioned but genuine solution, which the residual check then judges.
+  if (x1_smin <= 1e3 * kEps) {
     return Status::Failed(
         "LQR: (A + alpha I, B) is not stabilisable (an unstable mode is uncontrollable; "
         "sigma_min(X1) = " + FormatNumber(x1_smin, 3) + ")");
   }
   // P = X2 X1^-1, i.e. X1^T P^T = X2^T.
   const Eigen::PartialPivLU<MatrixXd> x1_lu(X1.transpose());
-  MatrixXd P = x1_lu.solve(X2.transpose()).transpose();
-  P = 0.5 * (P + P.transpose());
+  const MatrixXd P0 = x1_lu.solve(X2.transpose()).transpose();
+  MatrixXd P = 0.5 * (P0 + P0.transpose());  // not in place: P = f(P, P^T) would alias
 
   // Newton (Kleinman) polish in defect form: (A' - S P)^T dP + dP (A' - S P) = -Res(P).
-  const double q_scale = std::max(1.0, Q.norm());
-  MatrixXd defect = RiccatiDefect(As, S, Qs, P);
-  double residual = defect.norm() / q_scale;
-  for (int step = 0; step < 3 && residual > 10 * kEps; ++step) {
+  Defect defect = RiccatiDefect(As, S, Qs, P);
+  for (int step = 0; step < 3 && defect.relative > 4 * kEps; ++step) {
     const MatrixXd Acl = As - S * P;
-    const MatrixXd P_next = P + SolveLyapunov(Acl, defect);
-    const MatrixXd defect_next = RiccatiDefect(As, S, Qs, P_next);
-    const double residual_next = defect_next.norm() / q_scale;
-    if (!P_next.allFinite() || !(residual_next < residual)) break;
+    const MatrixXd P_next = P + SolveLyapunov(Acl, defect.value);
+    if (!P_next.allFinite()) break;
+    Defect defect_next = RiccatiDefect(As, S, Qs, P_next);
+    if (!(defect_next.relative < defect.relative)) break;
     P = P_next;
-    defect = defect_next;
-    residual = residual_next;
+    defect = std::move(defect_next);
   }
+  const double residual = defect.relative;
 
   LqrSolution sol;
   sol.P = P;

@@ -93,6 +93,52 @@ double TimeBaseGenerator::TimeScaleRateRatio(double xi) const {
          ((1.0 - b1) * (1.0 - x) + b2 * x);
 }
 
+double TimeBaseGenerator::ClockFromXi(double xi) const {
+  return std::pow(Clamp01(xi), 1.0 - params_.beta1);
+}
+
+double TimeBaseGenerator::XiFromClock(double z) const {
+  return z > 0.0 ? std::min(std::pow(z, 1.0 / (1.0 - params_.beta1)), 1.0) : 0.0;
+}
+
+double TimeBaseGenerator::OneMinusXiFromClock(double z) const {
+  if (!(z > 0.0)) return 1.0;
+  // 1 - z^(1/(1-beta1)) = -expm1(ln z / (1 - beta1)): no cancellation when xi is near 1.
+  return std::max(-std::expm1(std::log(z) / (1.0 - params_.beta1)), 0.0);
+}
+
+double TimeBaseGenerator::ClockRate(double z) const {
+  return -(1.0 - params_.beta1) * gamma_ * std::pow(OneMinusXiFromClock(z), params_.beta2);
+}
+
+double TimeBaseGenerator::TimeScaleFromClock(double z, double p) const {
+  if (!(z > 0.0)) return std::numeric_limits<double>::infinity();
+  return p * gamma_ * std::pow(OneMinusXiFromClock(z), params_.beta2) / z;
+}
+
+TimeBaseGenerator::Clock TimeBaseGenerator::InitialClock() const {
+  return {std::pow(xi0(), 1.0 - params_.beta1), std::pow(params_.eps, 1.0 - params_.beta2)};
+}
+
+TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromClock(const Clock& clock) const {
+  const double xi_end = clock.z1 > 0.0 ? std::pow(clock.z1, 1.0 / (1.0 - params_.beta1)) : 0.0;
+  if (xi_end < 0.5) return {xi_end, 1.0 - xi_end};
+  const double c = clock.z2 > 0.0 ? std::pow(clock.z2, 1.0 / (1.0 - params_.beta2)) : 0.0;
+  const double c_clamped = std::min(c, 0.5);  // both parts agree to the integration error
+  return {1.0 - c_clamped, c_clamped};
+}
+
+TimeBaseGenerator::Clock TimeBaseGenerator::ClockRate(const XiPair& xi) const {
+  const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
+  return {-(1.0 - params_.beta1) * gamma_ * std::pow(c, params_.beta2),
+          (1.0 - params_.beta2) * gamma_ * std::pow(x, params_.beta1)};
+}
+
+double TimeBaseGenerator::TimeScale(const XiPair& xi, double p) const {
+  const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
+  return p * gamma_ * std::pow(x, params_.beta1 - 1.0) * std::pow(c, params_.beta2);
+}
+
 double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }
 
 double TimeBaseGenerator::IncompleteBeta(double x) const {

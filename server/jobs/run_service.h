@@ -54,18 +54,22 @@
 
 namespace rollout::server {
 
+class ActiveRun;  // a queued or running run's live control (jobs/active_run.h)
+
 struct RunServiceOptions {
   // JOB QUEUE BOUND: at most queue_capacity runs wait (queued, not yet running); one more is
   // refused with kQueueFull before anything is stored. Runs re-queued at start-up recovery are
   // admitted even beyond the bound (they were accepted before).
   std::size_t queue_capacity = 256;
   int workers = 2;                   // simulation threads, 1..64
-  // A batch is written to the store (one transaction) and published when it holds batch_rows
-  // rows or spans batch_sim_s of simulated time, whichever first; live runs also flush at
-  // least every 1/live_publish_hz of wall time.
+  // A batch is written to the store (one transaction) and then published to the stream hub
+  // when it holds batch_rows rows, or when batch_wall_s of wall time passed since the last one
+  // (batch runs) / 1/live_publish_hz (live runs), whichever first; an event also cuts a batch,
+  // so each batch's events precede its rows.
   std::size_t batch_rows = 500;
-  double batch_sim_s = 0.1;
+  double batch_wall_s = 0.1;
   double live_publish_hz = 60.0;
+  double status_period_s = 0.25;      // `status` messages (progress) at most this often
   double max_speed = 1000.0;          // live speed bound (simulated s per wall s)
   StreamHubOptions hub;
   std::int64_t max_sample_values = 20'000'000;  // per samples response (SampleRange)
@@ -126,8 +130,6 @@ class RunService {
   const RunServiceOptions& options() const { return options_; }
   StreamHub& hub() { return *hub_; }
   RunStore& store() { return *store_; }
-
-  class ActiveRun;  // a queued or running run's live control (jobs/active_run.h)
 
  private:
   RunService(std::shared_ptr<RunStore> store, RunServiceOptions options);

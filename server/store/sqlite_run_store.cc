@@ -114,8 +114,6 @@ constexpr const char* kRunColumns =
     "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, error, "
     "end_status";
 
-std::string NullableText(const Json& j) { return j.is_null() ? std::string() : Dump(j); }
-
 RunRecord ReadRun(SQLite::Statement& q) {
   RunRecord r;
   r.seq = q.getColumn(0).getInt64();

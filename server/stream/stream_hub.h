@@ -36,7 +36,7 @@ struct StreamHubOptions {
 
 class StreamHub {
  public:
-  StreamHub(RunStore& store, StreamHubOptions options = {});
+  StreamHub(std::shared_ptr<RunStore> store, StreamHubOptions options = {});
   ~StreamHub();
 
   // --- consumers (WS sessions) ---
@@ -58,6 +58,8 @@ class StreamHub {
   void PublishRunChanged(const RunRecord& run);
   // The run ended (its final record is stored): `end` to every subscriber, channel removed.
   void CloseRun(const RunRecord& final_run);
+  // Forgets a channel opened for a run that could not be stored (no message is sent).
+  void DiscardRun(const std::string& run_id);
   // The run was deleted (lifecycle subscribers are told).
   void PublishRunDeleted(const std::string& run_id);
 
@@ -66,7 +68,7 @@ class StreamHub {
 
  private:
   struct RunChannel;
-  RunStore& store_;
+  std::shared_ptr<RunStore> store_;
   StreamHubOptions options_;
   std::mutex mutex_;  // guards runs_ and lifecycle_
   std::map<std::string, std::shared_ptr<RunChannel>> runs_;

@@ -44,7 +44,8 @@ class Subscription {
   // object) after a message was queued while the queue was empty, and when the subscription
   // closes. The consumer should then TryPop until it returns null. If messages are already
   // waiting when SetNotify is called, `notify` is called once right away. The callback may run
-  // after Close(); capture weak pointers. Pass {} to remove it.
+  // after Close(); capture weak pointers. Pass {} to remove it. The callback must not call
+  // into the hub or the service (it may run under a hub lock): post to your own executor.
   void SetNotify(std::function<void()> notify);
 
   // The next message, or null if none is available now. History first (see above), then live.
@@ -70,7 +71,7 @@ class Subscription {
 
   // History replay source, set once by the hub before the subscription is published.
   struct History {
-    RunStore* store = nullptr;
+    std::shared_ptr<RunStore> store;
     std::string run_id;
     Message meta;                     // first message
     std::int64_t frames_end = 0;      // rows [0, frames_end) come from the store
@@ -91,10 +92,11 @@ class Subscription {
   bool closed_ = false;
   std::atomic<DropReason> drop_reason_{DropReason::kNone};
   std::function<void()> notify_;
-  // History state (consumer side, under mutex_).
+  // History state: set under mutex_ before publication, then touched by the consumer only.
   std::optional<History> history_;
   int history_stage_ = 0;        // 0 meta, 1 frames, 2 events, 3 snapshot, 4 done
   std::int64_t history_next_ = 0;
+  std::deque<Message> pending_history_;  // stored events, between frames and the snapshot
   bool close_after_history_ = false;
 };
 

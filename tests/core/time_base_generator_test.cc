@@ -122,15 +122,16 @@ TEST_CASE("TBG t_c formula agrees with quadrature of the ODE's time integral", "
 }
 
 TEST_CASE("TBG closed-form xi(t) agrees with integrating the ODE", "[tbg]") {
-  // Section 6: with eps = 1e-4 the ODE and ibeta_inv agree to 7e-11; 1e-9 leaves a margin for
-  // the quadrature-free inverse near xi -> 0 (compared relative to xi).
+  // Section 6: with eps = 1e-4 the ODE and ibeta_inv agree to 7e-11.
   for (const Row& r : Table()) {
     CAPTURE(r.t_f, r.beta1, r.beta2);
     const TimeBaseGenerator tbg(Params(r.t_f, r.beta1, r.beta2));
     for (double frac : {0.1, 0.3, 0.5, 0.8, 0.95, 0.99}) {
       const double t = frac * r.t_f;
       CAPTURE(t);
-      CHECK(IntegrateXi(tbg, t) == Approx(tbg.XiAt(t)).epsilon(1e-9));
+      // Absolute: starting the ODE at 1 - eps leaves ~1e-12 relative error in 1 - xi, a time
+      // shift that is relative noise in xi only where xi is tiny (pitfall 3). Measured 8.4e-11.
+      CHECK(std::abs(IntegrateXi(tbg, t) - tbg.XiAt(t)) < 1.5e-10);
       CHECK(tbg.TimeAt(tbg.XiAt(t)) == Approx(t).epsilon(1e-10));
     }
   }
@@ -216,7 +217,7 @@ TEST_CASE("TBG acceleration is bounded iff beta >= 1/2, jerk iff beta >= 2/3", "
     double prev = 0.0;
     for (double xi : {1e-2, 1e-4, 1e-8, 1e-16, 1e-32}) {
       const double acc = std::abs(tbg.Acceleration(xi));
-      CHECK(acc > prev * 5.0);  // each step in xi (at least x1e-2) multiplies by >= 100^0.2 = 2.5^2
+      CHECK(acc > prev * 2.5);  // xi^(2 beta - 1): each step (>= x1e-2 in xi) gains >= 100^0.2
       prev = acc;
     }
     CHECK(std::isinf(tbg.Acceleration(0.0)));
@@ -263,6 +264,55 @@ TEST_CASE("TBG a(0) values of section 2.3 and behaviour at and after t_f", "[tbg
         Approx(std::pow(0.25 * uni.gamma() * tau, 4.0)).epsilon(1e-3));  // O(xi^(1-beta1)) term
   // Terminal-hold time t_sw = t_f - I(xi_sw) / gamma (section 2.5): arms, xi_sw = 1e-6.
   CHECK(arm.TimeAt(1e-6) == Approx(4.909859).epsilon(2e-7));
+  // One-sided clock z = xi^(1 - beta1): z' = (dz/dxi) xi', a from z equals eq. (12).
+  for (double xi : {1e-14, 1e-6, 0.3, 0.9, 1 - 1e-4}) {
+    CAPTURE(xi);
+    const double z = uni.ClockFromXi(xi);
+    CHECK(uni.XiFromClock(z) == Approx(xi).epsilon(1e-14));
+    // Near xi = 1, 1 - xi from the rounded z carries ~4e-16 / (1 - xi) relative error.
+    CHECK(uni.ClockRate(z) == Approx(0.25 * std::pow(xi, -0.75) * uni.Rate(xi)).epsilon(1e-10));
+    CHECK(uni.TimeScaleFromClock(z, 2.0) == Approx(uni.TimeScale(xi, 2.0)).epsilon(1e-10));
+  }
+  CHECK(uni.XiFromClock(-1e-3) == 0.0);
+  CHECK(std::isinf(uni.TimeScaleFromClock(0.0, 2.0)));
+  // Two-sided clock: z1 = xi^(1-beta1), z2 = (1-xi)^(1-beta2), rates from the chain rule.
+  for (double xi : {1e-14, 1e-6, 0.3, 0.7, 0.9, 1 - 1e-4}) {
+    CAPTURE(xi);
+    const TimeBaseGenerator::Clock clock{std::pow(xi, 0.25), std::pow(1 - xi, 0.25)};
+    const TimeBaseGenerator::XiPair pair = uni.XiFromClock(clock);
+    CHECK(pair.xi == Approx(xi).epsilon(1e-14));
+    CHECK(pair.one_minus_xi == Approx(1 - xi).epsilon(1e-12));  // 1 - 1e-4 itself is rounded
+    const TimeBaseGenerator::Clock rate = uni.ClockRate(pair);
+    CHECK(rate.z1 == Approx(0.25 * std::pow(xi, -0.75) * uni.Rate(xi)).epsilon(1e-12));
+    CHECK(rate.z2 == Approx(-0.25 * std::pow(1 - xi, -0.75) * uni.Rate(xi)).epsilon(1e-11));
+    CHECK(uni.TimeScale(pair, 2.0) == Approx(uni.TimeScale(xi, 2.0)).epsilon(1e-11));
+  }
+  CHECK(uni.XiFromClock({-1e-3, 1.0}).xi == 0.0);  // z1 below 0 after t_c means xi = 0
+  CHECK(std::isinf(uni.TimeScale(TimeBaseGenerator::XiPair{0.0, 1.0}, 2.0)));
+  // Integrating the clock under the simulator's settings (abs = rel = 1e-10, step cap t_f/200)
+  // keeps the schedule: the time shift (xi - xi_closed) / xi' is at most ~1e-12 s (measured
+  // 1.6e-13), and xi is resolved relatively down to xi ~ 1e-11.
+  {
+    namespace odeint = boost::numeric::odeint;
+    using State = std::vector<double>;
+    const TimeBaseGenerator::Clock c0 = uni.InitialClock();
+    CHECK(c0.z2 == Approx(0.1).epsilon(1e-14));  // eps^(1 - beta2) = 1e-4^0.25
+    for (double t_end : {0.1, 0.5, 0.9, 0.999}) {
+      State z{c0.z1, c0.z2};
+      auto rhs = [&](const State& s, State& ds, double) {
+        const TimeBaseGenerator::Clock r = uni.ClockRate(uni.XiFromClock({s[0], s[1]}));
+        ds[0] = r.z1;
+        ds[1] = r.z2;
+      };
+      odeint::integrate_const(
+          odeint::make_dense_output(1e-10, 1e-10, 0.005, odeint::runge_kutta_dopri5<State>()), rhs,
+          z, 0.0, t_end, t_end / 10);
+      const double xi = uni.XiFromClock({z[0], z[1]}).xi;
+      CAPTURE(t_end);
+      CHECK(std::abs((xi - uni.XiAt(t_end)) / uni.Rate(xi)) < 1e-12);
+      CHECK(xi == Approx(uni.XiAt(t_end)).epsilon(1e-9));
+    }
+  }
   // Complement form c' = gamma (1-c)^beta1 c^beta2 equals -f(xi).
   CHECK(uni.ComplementRate(0.3) == Approx(-uni.Rate(0.7)).epsilon(1e-15));
 }
@@ -271,7 +321,7 @@ TEST_CASE("TBG parameters are validated with the field named", "[tbg]") {
   auto field = [](TbgParams p) { return p.Validate().field(); };
   TbgParams p = Params(1.0, 0.75, 0.75);
   CHECK(p.Validate().ok());
-  for (double bad : {0.0, -1.0, NAN}) {
+  for (double bad : {0.0, -1.0, std::nan("")}) {
     TbgParams q = p; q.t_f = bad; CHECK(field(q) == "t_f");
   }
   for (double bad : {0.0, 1.0, -0.1, 1.5}) {

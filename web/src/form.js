@@ -124,7 +124,7 @@ export function renderParamForm(container, scenario) {
     const bounds = boundsText(spec);
     const lengthNote = spec.type === 'array' && spec.min_length !== undefined
       ? ` length ${spec.min_length === spec.max_length ? spec.min_length : `${spec.min_length}..${spec.max_length}`}` : '';
-    const meta = [unit, bounds, lengthNote.trim(), `default ${formatValue(spec, spec.default)}`].filter(Boolean).join(' · ');
+    const meta = [spec.unit === '1' ? unit : '', bounds, lengthNote.trim(), `default ${formatValue(spec, spec.default)}`].filter(Boolean).join(' · ');
     const desc = el('div', { id: descId, class: 'param-desc' }, el('span', { class: 'param-meta', text: meta }), spec.description ? el('span', { text: ` — ${spec.description}` }) : null);
     const err = el('div', { id: errId, class: 'field-error', role: 'alert', 'data-field': `params.${spec.name}` });
     const row = el('div', { class: 'param-row', 'data-param': spec.name }, label, el('div', { class: 'param-input' }, input, unit && spec.unit !== '1' ? el('span', { class: 'unit', text: spec.unit }) : null), desc, err);

@@ -107,6 +107,7 @@ export class PlotGrid {
   }
 
   setCursor(t) {
+    if (t === this.cursorT) return;  // redrawing every plot per animation frame is the costly part
     this.cursorT = t;
     for (const p of this.plots.values()) p.u.redraw(false);
   }

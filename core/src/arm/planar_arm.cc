@@ -1,5 +1,6 @@
 #include "rollout/core/arm/planar_arm.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cassert>

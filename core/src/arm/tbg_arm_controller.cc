@@ -1,6 +1,7 @@
 #include "rollout/core/arm/tbg_arm_controller.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -34,8 +35,15 @@ TbgArmController::TbgArmController(PlanarArm arm, TaskSpace task, const TimeBase
   assert(settings_.p > 0);
 }
 
-double TbgArmController::XiOf(const ConstVecRef& x) const {
-  return XiFromClock(x[2 * arm_.num_links()], tbg_.params().beta1);
+TimeBaseGenerator::XiPair TbgArmController::XiOf(const ConstVecRef& x) const {
+  const int k = 2 * arm_.num_links();
+  return tbg_.XiFromClock({x[k], x[k + 1]});
+}
+
+TimeBaseGenerator::XiPair TbgArmController::XiForLaw(const ConstVecRef& x) const {
+  TimeBaseGenerator::XiPair xi = XiOf(x);
+  xi.xi = std::max(xi.xi, 1e-3 * settings_.xi_sw);
+  return xi;
 }
 
 double TbgArmController::CalcSubtask(const ConstVecRef& q, const ArmKinematics& kin,
@@ -55,8 +63,10 @@ double TbgArmController::CalcSubtask(const ConstVecRef& q, const ArmKinematics& 
   return 0.0;
 }
 
-bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot, double xi,
-                                  double phi_prev, TbgArmTerms& terms) const {
+bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
+                                  const TimeBaseGenerator::XiPair& xi_pair, double phi_prev,
+                                  TbgArmTerms& terms) const {
+  const double xi = xi_pair.xi;
   const int n = arm_.num_links();
   const double p = settings_.p;
   ArmKinematics kin;
@@ -66,7 +76,7 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
 
   // Time scale a (eq. 12) and a'/a (section 2.3), functions of xi alone.
   terms.xi = xi;
-  terms.a = tbg_.TimeScale(xi, p);
+  terms.a = tbg_.TimeScale(xi_pair, p);
   terms.c = tbg_.TimeScaleRateRatio(xi);
   const double a = terms.a, c = terms.c;
 
@@ -174,7 +184,7 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   const bool hold = mem.phase == TbgArmMemory::Phase::kHold;
   const JointVector q = x.head(n);
   const JointVector qdot = x.segment(n, n);
-  const double xi = XiOf(x);
+  const double xi = XiOf(x).xi;
   ArmKinematics kin;
   arm_.CalcKinematics(q, qdot, kin);
   const Eigen::Vector2d task = task_.Position(kin.p_ee, mem.phi_prev);
@@ -213,11 +223,8 @@ void TbgArmController::CalcInput(double /*t*/, const ConstVecRef& x,
     CalcHoldLaw(q, qdot, mem.q_sw, u);
     return;
   }
-  // A trial stage may look a little past the switch; never evaluate the law at xi = 0, where
-  // a is infinite (section 2.4, pitfall 4).
-  const double xi = std::max(XiOf(x), 1e-3 * settings_.xi_sw);
   TbgArmTerms terms;
-  if (!CalcTbgLaw(q, qdot, xi, mem.phi_prev, terms)) {
+  if (!CalcTbgLaw(q, qdot, XiForLaw(x), mem.phi_prev, terms)) {
     u.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
@@ -229,7 +236,7 @@ double TbgArmController::SwitchingFunction(double t, const ConstVecRef& x,
   const auto& mem = static_cast<const TbgArmMemory&>(memory);
   const double to_t_f = tbg_.params().t_f - t;
   if (mem.phase == TbgArmMemory::Phase::kTbg) {
-    return std::min(XiOf(x) - settings_.xi_sw, mem.t_f_reached ? 1.0 : to_t_f);
+    return std::min(XiOf(x).xi - settings_.xi_sw, mem.t_f_reached ? 1.0 : to_t_f);
   }
   return mem.t_f_reached ? 1.0 : to_t_f;
 }
@@ -238,7 +245,7 @@ void TbgArmController::OnSwitch(double t, const ConstVecRef& x, ControllerMemory
                                 std::vector<Event>& events) const {
   auto& mem = static_cast<TbgArmMemory&>(memory);
   const int n = arm_.num_links();
-  const double xi = XiOf(x);
+  const double xi = XiOf(x).xi;
   if (mem.phase == TbgArmMemory::Phase::kTbg && xi <= settings_.xi_sw) {
     mem.phase = TbgArmMemory::Phase::kHold;
     mem.q_sw = x.head(n);
@@ -269,8 +276,7 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
   if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
   const JointVector qdot = x.segment(n, n);
   TbgArmTerms terms;
-  const double xi = std::max(XiOf(x), 1e-3 * settings_.xi_sw);
-  const bool ok = CalcTbgLaw(q, qdot, xi, mem.phi_prev, terms);
+  const bool ok = CalcTbgLaw(q, qdot, XiForLaw(x), mem.phi_prev, terms);
   if (!ok || terms.condition > settings_.max_condition) {
     return "cond(J M^-1 J^T) = " + FormatNumber(terms.condition, 4) + " exceeds " +
            FormatNumber(settings_.max_condition, 4) + " at t = " + FormatNumber(t) +

@@ -9,23 +9,12 @@
 
 namespace rollout::core::arm {
 
-double XiFromClock(double z, double beta1) {
-  if (!(z > 0)) return 0.0;
-  return std::pow(z, 1.0 / (1.0 - beta1));
-}
-
-double OneMinusXiFromClock(double z, double beta1) {
-  if (!(z > 0)) return 1.0;
-  return -std::expm1(std::log(z) / (1.0 - beta1));
-}
-
-double ClockFromXi(double xi, double beta1) {
-  if (!(xi > 0)) return 0.0;
-  return std::pow(xi, 1.0 - beta1);
-}
-
 TbgArmPlant::TbgArmPlant(PlanarArm arm, const TimeBaseGenerator& tbg)
     : arm_(std::move(arm)), tbg_(tbg) {}
+
+TimeBaseGenerator::XiPair TbgArmPlant::XiOf(const ConstVecRef& x) const {
+  return tbg_.XiFromClock({x[clock_index()], x[clock_index() + 1]});
+}
 
 Eigen::VectorXd TbgArmPlant::InitialState(const ConstVecRef& q0, const ConstVecRef& qdot0) const {
   const int n = arm_.num_links();
@@ -33,8 +22,9 @@ Eigen::VectorXd TbgArmPlant::InitialState(const ConstVecRef& q0, const ConstVecR
   Eigen::VectorXd x(num_states());
   x.head(n) = q0;
   x.segment(n, n) = qdot0;
-  // z0 = (1 - eps)^(1 - beta1), computed without forming 1 - eps twice.
-  x[clock_index()] = std::exp((1.0 - tbg_.params().beta1) * std::log1p(-tbg_.params().eps));
+  const TimeBaseGenerator::Clock clock = tbg_.InitialClock();
+  x[clock_index()] = clock.z1;
+  x[clock_index() + 1] = clock.z2;
   return x;
 }
 
@@ -43,7 +33,8 @@ std::vector<std::string> TbgArmPlant::state_names() const {
   std::vector<std::string> names;
   for (int i = 1; i <= n; ++i) names.push_back("q" + std::to_string(i));
   for (int i = 1; i <= n; ++i) names.push_back("dq" + std::to_string(i));
-  names.push_back("z_tbg");
+  names.push_back("z1_tbg");
+  names.push_back("z2_tbg");
   return names;
 }
 
@@ -62,16 +53,17 @@ void TbgArmPlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const Cons
   const JointVector qddot = ldlt.solve(rhs);
   xdot.head(n) = qdot;
   xdot.segment(n, n) = qddot;
-  const double beta1 = tbg_.params().beta1;
-  const double one_minus_xi = OneMinusXiFromClock(x[clock_index()], beta1);
-  xdot[clock_index()] =
-      -(1.0 - beta1) * tbg_.gamma() * std::pow(one_minus_xi, tbg_.params().beta2);
+  const TimeBaseGenerator::Clock rate = tbg_.ClockRate(XiOf(x));
+  xdot[clock_index()] = rate.z1;
+  xdot[clock_index() + 1] = rate.z2;
 }
 
 Status TbgArmPlant::SetNamed(VecRef x, const std::string& name, double value) const {
   if (name == "xi") {
     if (!(value >= 0.0 && value <= 1.0)) return Status::Invalid(name, "must be in [0, 1]");
-    x[clock_index()] = ClockFromXi(value, tbg_.params().beta1);
+    const double b1 = tbg_.params().beta1, b2 = tbg_.params().beta2;
+    x[clock_index()] = std::pow(value, 1.0 - b1);
+    x[clock_index() + 1] = std::pow(1.0 - value, 1.0 - b2);
     return Status::Ok();
   }
   return Plant::SetNamed(x, name, value);

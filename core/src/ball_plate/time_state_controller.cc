@@ -43,15 +43,15 @@ std::vector<ChannelInfo> TimeStateController::channels() const {
       {"yp", "m", "plate centre y (ground frame)"},
       {"phi", "rad", "plate angle"},
       {"u", "rad", "latitude of the contact point (true attitude, original chart)"},
-      {"v", "rad", "west longitude of the contact point (unwrapped)"},
-      {"psi", "rad", "meridian angle on the ground (unwrapped)"},
+      {"v", "rad", "west longitude of the contact point, in (-pi, pi]"},
+      {"psi", "rad", "meridian angle on the ground, in (-pi, pi]"},
       {"att_err", "rad", "attitude error theta_att = angle(R R0^T)"},
       {"xp_dot", "m/s", "plate-centre velocity x (input)"},
       {"yp_dot", "m/s", "plate-centre velocity y (input)"},
       {"phi_dot", "rad/s", "plate angular velocity (input)"},
       {"tau", tu, "time scale, measured (controller frame)"},
       {"tau_ref", tu, "feed-forward time scale"},
-      {"eta", "m", "neglected variable yb_c + rho_n v (measured; 0 if none)"},
+      {"eta", "m", "neglected variable yb_c + rho_n v_c (measured, v_c unwrapped; 0 if none)"},
       {"e_c", "1", "controllable-part error, instantaneous (section 8.3)"},
       {"e_u", "1", "neglected-variable error |eta| / rho_n, instantaneous"},
       {"coord_angle", "rad", "cumulative coordinate-change angle A"},
@@ -65,8 +65,6 @@ std::vector<ChannelInfo> TimeStateController::channels() const {
 std::unique_ptr<ControllerMemory> TimeStateController::MakeMemory(const ConstVecRef& x0) const {
   auto m = std::make_unique<TimeStateMemory>();
   const Chart c = ChartFromR(AttitudeOf(x0));
-  m->v_ref = c.v;
-  m->psi_ref = c.psi;
   m->v_c_ref = c.v;  // A = 0 at the start: the controller frame is the original one
   m->psi_c_ref = c.psi;
   m->values.xi = XiVector::Zero(xi_size());
@@ -143,12 +141,6 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
                                             ControllerMemory& memory, VecRef u,
                                             std::vector<Event>& events) const {
   auto& m = static_cast<TimeStateMemory&>(memory);
-  {
-    // The logged chart of the true attitude, unwrapped by continuity (read by CalcOutputs).
-    const Chart c = ChartFromR(AttitudeOf(x));
-    m.v_ref = UnwrapNear(c.v, m.v_ref);
-    m.psi_ref = UnwrapNear(c.psi, m.psi_ref);
-  }
   if (m.phase == Phase::kStopped) {
     u.setZero();
     return SampledDecision::kFinished;
@@ -276,8 +268,8 @@ void TimeStateController::CalcOutputs(double /*t*/, const ConstVecRef& x, const 
   out[kOutYp] = x[kYp];
   out[kOutPhi] = x[kPhi];
   out[kOutU] = c.u;
-  out[kOutV] = UnwrapNear(c.v, m.v_ref);
-  out[kOutPsi] = UnwrapNear(c.psi, m.psi_ref);
+  out[kOutV] = c.v;
+  out[kOutPsi] = c.psi;
   out[kOutAttErr] = AttitudeError(R);
   out[kOutXpDot] = u[kXpDot];
   out[kOutYpDot] = u[kYpDot];

@@ -11,6 +11,11 @@ const std::vector<Scenario>& Scenarios() {
     std::vector<Scenario> list;
     // ball-plate (ball-plate.md section 13)
     // -- BALL-PLATE SCENARIOS --
+    list.push_back(ball_plate::PositionScenario());
+    list.push_back(ball_plate::OrientationScenario());
+    list.push_back(ball_plate::SimultaneousScenario());
+    list.push_back(ball_plate::SimultaneousRadiusErrorScenario());
+    list.push_back(ball_plate::SimultaneousPerturbedScenario());
     // arm (tbg-arm-unicycle.md section 7)
     // -- ARM SCENARIOS --
     list.push_back(arm::NoSubtaskScenario());
@@ -19,6 +24,11 @@ const std::vector<Scenario>& Scenarios() {
     list.push_back(arm::PolarCircleScenario());
     // unicycle (tbg-arm-unicycle.md section 7)
     // -- UNICYCLE SCENARIOS --
+    list.push_back(unicycle::StraightScenario());
+    list.push_back(unicycle::CircleStartScenario());
+    list.push_back(unicycle::TbgShapeScenario());
+    list.push_back(unicycle::CanudasDeWitScenario());
+    list.push_back(unicycle::DisturbanceScenario());
     return list;
   }();
   return all;

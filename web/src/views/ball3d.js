@@ -93,8 +93,8 @@ class Ball3D {
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(32, 1, 0.1, 50);
     this.camera.up.set(0, 0, 1);  // ground frame: z up
-    this.camera.position.set(3.2, -3.6, -1.5);
-    this.camera.lookAt(0, 0, -0.25);
+    this.camera.position.set(2.6, -3.0, -3.0);
+    this.camera.lookAt(0, 0, -0.4);
     this.scene.add(new THREE.AmbientLight(0xffffff, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(2, -3, 1);
@@ -173,7 +173,7 @@ class Ball2D {
     container.append(this.canvas);
     this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red: contact (2-D fallback)');
     // view direction (towards the camera) and screen axes, in the ground frame
-    const d = normalize([3.2, -3.6, -1.5]);
+    const d = normalize([2.6, -3.0, -3.0]);
     const right = normalize(cross([0, 0, 1], d));
     const up = cross(d, right);
     this.basis = { d, right, up };

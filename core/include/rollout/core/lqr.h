@@ -24,7 +24,10 @@ namespace rollout::core {
 struct LqrSolution {
   Eigen::MatrixXd P;        // stabilising solution, symmetric positive semi-definite
   Eigen::MatrixXd K;        // gain, u = -K x
-  double residual = 0.0;    // ||A'^T P + P A' - P B R^-1 B^T P + Q||_F / max(1, ||Q||_F)
+  // Relative Riccati residual ||Res||_F / (||Q||_F + 2 ||A'^T P||_F + ||P B R^-1 B^T P||_F),
+  // Res = A'^T P + P A' - P B R^-1 B^T P + Q: the backward error, ~1e-15 for a well-solved
+  // equation whatever ||P|| is (normalising by ||Q|| alone grows like eps ||P||^2 ||S|| / ||Q||).
+  double residual = 0.0;
   double max_real_eig = 0;  // max Re eig(A - B K) (must be < -alpha)
 };
 

@@ -50,6 +50,40 @@ class TimeBaseGenerator {
   double TimeScale(double xi, double p) const;
   // a'/a = gamma xi^(beta1-1) (1-xi)^(beta2-1) [(1-beta1)(1-xi) + beta2 xi] (section 2.3).
   double TimeScaleRateRatio(double xi) const;
+  // One-sided clock z = xi^(1 - beta1) (used by the arm plant; section 2.4, pitfall 2):
+  //   z' = (1 - beta1) xi^-beta1 xi' = -(1 - beta1) gamma (1 - xi)^beta2,
+  // bounded and smooth, almost linear near t_c, where it reaches 0; below 0 it means xi = 0.
+  // It resolves xi relatively near t_c but 1 - xi near t = 0 only to abs_tol (see below).
+  double ClockFromXi(double xi) const;
+  double XiFromClock(double z) const;          // max(z, 0)^(1 / (1 - beta1))
+  double OneMinusXiFromClock(double z) const;  // 1 - xi without cancellation near xi = 1
+  double ClockRate(double z) const;            // z'
+  // a = p gamma (1 - xi)^beta2 / z (eq. 12 in the clock form); infinite for z <= 0.
+  double TimeScaleFromClock(double z, double p) const;
+
+  // Two-sided clock, the TBG state a plant integrates (section 2.4, pitfalls 2 and 3):
+  //   z1 = xi^(1 - beta1),        z1' = -(1 - beta1) gamma (1 - xi)^beta2
+  //   z2 = (1 - xi)^(1 - beta2),  z2' =  (1 - beta2) gamma xi^beta1
+  // Both rates are bounded and smooth; z1 is almost linear near t_c (where it reaches 0; below 0
+  // it means xi = 0) and z2 near t = 0. xi is read from z1 while xi < 1/2 and 1 - xi from z2
+  // otherwise, so an absolute error tolerance on (z1, z2) resolves xi relatively near t_c and
+  // 1 - xi relatively near t = 0. Why not xi itself: with abs_tol = 1e-10, xi ~ 1e-12 is not
+  // resolved; ln xi or s run to infinity at t_c; z1 alone (or xi with a pure relative tolerance)
+  // resolves 1 - xi ~ eps only to ~1e-6 relative, and the unstable start (xi = 1) turns that into
+  // a 3e-9 to 3e-8 s shift of the whole schedule.
+  struct Clock {
+    double z1 = 0.0;
+    double z2 = 0.0;
+  };
+  struct XiPair {
+    double xi = 0.0;
+    double one_minus_xi = 1.0;
+  };
+  Clock InitialClock() const;                     // (xi0^(1-beta1), eps^(1-beta2))
+  XiPair XiFromClock(const Clock& clock) const;
+  Clock ClockRate(const XiPair& xi) const;        // (z1', z2')
+  // a = p gamma xi^(beta1-1) (1-xi)^beta2 (eq. 12) from both parts; infinite at xi = 0.
+  double TimeScale(const XiPair& xi, double p) const;
   // Virtual time s = -p ln xi (eq. 13; not shifted, so s(0) = -p ln(1 - eps)).
   static double VirtualTime(double xi, double p);
 

@@ -77,8 +77,13 @@ class TbgArmController final : public FeedbackLaw {
 
   // The TBG law (section 4.3) at (q, q', xi) with branch reference phi_prev. Returns false if
   // J M^-1 J^T could not be factorised (terms.condition is then infinite).
+  bool CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
+                  const TimeBaseGenerator::XiPair& xi, double phi_prev, TbgArmTerms& terms) const;
+  // Same with 1 - xi formed from xi (tests, moderate xi).
   bool CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot, double xi, double phi_prev,
-                  TbgArmTerms& terms) const;
+                  TbgArmTerms& terms) const {
+    return CalcTbgLaw(q, qdot, TimeBaseGenerator::XiPair{xi, 1.0 - xi}, phi_prev, terms);
+  }
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
   void CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot, const ConstVecRef& q_sw,
                    VecRef tau) const;
@@ -107,7 +112,10 @@ class TbgArmController final : public FeedbackLaw {
                         std::vector<Event>& events) const override;
 
  private:
-  double XiOf(const ConstVecRef& x) const;
+  // xi from the plant's clock state (tbg_arm_plant.h); XiForLaw keeps a trial stage that looks
+  // past the switch away from xi = 0, where a is infinite (section 2.4, pitfall 4).
+  TimeBaseGenerator::XiPair XiOf(const ConstVecRef& x) const;
+  TimeBaseGenerator::XiPair XiForLaw(const ConstVecRef& x) const;
   PlanarArm arm_;
   TaskSpace task_;
   TimeBaseGenerator tbg_;

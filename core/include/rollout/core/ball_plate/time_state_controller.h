@@ -83,10 +83,9 @@ struct TimeStateMemory final : ControllerMemory {
   ControllerFrameCoordinates measured;
   StateControlValues values;
   SupervisorErrors errors;    // instantaneous e_c, e_u of `values`
-  // Branch references for unwrapping v and psi: controller frame (noise-free) and original
-  // frame (the logged chart of the true attitude).
+  // Branch references for unwrapping the controller-frame v and psi by continuity (noise-free):
+  // along the nominal motion v_c follows the time scale (v = -yb_c / rho) beyond +-pi.
   double v_c_ref = 0.0, psi_c_ref = 0.0;
-  double v_ref = 0.0, psi_ref = 0.0;
 };
 
 class TimeStateController : public SampledController {

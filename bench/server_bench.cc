@@ -1,0 +1,114 @@
+// Server-domain benchmarks: the store's ingest of a whole run (target: a 30 s run at 1 kHz in
+// < 20 ms), reading it back, and building the WebSocket frames messages.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "server/store/sqlite_run_store.h"
+#include "server/stream/stream_messages.h"
+
+namespace {
+
+using namespace rollout::server;
+
+constexpr int kWidth = 16;             // t + 15 channels (a ball-plate run has ~16)
+constexpr std::int64_t kRows = 30000;  // 30 s at 1 kHz
+constexpr std::int64_t kBatch = 500;   // RunServiceOptions::batch_rows
+
+std::string TempDb(const char* name) {
+  std::random_device rd;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rollout_bench_" + std::to_string(rd()));
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+std::vector<double> Rows(std::int64_t n) {
+  std::vector<double> v(static_cast<size_t>(n * kWidth));
+  for (std::int64_t i = 0; i < n; ++i) {
+    v[static_cast<size_t>(i * kWidth)] = static_cast<double>(i) * 1e-3;
+    for (int c = 1; c < kWidth; ++c) {
+      v[static_cast<size_t>(i * kWidth + c)] = std::sin(0.001 * static_cast<double>(i * c));
+    }
+  }
+  return v;
+}
+
+RunRecord Run(const std::string& id) {
+  RunRecord r;
+  r.id = id;
+  r.scenario = "bench";
+  r.system = "bench";
+  r.created_ms = 1;
+  r.layout = {{"channels", Json::array()}};
+  return r;
+}
+
+// One whole run: insert, 60 batches of 500 rows (one transaction each), final update.
+void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
+  const std::string path = TempDb("ingest.db");
+  auto store = std::move(*SqliteRunStore::Open(path));
+  const std::vector<double> all = Rows(kRows);
+  std::int64_t n = 0;
+  for (auto _ : state) {
+    RunRecord r = Run("r_" + std::to_string(n++));
+    if (!store->Insert(r).ok()) state.SkipWithError("insert failed");
+    for (std::int64_t first = 0; first < kRows; first += kBatch) {
+      SampleBatch b;
+      b.run_id = r.id;
+      b.first_index = first;
+      b.width = kWidth;
+      b.values.assign(all.begin() + first * kWidth, all.begin() + (first + kBatch) * kWidth);
+      b.t = static_cast<double>(first + kBatch - 1) * 1e-3;
+      if (!store->AppendBatch(b).ok()) state.SkipWithError("append failed");
+    }
+    r.status = RunStatus::kSucceeded;
+    if (!store->Update(r).ok()) state.SkipWithError("update failed");
+  }
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
+  store.reset();
+  std::filesystem::remove_all(std::filesystem::path(path).parent_path());
+}
+BENCHMARK(BM_StoreIngest30sAt1kHz)->Unit(benchmark::kMillisecond);
+
+void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
+  const std::string path = TempDb("read.db");
+  auto store = std::move(*SqliteRunStore::Open(path));
+  RunRecord r = Run("r_read");
+  (void)store->Insert(r);
+  const std::vector<double> all = Rows(kRows);
+  for (std::int64_t first = 0; first < kRows; first += kBatch) {
+    SampleBatch b;
+    b.run_id = r.id;
+    b.first_index = first;
+    b.width = kWidth;
+    b.values.assign(all.begin() + first * kWidth, all.begin() + (first + kBatch) * kWidth);
+    (void)store->AppendBatch(b);
+  }
+  for (auto _ : state) {
+    auto rows = store->ReadSamples("r_read", {});
+    benchmark::DoNotOptimize(rows);
+  }
+  store.reset();
+  std::filesystem::remove_all(std::filesystem::path(path).parent_path());
+}
+BENCHMARK(BM_StoreReadAll30sAt1kHz)->Unit(benchmark::kMillisecond);
+
+// The text of one live frames message (1/60 s of a 1 kHz run = 17 rows) and one batch message.
+void BM_FramesMessage(benchmark::State& state) {
+  const auto rows = state.range(0);
+  const std::vector<double> v = Rows(rows);
+  for (auto _ : state) {
+    Message m = MakeFrames(0, kWidth, v.data(), rows);
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetItemsProcessed(state.iterations() * rows);
+}
+BENCHMARK(BM_FramesMessage)->Arg(17)->Arg(500);
+
+}  // namespace
+
+BENCHMARK_MAIN();

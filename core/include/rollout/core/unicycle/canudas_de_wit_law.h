@@ -1,0 +1,62 @@
+#pragma once
+// Comparison law of Canudas de Wit and Sordalen (1992), reconstructed in tbg-arm-unicycle.md
+// section 5.4:
+//   a_arc = r g(theta_d),  g(phi) = (phi/2) / sin(phi/2)     (arc length along the circle)
+//   b1c   = g b1 - r g'(theta_d) b2                          (= grad a_arc . (cos theta, sin theta))
+//   v = -k1 b1c a_arc,   w = -b2 v - k2 alpha
+// so a_arc' = -k1 b1c^2 a_arc and alpha' = -k2 alpha: exponential, not finite-time. Evaluated as
+// v = -k1 g (g d - 2 g' n) (d = r b1, n = r^2 b2 / 2), which needs no division by r.
+// a_arc is singular on the negative x axis (theta_d -> +-2 pi); a step ending there stops the run
+// with a numerical failure.
+//
+// The law has no TBG; `t_f` is only the comparison time at which "t_f_reached" logs the
+// arrival figures (default 1 s, the TBG runs' t_f). Channels: x, y, theta, v, w, r, alpha, b1,
+// a_arc, phase (always 0).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rollout/core/controller.h"
+
+namespace rollout::core::unicycle {
+
+struct ArcLength {
+  double g = 1.0;       // g(theta_d)
+  double g_prime = 0;   // g'(theta_d)
+  double a_arc = 0.0;   // r g [m]
+  double b1c = 0.0;     // g b1 - r g' b2 [1]
+};
+
+// g(phi) = (phi/2)/sin(phi/2), g'(phi) = (sin(phi/2) - (phi/2) cos(phi/2)) / (2 sin^2(phi/2));
+// series 1 + (phi/2)^2/6 and phi/12 for |phi/2| < 1e-4 (section 5.4).
+double ArcFactor(double phi);
+double ArcFactorDerivative(double phi);
+ArcLength CalcArcLength(double x, double y, double theta);
+
+class CanudasDeWitLaw final : public FeedbackLaw {
+ public:
+  // Preconditions: k1, k2 > 0, t_f > 0. The plant is a UnicyclePlant without a TBG.
+  CanudasDeWitLaw(double k1, double k2, double t_f);
+
+  std::vector<ChannelInfo> channels() const override;
+  std::unique_ptr<ControllerMemory> MakeMemory(const ConstVecRef& x0) const override;
+  void CalcOutputs(double t, const ConstVecRef& x, const ConstVecRef& u,
+                   const ControllerMemory& memory, VecRef out) const override;
+  std::unique_ptr<Summarizer> MakeSummarizer() const override;
+  void CalcInput(double t, const ConstVecRef& x, const ControllerMemory& memory,
+                 VecRef u) const override;
+  double SwitchingFunction(double t, const ConstVecRef& x,
+                           const ControllerMemory& memory) const override;
+  void OnSwitch(double t, const ConstVecRef& x, ControllerMemory& memory,
+                std::vector<Event>& events) const override;
+  std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
+                        std::vector<Event>& events) const override;
+
+  // The law at one state (section 5.4 reference values).
+  void Law(double x, double y, double theta, double& v, double& w) const;
+
+ private:
+  double k1_, k2_, t_f_;
+};
+
+}  // namespace rollout::core::unicycle

@@ -1,0 +1,37 @@
+#pragma once
+// Unicycle coordinates about the target (origin, heading 0), tbg-arm-unicycle.md section 5.1,
+// eqs. (57)-(66):
+//   r = sqrt(x^2 + y^2),  theta_d = 2 atan2(y, x),  alpha = wrap(theta - theta_d),
+//   b1 = (x cos theta + y sin theta) / r,  b2 = 2 (y cos theta - x sin theta) / r^2,
+//   r' = b1 v,  alpha' = b2 v + w.
+#include <string>
+
+#include "rollout/core/status.h"
+
+namespace rollout::core::unicycle {
+
+// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1).
+double WrapAngle(double phi);
+
+struct Coordinates {
+  double r = 0.0;        // distance to the target [m]
+  double theta_d = 0.0;  // tangent direction of the circle through vehicle and target [rad]
+  double alpha = 0.0;    // heading error about theta_d, wrapped to [-pi, pi) [rad]
+  double b1 = 0.0;       // cos(theta - psi), psi = atan2(y, x) [1]; 0 at r = 0
+  double b2 = 0.0;       // -2 sin(theta - psi) / r [1/m]; 0 at r = 0
+  // The numerators, finite at r = 0, for laws that avoid dividing by r:
+  double d = 0.0;        // x cos theta + y sin theta = r b1 [m]
+  double n = 0.0;        // y cos theta - x sin theta = r^2 b2 / 2 [m]
+};
+
+Coordinates CalcCoordinates(double x, double y, double theta);
+
+// Input validation of section 5.2: rejects a start at the target (r = 0) and a start with
+// |b1| < 1e-9 (heading perpendicular to the line of sight). `field` names the parameter.
+Status CheckStart(double x, double y, double theta, const std::string& field);
+
+// Singularity thresholds of section 5.2.
+inline constexpr double kStartB1Min = 1e-9;   // rejected start
+inline constexpr double kFailureB1 = 1e-12;   // "numerical_failure" during a run
+
+}  // namespace rollout::core::unicycle

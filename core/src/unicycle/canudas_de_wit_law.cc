@@ -1,0 +1,132 @@
+#include "rollout/core/unicycle/canudas_de_wit_law.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "rollout/core/format.h"
+#include "rollout/core/unicycle/coordinates.h"
+#include "rollout/core/unicycle/plant.h"
+#include "rollout/core/unicycle/summarizer.h"
+
+namespace rollout::core::unicycle {
+namespace {
+
+struct CanudasMemory final : ControllerMemory {
+  bool t_f_reached = false;
+};
+
+constexpr int kX = UnicyclePlant::kX, kY = UnicyclePlant::kY, kTheta = UnicyclePlant::kTheta;
+constexpr double kSeriesBelow = 1e-4;  // |phi/2| below which the series are used (section 5.4)
+// |theta_d| beyond which a step is a numerical failure: within 1e-6 rad of the negative x axis.
+constexpr double kAxisMargin = 1e-6;
+
+}  // namespace
+
+double ArcFactor(double phi) {
+  const double h = 0.5 * phi;
+  if (std::abs(h) < kSeriesBelow) return 1.0 + h * h / 6.0;
+  return h / std::sin(h);
+}
+
+double ArcFactorDerivative(double phi) {
+  const double h = 0.5 * phi;
+  if (std::abs(h) < kSeriesBelow) return phi / 12.0;
+  const double s = std::sin(h);
+  return 0.5 * (s - h * std::cos(h)) / (s * s);
+}
+
+ArcLength CalcArcLength(double x, double y, double theta) {
+  const Coordinates c = CalcCoordinates(x, y, theta);
+  ArcLength a;
+  a.g = ArcFactor(c.theta_d);
+  a.g_prime = ArcFactorDerivative(c.theta_d);
+  a.a_arc = c.r * a.g;
+  a.b1c = a.g * c.b1 - c.r * a.g_prime * c.b2;
+  return a;
+}
+
+CanudasDeWitLaw::CanudasDeWitLaw(double k1, double k2, double t_f) : k1_(k1), k2_(k2), t_f_(t_f) {
+  assert(k1 > 0.0 && k2 > 0.0 && t_f > 0.0);
+}
+
+void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w) const {
+  const Coordinates c = CalcCoordinates(x, y, theta);
+  const double g = ArcFactor(c.theta_d), gp = ArcFactorDerivative(c.theta_d);
+  // v = -k1 b1c a_arc = -k1 (g d - 2 g' n) / r * r g.
+  v = -k1_ * g * (g * c.d - 2.0 * gp * c.n);
+  const double r2 = x * x + y * y;
+  const double b2v = r2 > 0.0 ? 2.0 * c.n * v / r2 : 0.0;
+  w = -b2v - k2_ * c.alpha;
+}
+
+std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
+  return {{"x", "m", "position x"},
+          {"y", "m", "position y"},
+          {"theta", "rad", "heading"},
+          {"v", "m/s", "forward speed input"},
+          {"w", "rad/s", "turn rate input"},
+          {"r", "m", "distance to the target (eq. 57)"},
+          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
+          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"},
+          {"a_arc", "m", "arc length to the target along the circle (section 5.4)"},
+          {"phase", "1", "always 0 (no terminal hold)"}};
+}
+
+std::unique_ptr<ControllerMemory> CanudasDeWitLaw::MakeMemory(const ConstVecRef& /*x0*/) const {
+  return std::make_unique<CanudasMemory>();
+}
+
+void CanudasDeWitLaw::CalcInput(double /*t*/, const ConstVecRef& x,
+                                const ControllerMemory& /*memory*/, VecRef u) const {
+  Law(x[kX], x[kY], x[kTheta], u[0], u[1]);
+}
+
+void CanudasDeWitLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
+                                  const ControllerMemory& /*memory*/, VecRef out) const {
+  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  out[0] = x[kX];
+  out[1] = x[kY];
+  out[2] = x[kTheta];
+  out[3] = u[0];
+  out[4] = u[1];
+  out[5] = c.r;
+  out[6] = c.alpha;
+  out[7] = c.b1;
+  out[8] = c.r * ArcFactor(c.theta_d);
+  out[9] = 0.0;
+}
+
+std::unique_ptr<Summarizer> CanudasDeWitLaw::MakeSummarizer() const {
+  return std::make_unique<UnicycleSummarizer>(channels());
+}
+
+double CanudasDeWitLaw::SwitchingFunction(double t, const ConstVecRef& /*x*/,
+                                          const ControllerMemory& memory) const {
+  return static_cast<const CanudasMemory&>(memory).t_f_reached ? 1.0 : t_f_ - t;
+}
+
+void CanudasDeWitLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& memory,
+                               std::vector<Event>& events) const {
+  static_cast<CanudasMemory&>(memory).t_f_reached = true;
+  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  events.push_back({t, "t_f_reached", "comparison time",
+                    {{"x", x[kX]},
+                     {"y", x[kY]},
+                     {"theta", x[kTheta]},
+                     {"r", c.r},
+                     {"heading_error", std::abs(WrapAngle(x[kTheta]))},
+                     {"a_arc", c.r * ArcFactor(c.theta_d)}}});
+}
+
+std::string CanudasDeWitLaw::AfterStep(double /*t_prev*/, double t, const ConstVecRef& x,
+                                       ControllerMemory& /*memory*/,
+                                       std::vector<Event>& /*events*/) const {
+  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  if (c.r > 0.0 && std::abs(c.theta_d) > 2.0 * std::numbers::pi - kAxisMargin) {
+    return "a_arc is singular on the negative x axis (theta_d = " + FormatNumber(c.theta_d) +
+           " at t = " + FormatNumber(t) + " s, section 5.4)";
+  }
+  return {};
+}
+
+}  // namespace rollout::core::unicycle

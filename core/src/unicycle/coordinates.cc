@@ -1,0 +1,43 @@
+#include "rollout/core/unicycle/coordinates.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "rollout/core/format.h"
+
+namespace rollout::core::unicycle {
+
+double WrapAngle(double phi) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const double w = phi - kTwoPi * std::floor((phi + std::numbers::pi) / kTwoPi);
+  // Rounding can land exactly on +pi; the interval is half-open.
+  return w >= std::numbers::pi ? w - kTwoPi : w;
+}
+
+Coordinates CalcCoordinates(double x, double y, double theta) {
+  Coordinates c;
+  const double ct = std::cos(theta), st = std::sin(theta);
+  const double r2 = x * x + y * y;
+  c.r = std::sqrt(r2);
+  c.theta_d = 2.0 * std::atan2(y, x);
+  c.alpha = WrapAngle(theta - c.theta_d);
+  c.d = x * ct + y * st;
+  c.n = y * ct - x * st;
+  if (r2 > 0.0) {
+    c.b1 = c.d / c.r;
+    c.b2 = 2.0 * c.n / r2;
+  }
+  return c;
+}
+
+Status CheckStart(double x, double y, double theta, const std::string& field) {
+  const Coordinates c = CalcCoordinates(x, y, theta);
+  if (!(c.r > 0.0)) return Status::Invalid(field, "the start is at the target (r = 0)");
+  if (!(std::abs(c.b1) >= kStartB1Min)) {
+    return Status::Invalid(field, "singular start: heading perpendicular to the line of sight (b1 = " +
+                                      FormatNumber(c.b1) + ", |b1| must be >= 1e-9)");
+  }
+  return Status::Ok();
+}
+
+}  // namespace rollout::core::unicycle

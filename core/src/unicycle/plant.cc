@@ -1,0 +1,56 @@
+#include "rollout/core/unicycle/plant.h"
+
+#include <cmath>
+
+namespace rollout::core::unicycle {
+
+UnicyclePlant::UnicyclePlant(std::optional<TimeBaseGenerator> tbg) : tbg_(std::move(tbg)) {}
+
+Eigen::VectorXd UnicyclePlant::InitialState(double x, double y, double theta) const {
+  Eigen::VectorXd s(num_states());
+  s[kX] = x;
+  s[kY] = y;
+  s[kTheta] = theta;
+  if (tbg_) {
+    const TimeBaseGenerator::Clock c = tbg_->InitialClock();
+    s[kZ1] = c.z1;
+    s[kZ2] = c.z2;
+  }
+  return s;
+}
+
+std::vector<std::string> UnicyclePlant::state_names() const {
+  if (tbg_) return {"x", "y", "theta", "tbg_z1", "tbg_z2"};
+  return {"x", "y", "theta"};
+}
+
+void UnicyclePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
+                                    VecRef xdot) const {
+  const double v = u[0], w = u[1];
+  xdot[kX] = v * std::cos(x[kTheta]);
+  xdot[kY] = v * std::sin(x[kTheta]);
+  xdot[kTheta] = w;
+  if (tbg_) {
+    const TimeBaseGenerator::Clock rate = tbg_->ClockRate(tbg_->XiFromClock({x[kZ1], x[kZ2]}));
+    xdot[kZ1] = rate.z1;
+    xdot[kZ2] = rate.z2;
+  }
+}
+
+Status UnicyclePlant::SetNamed(VecRef x, const std::string& name, double value) const {
+  if (name == "x") {
+    x[kX] = value;
+  } else if (name == "y") {
+    x[kY] = value;
+  } else if (name == "theta") {
+    x[kTheta] = value;
+  } else {
+    return Status::NotFound(name, "unknown or non-settable state component '" + name +
+                                      "' (settable: x, y, theta)");
+  }
+  return Status::Ok();
+}
+
+std::vector<std::string> UnicyclePlant::settable_names() const { return {"x", "y", "theta"}; }
+
+}  // namespace rollout::core::unicycle

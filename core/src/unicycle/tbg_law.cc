@@ -1,0 +1,156 @@
+#include "rollout/core/unicycle/tbg_law.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "rollout/core/format.h"
+#include "rollout/core/unicycle/coordinates.h"
+#include "rollout/core/unicycle/plant.h"
+#include "rollout/core/unicycle/summarizer.h"
+
+namespace rollout::core::unicycle {
+namespace {
+
+enum class Stage { kLaw, kHold, kAfterTf };
+
+struct TbgLawMemory final : ControllerMemory {
+  Stage stage = Stage::kLaw;
+  double xi_hold = 0.0;  // xi and s at the terminal hold (the channels show the TBG stopped)
+  double s_hold = 0.0;
+};
+
+const TbgLawMemory& Mem(const ControllerMemory& m) { return static_cast<const TbgLawMemory&>(m); }
+TbgLawMemory& Mem(ControllerMemory& m) { return static_cast<TbgLawMemory&>(m); }
+
+constexpr int kX = UnicyclePlant::kX, kY = UnicyclePlant::kY, kTheta = UnicyclePlant::kTheta;
+constexpr int kZ1 = UnicyclePlant::kZ1, kZ2 = UnicyclePlant::kZ2;
+
+}  // namespace
+
+UnicycleTbgLaw::UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi_sw)
+    : tbg_(tbg), p_(p), xi_sw_(xi_sw), z1_sw_(tbg.ClockFromXi(xi_sw)) {
+  assert(p > 0.0 && xi_sw > 0.0 && xi_sw < tbg.xi0());
+}
+
+void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, double& w) {
+  const Coordinates c = CalcCoordinates(x, y, theta);
+  // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72).
+  v = -0.5 * a * (x * x + y * y) / c.d;
+  w = a * c.n / c.d - 0.5 * a * c.alpha;
+}
+
+std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
+  return {{"xi", "1", "TBG variable xi (eq. 83)"},
+          {"xi_dot", "1/s", "TBG rate xi'"},
+          {"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"},
+          {"s", "1", "virtual time s = -p ln xi (eq. 13)"},
+          {"x", "m", "position x"},
+          {"y", "m", "position y"},
+          {"theta", "rad", "heading"},
+          {"v", "m/s", "forward speed input"},
+          {"w", "rad/s", "turn rate input"},
+          {"r", "m", "distance to the target (eq. 57)"},
+          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
+          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"},
+          {"phase", "1", "0 TBG law, 1 terminal hold"}};
+}
+
+std::unique_ptr<ControllerMemory> UnicycleTbgLaw::MakeMemory(const ConstVecRef& /*x0*/) const {
+  return std::make_unique<TbgLawMemory>();
+}
+
+void UnicycleTbgLaw::CalcInput(double /*t*/, const ConstVecRef& x, const ControllerMemory& memory,
+                               VecRef u) const {
+  if (Mem(memory).stage != Stage::kLaw) {
+    u[0] = 0.0;
+    u[1] = 0.0;
+    return;
+  }
+  // Only trial stages of the step that crosses the terminal-hold surface get beyond it; keep
+  // them away from xi = 0, where a is infinite (section 2.4, pitfall 4).
+  const double z1 = std::max(x[kZ1], 0.5 * z1_sw_);
+  const double a = tbg_.TimeScale(tbg_.XiFromClock({z1, x[kZ2]}), p_);
+  Law(x[kX], x[kY], x[kTheta], a, u[0], u[1]);
+}
+
+void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
+                                 const ControllerMemory& memory, VecRef out) const {
+  const TbgLawMemory& m = Mem(memory);
+  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  if (m.stage == Stage::kLaw) {
+    const TimeBaseGenerator::XiPair xi =
+        tbg_.XiFromClock({std::max(x[kZ1], 0.5 * z1_sw_), x[kZ2]});
+    out[0] = xi.xi;
+    out[1] = tbg_.Rate(xi.xi);
+    out[2] = tbg_.TimeScale(xi, p_);
+    out[3] = TimeBaseGenerator::VirtualTime(xi.xi, p_);
+  } else {
+    out[0] = m.xi_hold;
+    out[1] = 0.0;
+    out[2] = 0.0;
+    out[3] = m.s_hold;
+  }
+  out[4] = x[kX];
+  out[5] = x[kY];
+  out[6] = x[kTheta];
+  out[7] = u[0];
+  out[8] = u[1];
+  out[9] = c.r;
+  out[10] = c.alpha;
+  out[11] = c.b1;
+  out[12] = m.stage == Stage::kLaw ? 0.0 : 1.0;
+}
+
+std::unique_ptr<Summarizer> UnicycleTbgLaw::MakeSummarizer() const {
+  return std::make_unique<UnicycleSummarizer>(channels());
+}
+
+double UnicycleTbgLaw::SwitchingFunction(double t, const ConstVecRef& x,
+                                         const ControllerMemory& memory) const {
+  const double t_f = tbg_.params().t_f;
+  switch (Mem(memory).stage) {
+    case Stage::kLaw: return std::min(x[kZ1] - z1_sw_, t_f - t);
+    case Stage::kHold: return t_f - t;
+    case Stage::kAfterTf: return 1.0;
+  }
+  return 1.0;
+}
+
+void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& memory,
+                              std::vector<Event>& events) const {
+  TbgLawMemory& m = Mem(memory);
+  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  const double t_f = tbg_.params().t_f;
+  // The hold normally comes first (t_sw < t_c <= t_f); reaching t_f still under the law (not
+  // possible with an exact run) enters it too.
+  if (m.stage == Stage::kLaw && (x[kZ1] <= z1_sw_ || t >= t_f)) {
+    m.stage = Stage::kHold;
+    m.xi_hold = tbg_.XiFromClock({x[kZ1], x[kZ2]}).xi;
+    m.s_hold = TimeBaseGenerator::VirtualTime(m.xi_hold, p_);
+    events.push_back({t, "terminal_hold", "xi reached xi_sw: v = w = 0 from now on (section 2.5)",
+                      {{"xi", m.xi_hold}, {"r", c.r}}});
+  }
+  if (m.stage == Stage::kHold && t >= t_f) {
+    m.stage = Stage::kAfterTf;
+    events.push_back({t, "t_f_reached", "planned arrival time",
+                      {{"x", x[kX]},
+                       {"y", x[kY]},
+                       {"theta", x[kTheta]},
+                       {"r", c.r},
+                       {"heading_error", std::abs(WrapAngle(x[kTheta]))}}});
+  }
+}
+
+std::string UnicycleTbgLaw::AfterStep(double /*t_prev*/, double t, const ConstVecRef& x,
+                                      ControllerMemory& memory,
+                                      std::vector<Event>& /*events*/) const {
+  if (Mem(memory).stage != Stage::kLaw) return {};
+  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  if (!(std::abs(c.b1) >= kFailureB1)) {
+    return "b1 = " + FormatNumber(c.b1) + " at t = " + FormatNumber(t) +
+           " s: heading perpendicular to the line of sight (section 5.2)";
+  }
+  return {};
+}
+
+}  // namespace rollout::core::unicycle

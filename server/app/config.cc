@@ -1,0 +1,79 @@
+#include "server/app/config.h"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+namespace rollout::server::app {
+
+std::string Config::Validate() const {
+  if (host.empty()) return "--host must not be empty";
+  if (port < 0 || port > 65535) return "--port must be in 0..65535";
+  if (db.empty()) return "--db must not be empty";
+  if (workers < 1 || workers > 64) return "--workers must be in 1..64";
+  if (io_threads < 1 || io_threads > 64) return "--io-threads must be in 1..64";
+  if (queue_capacity < 1) return "--queue-capacity must be >= 1";
+  if (subscriber_queue < 2) return "--subscriber-queue must be >= 2";
+  if (max_subscribers_per_run < 1) return "--max-subscribers must be >= 1";
+  if (limits.max_body_bytes < 1024) return "--max-body must be >= 1024 bytes";
+  if (limits.ws_max_message_bytes < 128) return "--ws-max-message must be >= 128 bytes";
+  return {};
+}
+
+std::string Config::OpenApiPath() const {
+  if (!openapi.empty()) return openapi;
+#ifdef ROLLOUT_API_DIR
+  return std::string(ROLLOUT_API_DIR) + "/openapi.json";
+#else
+  return "api/openapi.json";
+#endif
+}
+
+int ParseCommandLine(int argc, const char* const* argv, Config& config) {
+  CLI::App cli{"rollout-server: the rollout simulation service (HTTP + WebSocket)"};
+  cli.add_option("--host", config.host, "address to bind")->envname("ROLLOUT_HOST")
+      ->capture_default_str();
+  cli.add_option("--port", config.port, "TCP port (0: any free port)")->envname("ROLLOUT_PORT")
+      ->capture_default_str();
+  cli.add_option("--db", config.db, "SQLite database file")->envname("ROLLOUT_DB")
+      ->capture_default_str();
+  cli.add_option("--web", config.web, "static viewer directory")->envname("ROLLOUT_WEB")
+      ->capture_default_str();
+  cli.add_option("--openapi", config.openapi, "OpenAPI document served at /api/openapi.json")
+      ->envname("ROLLOUT_OPENAPI");
+  cli.add_option("--workers", config.workers, "simulation threads")->envname("ROLLOUT_WORKERS")
+      ->capture_default_str();
+  cli.add_option("--io-threads", config.io_threads, "network threads")
+      ->envname("ROLLOUT_IO_THREADS")->capture_default_str();
+  cli.add_option("--token", config.token,
+                 "bearer token required for POST/DELETE and WebSocket commands")
+      ->envname("ROLLOUT_TOKEN");
+  cli.add_option("--allowed-origins", config.allowed_origins,
+                 "extra WebSocket origins (comma list, or *)")
+      ->envname("ROLLOUT_ALLOWED_ORIGINS")->delimiter(',');
+  cli.add_option("--queue-capacity", config.queue_capacity, "runs waiting at most (then 429)")
+      ->envname("ROLLOUT_QUEUE_CAPACITY")->capture_default_str();
+  cli.add_option("--subscriber-queue", config.subscriber_queue,
+                 "messages queued per WebSocket subscriber before it is dropped")
+      ->envname("ROLLOUT_SUBSCRIBER_QUEUE")->capture_default_str();
+  cli.add_option("--max-subscribers", config.max_subscribers_per_run,
+                 "WebSocket subscribers per run at most (then 503)")
+      ->envname("ROLLOUT_MAX_SUBSCRIBERS")->capture_default_str();
+  cli.add_option("--max-body", config.limits.max_body_bytes, "request body limit [bytes]")
+      ->envname("ROLLOUT_MAX_BODY")->capture_default_str();
+  cli.add_option("--ws-max-message", config.limits.ws_max_message_bytes,
+                 "WebSocket client message limit [bytes]")
+      ->envname("ROLLOUT_WS_MAX_MESSAGE")->capture_default_str();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  }
+  if (std::string problem = config.Validate(); !problem.empty()) {
+    std::cerr << "rollout-server: " << problem << "\n";
+    return 2;
+  }
+  return -1;
+}
+
+}  // namespace rollout::server::app

@@ -1,0 +1,37 @@
+#pragma once
+// rollout-server's options: one struct with documented defaults and one validator (STYLE.md 4).
+// Sources, later ones winning: defaults, environment variables ROLLOUT_<NAME>, command line.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "server/net/limits.h"
+
+namespace rollout::server::app {
+
+struct Config {
+  std::string host = "127.0.0.1";       // --host, ROLLOUT_HOST; 0.0.0.0 to listen on all
+  int port = 8080;                      // --port, ROLLOUT_PORT; 0: the OS chooses
+  std::string db = "./data/rollout.db"; // --db, ROLLOUT_DB (SQLite file, created if missing)
+  std::string web = "./web";            // --web, ROLLOUT_WEB (static viewer root)
+  std::string openapi;                  // --openapi, ROLLOUT_OPENAPI; "" = the built-in path
+  int workers = 2;                      // --workers, ROLLOUT_WORKERS: simulation threads
+  int io_threads = 2;                   // --io-threads, ROLLOUT_IO_THREADS: socket threads
+  std::string token;                    // --token, ROLLOUT_TOKEN: bearer token for changes
+  std::vector<std::string> allowed_origins;  // --allowed-origins, ROLLOUT_ALLOWED_ORIGINS
+  std::size_t queue_capacity = 256;     // --queue-capacity: waiting runs (then 429)
+  std::size_t subscriber_queue = 1024;  // --subscriber-queue: messages per WS subscriber
+  std::size_t max_subscribers_per_run = 64;  // --max-subscribers: per run (then 503)
+  net::HttpLimits limits;               // body 1 MiB (--max-body), WS message 64 KiB, ...
+
+  // Empty if valid, else the first problem ("--port must be in 0..65535").
+  std::string Validate() const;
+  // Where the OpenAPI document is read from.
+  std::string OpenApiPath() const;
+};
+
+// Parses the command line (and the environment). Returns -1 to go on, else the exit code
+// (0 after --help, 2 for a usage error, with the message printed).
+int ParseCommandLine(int argc, const char* const* argv, Config& config);
+
+}  // namespace rollout::server::app

@@ -1,0 +1,84 @@
+#include "server/app/server.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+
+#include "server/handlers/routes.h"
+#include "server/store/sqlite_run_store.h"
+
+namespace rollout::server::app {
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+Server::Server(Config config) : config_(std::move(config)), ioc_(config_.io_threads) {}
+
+ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
+  if (std::string problem = config.Validate(); !problem.empty()) {
+    return ServiceError::Invalid(problem);
+  }
+  auto store = SqliteRunStore::Open(config.db);
+  if (!store.ok()) return store.error();
+  RunServiceOptions options;
+  options.workers = config.workers;
+  options.queue_capacity = config.queue_capacity;
+  options.hub.subscriber_capacity = config.subscriber_queue;
+  options.hub.max_subscribers_per_run = config.max_subscribers_per_run;
+  auto service =
+      RunService::Create(std::shared_ptr<RunStore>(std::move(store).value()), options);
+  if (!service.ok()) return service.error();
+
+  std::unique_ptr<Server> server(new Server(config));
+  server->service_ = std::move(service).value();
+
+  handlers::Deps deps;
+  deps.service = server->service_.get();
+  deps.openapi_json = ReadFile(config.OpenApiPath());
+  if (deps.openapi_json.empty()) {
+    spdlog::warn("OpenAPI document not found at {}", config.OpenApiPath());
+  }
+  net::AccessPolicy access{config.token, config.allowed_origins};
+  auto app = std::make_shared<net::HttpApp>(access, config.limits,
+                                            net::StaticFiles(config.web));
+  handlers::AddRoutes(*app, deps);
+
+  try {
+    const auto address = net::asio::ip::make_address(config.host);
+    server->listener_ = std::make_shared<net::Listener>(
+        server->ioc_, net::tcp::endpoint(address, static_cast<unsigned short>(config.port)), app);
+  } catch (const std::exception& e) {
+    return ServiceError::Unavailable("cannot listen on " + config.host + ":" +
+                                     std::to_string(config.port) + ": " + e.what());
+  }
+  server->port_ = server->listener_->port();
+  server->listener_->Start();
+  for (int i = 0; i < config.io_threads; ++i) {
+    server->threads_.emplace_back([ioc = &server->ioc_] { ioc->run(); });
+  }
+  return server;
+}
+
+Server::~Server() { Stop(); }
+
+void Server::Stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  if (listener_) listener_->Stop();
+  // Simulations first: after this no worker publishes (and so wakes a session) any more.
+  if (service_) service_->Shutdown();
+  ioc_.stop();
+  for (auto& t : threads_) t.join();
+  threads_.clear();
+}
+
+}  // namespace rollout::server::app

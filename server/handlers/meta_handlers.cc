@@ -1,0 +1,102 @@
+// GET /api/health, /api/openapi.json, /api/scenarios[/{id}], and the route table.
+#include <mutex>
+
+#include "server/handlers/handlers.h"
+
+#ifndef ROLLOUT_VERSION
+#define ROLLOUT_VERSION "0.0.0"
+#endif
+
+namespace rollout::server::handlers {
+namespace {
+
+using net::http::status;
+
+// A scenario's default channel layout (built once with default parameters; the viewer learns
+// the channels before any run).
+const api::Json& DefaultLayout(const core::Scenario& scenario) {
+  static std::mutex mutex;
+  static std::map<std::string, api::Json> cache;
+  std::lock_guard lock(mutex);
+  auto it = cache.find(scenario.info.id);
+  if (it == cache.end()) {
+    api::Json layout = nullptr;
+    auto model = core::BuildScenario(scenario.info.id, {});
+    if (model.ok()) layout = api::ToJson(model->Layout());
+    it = cache.emplace(scenario.info.id, std::move(layout)).first;
+  }
+  return it->second;
+}
+
+}  // namespace
+
+message_generator Health(const Deps& deps, const RequestContext& ctx) {
+  api::Json body = {{"status", "ok"}, {"version", ROLLOUT_VERSION}};
+  if (deps.service != nullptr) {
+    body["queued"] = deps.service->queued();
+    body["running"] = deps.service->running();
+  }
+  return net::JsonResponse(ctx.request, status::ok, body);
+}
+
+message_generator OpenApi(const Deps& deps, const RequestContext& ctx) {
+  if (deps.openapi_json.empty()) {
+    return net::ErrorResponse(ctx.request, net::MakeProblem(net::ProblemKind::kNotFound,
+                                                            "the OpenAPI document was not found "
+                                                            "at start-up"));
+  }
+  return net::TextResponse(ctx.request, status::ok, "application/json", deps.openapi_json);
+}
+
+message_generator ListScenarios(const RequestContext& ctx) {
+  api::Json list = api::Json::array();
+  for (const auto& s : core::Scenarios()) list.push_back(api::ToJson(s.info));
+  return net::JsonResponse(ctx.request, status::ok, {{"scenarios", list}});
+}
+
+message_generator GetScenario(const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  const core::Scenario* scenario = core::FindScenario(id);
+  if (scenario == nullptr) {
+    return net::ErrorResponse(
+        ctx.request, net::MakeProblem(net::ProblemKind::kNotFound, "no scenario '" + id + "'"));
+  }
+  api::Json body = api::ToJson(scenario->info);
+  body["layout"] = DefaultLayout(*scenario);
+  return net::JsonResponse(ctx.request, status::ok, body);
+}
+
+void AddRoutes(net::HttpApp& app, const Deps& deps) {
+  RunService& service = *deps.service;
+  app.Get("/api/health", [deps](const RequestContext& c) { return Health(deps, c); });
+  app.Get("/api/openapi.json", [deps](const RequestContext& c) { return OpenApi(deps, c); });
+  app.Get("/api/scenarios", ListScenarios);
+  app.Get("/api/scenarios/{id}", GetScenario);
+  app.Post("/api/runs", [&service](const RequestContext& c) { return SubmitRun(service, c); });
+  app.Get("/api/runs", [&service](const RequestContext& c) { return ListRuns(service, c); });
+  app.Get("/api/runs/{id}", [&service](const RequestContext& c) { return GetRun(service, c); });
+  app.Delete("/api/runs/{id}",
+             [&service](const RequestContext& c) { return DeleteRun(service, c); });
+  app.Get("/api/runs/{id}/samples",
+          [&service](const RequestContext& c) { return GetSamples(service, c); });
+  app.Get("/api/runs/{id}/events",
+          [&service](const RequestContext& c) { return GetEvents(service, c); });
+  app.Post("/api/runs/{id}/cancel",
+           [&service](const RequestContext& c) { return CancelRun(service, c); });
+  app.WebSocket("/api/runs/{id}/stream",
+                [&service](const RequestContext& c) { return StreamRun(service, c); });
+  app.WebSocket("/api/stream",
+                [&service](const RequestContext& c) { return StreamLifecycle(service, c); });
+}
+
+bool IsPlausibleRunId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+}  // namespace rollout::server::handlers

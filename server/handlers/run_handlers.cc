@@ -1,0 +1,145 @@
+// The REST endpoints of runs (API.md, REST): parse, call one RunService function, format.
+#include "rollout/api/run_request.h"
+#include "server/handlers/handlers.h"
+#include "server/handlers/service_problem.h"
+#include "server/jobs/run_query.h"
+#include "server/jobs/samples_format.h"
+
+namespace rollout::server::handlers {
+namespace {
+
+using net::http::status;
+using net::MakeProblem;
+using net::ProblemKind;
+
+message_generator Fail(const RequestContext& ctx, const ServiceError& error) {
+  return net::ErrorResponse(ctx.request, ToProblem(error));
+}
+
+message_generator Fail(const RequestContext& ctx, net::Problem problem) {
+  return net::ErrorResponse(ctx.request, problem);
+}
+
+net::Problem NoSuchRun(const std::string& id) {
+  return MakeProblem(ProblemKind::kNotFound, "no run with id '" + id + "'");
+}
+
+bool IsJsonMediaType(std::string_view content_type) {
+  const std::string_view type = content_type.substr(0, content_type.find(';'));
+  std::string lower;
+  for (char c : type) {
+    if (c != ' ') lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return lower == "application/json" || (lower.size() > 5 && lower.ends_with("+json"));
+}
+
+}  // namespace
+
+message_generator SubmitRun(RunService& service, const RequestContext& ctx) {
+  const auto content_type = ctx.request[net::http::field::content_type];
+  if (!content_type.empty() && !IsJsonMediaType(content_type)) {
+    return Fail(ctx, MakeProblem(ProblemKind::kUnsupportedMedia,
+                                 "the body must be application/json"));
+  }
+  api::Json body;
+  try {
+    body = api::Json::parse(ctx.request.body());
+  } catch (const api::Json::parse_error& e) {
+    return Fail(ctx, MakeProblem(ProblemKind::kMalformed,
+                                 "the body is not valid JSON (at byte " + std::to_string(e.byte) +
+                                     ")",
+                                 {{"", "malformed JSON"}}));
+  } catch (const api::Json::exception& e) {  // e.g. a number too large for a double
+    return Fail(ctx, MakeProblem(ProblemKind::kMalformed,
+                                 std::string("the body is not usable JSON: ") + e.what(),
+                                 {{"", "malformed JSON"}}));
+  }
+  std::vector<api::FieldError> errors;
+  auto request = api::ParseRunRequest(body, errors);
+  if (!request) {
+    std::string detail = "invalid run request";
+    if (!errors.empty()) detail += ": " + errors.front().pointer + " " + errors.front().message;
+    return Fail(ctx, MakeProblem(ProblemKind::kInvalid, detail, std::move(errors)));
+  }
+  auto run = service.Submit(*request);
+  if (!run.ok()) return Fail(ctx, run.error());
+  auto res = net::JsonResponse(ctx.request, status::accepted, run->ToJson());
+  res.set(net::http::field::location, "/api/runs/" + run->id);
+  return res;
+}
+
+message_generator ListRuns(RunService& service, const RequestContext& ctx) {
+  auto filter = ParseRunFilter(ctx.target.query);
+  if (!filter.ok()) return Fail(ctx, filter.error());
+  auto page = service.List(*filter);
+  if (!page.ok()) return Fail(ctx, page.error());
+  api::Json runs = api::Json::array();
+  for (const auto& r : page->runs) runs.push_back(r.ToJson());
+  api::Json next = page->next_cursor.empty() ? api::Json() : api::Json(page->next_cursor);
+  return net::JsonResponse(ctx.request, status::ok, {{"runs", runs}, {"next_cursor", next}});
+}
+
+message_generator GetRun(RunService& service, const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  if (!IsPlausibleRunId(id)) return Fail(ctx, NoSuchRun(id));
+  auto run = service.Get(id);
+  if (!run.ok()) return Fail(ctx, run.error());
+  return net::JsonResponse(ctx.request, status::ok, run->ToJson());
+}
+
+message_generator GetSamples(RunService& service, const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  if (!IsPlausibleRunId(id)) return Fail(ctx, NoSuchRun(id));
+  std::string format = "json";
+  if (auto it = ctx.target.query.find("format"); it != ctx.target.query.end()) {
+    format = it->second;
+    if (format != "json" && format != "csv") {
+      return Fail(ctx, ServiceError::InvalidField("/format", "must be json or csv"));
+    }
+  }
+  auto query = ParseSamplesQuery(ctx.target.query);
+  if (!query.ok()) return Fail(ctx, query.error());
+  auto table = service.Samples(id, *query);
+  if (!table.ok()) return Fail(ctx, table.error());
+  if (format == "csv") {
+    auto res = net::TextResponse(ctx.request, status::ok, "text/csv; charset=utf-8",
+                                 SamplesToCsv(*table));
+    res.set(net::http::field::content_disposition, "inline; filename=\"" + id + ".csv\"");
+    return res;
+  }
+  return net::TextResponse(ctx.request, status::ok, "application/json",
+                           SamplesToJson(*table, query->every));
+}
+
+message_generator GetEvents(RunService& service, const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  if (!IsPlausibleRunId(id)) return Fail(ctx, NoSuchRun(id));
+  auto events = service.Events(id);
+  if (!events.ok()) return Fail(ctx, events.error());
+  api::Json list = api::Json::array();
+  for (const auto& e : *events) list.push_back(api::ToJson(e));
+  return net::JsonResponse(ctx.request, status::ok, {{"run", id}, {"events", list}});
+}
+
+message_generator CancelRun(RunService& service, const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  if (!IsPlausibleRunId(id)) return Fail(ctx, NoSuchRun(id));
+  auto run = service.Cancel(id);
+  if (!run.ok()) return Fail(ctx, run.error());
+  // A running run stops within one step: 202 says the cancel is under way.
+  const bool pending = run->status == RunStatus::kRunning;
+  return net::JsonResponse(ctx.request, pending ? status::accepted : status::ok, run->ToJson());
+}
+
+message_generator DeleteRun(RunService& service, const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  if (!IsPlausibleRunId(id)) return Fail(ctx, NoSuchRun(id));
+  auto done = service.Delete(id);
+  if (!done.ok()) return Fail(ctx, done.error());
+  net::StringResponse res{status::no_content, ctx.request.version()};
+  res.keep_alive(ctx.request.keep_alive());
+  res.prepare_payload();
+  return res;
+}
+
+}  // namespace rollout::server::handlers

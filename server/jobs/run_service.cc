@@ -1,0 +1,551 @@
+#include "server/jobs/run_service.h"
+
+#include <algorithm>
+#include <atomic>
+#include <limits>
+#include <optional>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <spdlog/spdlog.h>
+
+#include "rollout/core/scenario.h"
+#include "server/jobs/active_run.h"
+#include "server/jobs/run_sink.h"
+
+namespace rollout::server {
+namespace {
+
+std::string NewRunId(std::int64_t now_ms) {
+  // Unique within a process by the counter, across restarts by the random start.
+  static std::atomic<std::uint32_t> counter{std::random_device{}()};
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "r_%013lld_%06x", static_cast<long long>(now_ms),
+                static_cast<unsigned>(counter.fetch_add(1) & 0xffffffu));
+  return buf;
+}
+
+Json ErrorJson(const std::string& code, const std::string& message) {
+  return {{"code", code}, {"message", message}};
+}
+
+// A core Status from a scenario factory -> a field error of the request document.
+ServiceError FromBuildStatus(const core::Status& s) {
+  std::string pointer;
+  if (s.field() == "scenario") {
+    pointer = "/scenario";
+  } else if (s.field().empty()) {
+    pointer = "/params";
+  } else {
+    pointer = api::ParamPointer(s.field());
+  }
+  return ServiceError::InvalidField(pointer, s.message());
+}
+
+}  // namespace
+
+std::string RunServiceOptions::Validate() const {
+  if (queue_capacity < 1 || queue_capacity > 1'000'000) return "queue_capacity must be in 1..1e6";
+  if (workers < 1 || workers > 64) return "workers must be in 1..64";
+  if (batch_rows < 1 || batch_rows > 1'000'000) return "batch_rows must be in 1..1e6";
+  if (!(batch_wall_s > 0 && batch_wall_s <= 60)) return "batch_wall_s must be in (0, 60]";
+  if (!(live_publish_hz > 0 && live_publish_hz <= 1000)) {
+    return "live_publish_hz must be in (0, 1000]";
+  }
+  if (!(status_period_s > 0 && status_period_s <= 60)) return "status_period_s must be in (0, 60]";
+  if (!(max_speed > 0 && std::isfinite(max_speed))) return "max_speed must be > 0";
+  if (hub.subscriber_capacity < 1) return "hub.subscriber_capacity must be >= 1";
+  if (hub.history_rows < 1) return "hub.history_rows must be >= 1";
+  if (max_sample_values < 1) return "max_sample_values must be >= 1";
+  return {};
+}
+
+RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions options)
+    : store_(std::move(store)),
+      options_(options),
+      hub_(std::make_unique<StreamHub>(store_, options_.hub)),
+      queue_(options_.queue_capacity) {}
+
+ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<RunStore> store,
+                                                              RunServiceOptions options) {
+  if (!store) return ServiceError::Invalid("RunService needs a store");
+  if (std::string problem = options.Validate(); !problem.empty()) {
+    return ServiceError::Invalid("run service options: " + problem);
+  }
+  std::unique_ptr<RunService> service(new RunService(std::move(store), options));
+  auto queued = service->store_->Recover(NowUnixMs());
+  if (!queued.ok()) return queued.error();
+  for (RunRecord& r : *queued) {
+    auto run = std::make_shared<ActiveRun>(r);
+    service->hub_->OpenRun(r);
+    {
+      std::lock_guard lock(service->active_mutex_);
+      service->active_[r.id] = run;
+    }
+    service->queue_.PushUnbounded(run);
+  }
+  if (!queued->empty()) spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
+  for (int i = 0; i < options.workers; ++i) {
+    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(); });
+  }
+  return service;
+}
+
+RunService::~RunService() { Shutdown(); }
+
+void RunService::Shutdown() {
+  {
+    std::lock_guard lock(shutdown_mutex_);
+    if (shut_down_) return;
+    shut_down_ = true;
+  }
+  queue_.Close();
+  {
+    std::lock_guard lock(active_mutex_);
+    for (auto& [id, run] : active_) run->RequestShutdown();
+  }
+  for (std::thread& w : workers_) {
+    if (w.joinable()) w.join();
+  }
+  workers_.clear();
+}
+
+std::size_t RunService::running() {
+  std::lock_guard lock(active_mutex_);
+  std::size_t n = 0;
+  for (auto& [id, run] : active_) {
+    if (run->state().status == RunStatus::kRunning) ++n;
+  }
+  return n;
+}
+
+ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
+  {
+    std::lock_guard lock(shutdown_mutex_);
+    if (shut_down_) return ServiceError::Unavailable("the server is shutting down");
+  }
+  const core::Scenario* scenario = core::FindScenario(request.scenario);
+  if (scenario == nullptr) {
+    return ServiceError::InvalidField("/scenario", "unknown scenario '" + request.scenario + "'");
+  }
+  if (!(request.speed > 0 && request.speed <= options_.max_speed)) {
+    return ServiceError::InvalidField("/speed", "must be in (0, " +
+                                                    api::FormatDouble(options_.max_speed) + "]");
+  }
+  if (request.label.size() > 200) {
+    return ServiceError::InvalidField("/label", "must be at most 200 characters");
+  }
+  core::ParamSet resolved;
+  auto model = core::BuildScenario(request.scenario, request.params, &resolved);
+  if (!model.ok()) return FromBuildStatus(model.status());
+  if (core::Status s = model->Validate(); !s.ok()) return FromBuildStatus(s);
+
+  // The bound (job_queue.h): refuse before anything is stored.
+  if (!queue_.TryReserve()) {
+    return ServiceError::QueueFull("the job queue is full (" +
+                                   std::to_string(queue_.capacity()) +
+                                   " runs waiting); retry later");
+  }
+  RunRecord r;
+  r.created_ms = NowUnixMs();
+  r.id = NewRunId(r.created_ms);
+  r.scenario = scenario->info.id;
+  r.system = scenario->info.system;
+  r.params = api::ToJson(resolved);
+  r.seed = model->seed;
+  r.mode = request.mode;
+  r.speed = request.speed;
+  r.status = RunStatus::kQueued;
+  r.label = request.label;
+  r.layout = api::ToJson(model->Layout());
+
+  // Visible to viewers and controls before it is visible in the store, so no request can see
+  // a stored queued run that the runner does not know.
+  auto run = std::make_shared<ActiveRun>(r);
+  hub_->OpenRun(r);
+  {
+    std::lock_guard lock(active_mutex_);
+    active_[r.id] = run;
+  }
+  auto stored = store_->Insert(r);
+  if (!stored.ok()) {
+    {
+      std::lock_guard lock(active_mutex_);
+      active_.erase(r.id);
+    }
+    queue_.Release();
+    hub_->DiscardRun(r.id);
+    return stored.error();
+  }
+  run->Mutate([&](RunRecord& rec) { rec.seq = r.seq; });
+  hub_->PublishRunChanged(r);
+  queue_.Push(run);
+  return r;
+}
+
+ServiceResult<RunRecord> RunService::Get(const std::string& id) {
+  if (auto run = FindActive(id)) return run->record();
+  return store_->Get(id);
+}
+
+ServiceResult<RunPage> RunService::List(const RunFilter& filter) { return store_->List(filter); }
+
+ServiceResult<SampleTable> RunService::Samples(const std::string& id, const SamplesQuery& query) {
+  if (query.every < 1) return ServiceError::InvalidField("/every", "must be an integer >= 1");
+  if (query.from && query.to && *query.from > *query.to) {
+    return ServiceError::InvalidField("/from", "must be <= to");
+  }
+  auto run = store_->Get(id);
+  if (!run.ok()) return run.error();
+  SampleTable table;
+  table.run = *run;
+  std::vector<core::ChannelInfo> all;
+  if (auto it = run->layout.find("channels"); it != run->layout.end() && it->is_array()) {
+    for (const Json& c : *it) {
+      all.push_back({c.value("name", ""), c.value("unit", ""), c.value("description", "")});
+    }
+  }
+  SampleRange range;
+  range.t_from = query.from;
+  range.t_to = query.to;
+  range.every = query.every;
+  range.max_values = options_.max_sample_values;
+  if (query.channels.empty()) {
+    table.channels = all;
+  } else {
+    range.columns.push_back(0);
+    table.channels.push_back(all.empty() ? core::ChannelInfo{"t", "s", "time"} : all[0]);
+    std::vector<api::FieldError> errors;
+    for (const std::string& name : query.channels) {
+      if (name == "t") continue;
+      int col = -1;
+      for (size_t i = 1; i < all.size(); ++i) {
+        if (all[i].name == name) col = static_cast<int>(i);
+      }
+      if (col < 0) {
+        std::string known;
+        for (size_t i = 1; i < all.size(); ++i) known += (i > 1 ? ", " : "") + all[i].name;
+        errors.push_back({"/channels", "unknown channel '" + name + "' (known: " + known + ")"});
+        continue;
+      }
+      range.columns.push_back(col);
+      table.channels.push_back(all[static_cast<size_t>(col)]);
+    }
+    if (!errors.empty()) {
+      return ServiceError::Invalid("unknown channel(s) of run " + id, std::move(errors));
+    }
+  }
+  auto rows = store_->ReadSamples(id, range);
+  if (!rows.ok()) return rows.error();
+  table.rows = std::move(*rows);
+  if (table.rows.width == 0) table.rows.width = static_cast<int>(table.channels.size());
+  return table;
+}
+
+ServiceResult<std::vector<core::Event>> RunService::Events(const std::string& id) {
+  return store_->ReadEvents(id, 0, std::numeric_limits<std::int64_t>::max());
+}
+
+std::shared_ptr<ActiveRun> RunService::FindActive(const std::string& id) {
+  std::lock_guard lock(active_mutex_);
+  auto it = active_.find(id);
+  return it == active_.end() ? nullptr : it->second;
+}
+
+ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
+  std::shared_ptr<ActiveRun> run = FindActive(id);
+  if (!run) {
+    auto stored = store_->Get(id);
+    if (!stored.ok()) return stored.error();
+    return ServiceError::Conflict("run " + id + " is already " + ToString(stored->status));
+  }
+  // Still waiting in the queue: take it out and finish it here.
+  if (queue_.RemoveIf([&](const std::shared_ptr<ActiveRun>& r) { return r.get() == run.get(); })) {
+    RunRecord final_record = run->Mutate([](RunRecord& r) {
+      r.status = RunStatus::kCancelled;
+      r.finished_ms = NowUnixMs();
+      r.error = ErrorJson("cancelled", "cancelled before it started");
+    });
+    Finalize(run, final_record);
+    return final_record;
+  }
+  run->RequestCancel();  // a worker has it (running or about to start)
+  return run->record();
+}
+
+ServiceResult<Done> RunService::Delete(const std::string& id) {
+  if (std::shared_ptr<ActiveRun> run = FindActive(id)) {
+    return ServiceError::Conflict("run " + id + " is " + ToString(run->state().status) +
+                                  "; cancel it first");
+  }
+  auto stored = store_->Get(id);
+  if (!stored.ok()) return stored.error();
+  if (!IsFinished(stored->status)) {
+    return ServiceError::Conflict("run " + id + " is " + ToString(stored->status) +
+                                  "; cancel it first");
+  }
+  auto deleted = store_->Delete(id);
+  if (!deleted.ok()) return deleted.error();
+  hub_->PublishRunDeleted(id);
+  return Done{};
+}
+
+ServiceResult<std::shared_ptr<ActiveRun>> RunService::FindLive(const std::string& id) {
+  std::shared_ptr<ActiveRun> run = FindActive(id);
+  if (!run) {
+    auto stored = store_->Get(id);
+    if (!stored.ok()) return stored.error();
+    return ServiceError::Conflict("run " + id + " is " + ToString(stored->status) +
+                                  "; live controls need a queued or running live run");
+  }
+  if (!run->live()) {
+    return ServiceError::Conflict("run " + id +
+                                  " is a batch run; live controls need mode \"live\"");
+  }
+  return run;
+}
+
+ServiceResult<LiveState> RunService::Pace(const std::string& id, double speed) {
+  if (!(speed > 0 && speed <= options_.max_speed)) {
+    return ServiceError::InvalidField("/speed", "must be in (0, " +
+                                                    api::FormatDouble(options_.max_speed) + "]");
+  }
+  auto run = FindLive(id);
+  if (!run.ok()) return run.error();
+  (*run)->SetSpeed(speed);
+  LiveState s = (*run)->state();
+  hub_->PublishStatus(id, s);
+  return s;
+}
+
+ServiceResult<LiveState> RunService::Pause(const std::string& id) {
+  auto run = FindLive(id);
+  if (!run.ok()) return run.error();
+  (*run)->SetPaused(true);
+  LiveState s = (*run)->state();
+  hub_->PublishStatus(id, s);
+  return s;
+}
+
+ServiceResult<LiveState> RunService::Resume(const std::string& id) {
+  auto run = FindLive(id);
+  if (!run.ok()) return run.error();
+  (*run)->SetPaused(false);
+  LiveState s = (*run)->state();
+  hub_->PublishStatus(id, s);
+  return s;
+}
+
+ServiceResult<LiveState> RunService::Disturb(const std::string& id,
+                                             const std::map<std::string, double>& set) {
+  auto run = FindLive(id);
+  if (!run.ok()) return run.error();
+  if (set.empty()) return ServiceError::InvalidField("/set", "must name at least one state");
+  const RunRecord record = (*run)->record();
+  std::vector<std::string> settable;
+  if (auto it = record.layout.find("settable_states"); it != record.layout.end() && it->is_array()) {
+    for (const Json& n : *it) {
+      if (n.is_string()) settable.push_back(n.get<std::string>());
+    }
+  }
+  std::vector<api::FieldError> errors;
+  std::vector<std::pair<std::string, double>> assignments;
+  for (const auto& [name, value] : set) {
+    const std::string ptr = "/set/" + api::PointerToken(name);
+    if (std::find(settable.begin(), settable.end(), name) == settable.end()) {
+      std::string known;
+      for (const auto& n : settable) known += (known.empty() ? "" : ", ") + n;
+      errors.push_back({ptr, "not a settable state of " + record.scenario + " (settable: " +
+                                 known + ")"});
+    } else if (!std::isfinite(value)) {
+      errors.push_back({ptr, "must be a finite number"});
+    } else {
+      assignments.emplace_back(name, value);
+    }
+  }
+  if (!errors.empty()) return ServiceError::Invalid("invalid disturbance", std::move(errors));
+  (*run)->AddResets(assignments);
+  return (*run)->state();
+}
+
+ServiceResult<LiveState> RunService::HandleClientMessage(const std::string& id,
+                                                         const std::string& text) {
+  if (text.size() > 64 * 1024) {
+    return ServiceError::InvalidField("", "control messages are at most 64 KiB");
+  }
+  const Json msg = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (msg.is_discarded() || !msg.is_object()) {
+    return ServiceError::InvalidField("", "must be a JSON object with a \"type\"");
+  }
+  auto type_it = msg.find("type");
+  if (type_it == msg.end() || !type_it->is_string()) {
+    return ServiceError::InvalidField("/type", "must be one of pace, pause, resume, disturb, cancel");
+  }
+  const std::string type = type_it->get<std::string>();
+  if (type == "pace") {
+    auto speed = msg.find("speed");
+    if (speed == msg.end() || !speed->is_number()) {
+      return ServiceError::InvalidField("/speed", "must be a number");
+    }
+    return Pace(id, speed->get<double>());
+  }
+  if (type == "pause") return Pause(id);
+  if (type == "resume") return Resume(id);
+  if (type == "disturb") {
+    auto set = msg.find("set");
+    if (set == msg.end() || !set->is_object()) {
+      return ServiceError::InvalidField("/set", "must be an object {state: value}");
+    }
+    std::map<std::string, double> values;
+    std::vector<api::FieldError> errors;
+    for (const auto& [name, value] : set->items()) {
+      if (!value.is_number()) {
+        errors.push_back({"/set/" + api::PointerToken(name), "must be a number"});
+      } else {
+        values[name] = value.get<double>();
+      }
+    }
+    if (!errors.empty()) return ServiceError::Invalid("invalid disturbance", std::move(errors));
+    return Disturb(id, values);
+  }
+  if (type == "cancel") {
+    auto run = FindLive(id);
+    if (!run.ok()) return run.error();
+    auto cancelled = Cancel(id);
+    if (!cancelled.ok()) return cancelled.error();
+    return (*run)->state();
+  }
+  return ServiceError::InvalidField("/type", "unknown message type '" + type +
+                                                 "' (pace, pause, resume, disturb, cancel)");
+}
+
+ServiceResult<std::shared_ptr<Subscription>> RunService::SubscribeRun(const std::string& id) {
+  return hub_->SubscribeRun(id);
+}
+
+ServiceResult<std::shared_ptr<Subscription>> RunService::SubscribeLifecycle() {
+  return hub_->SubscribeLifecycle();
+}
+
+void RunService::WorkerLoop() {
+  while (auto run = queue_.Pop()) Execute(*run);
+}
+
+void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
+  run->set_record(final_record);
+  auto stored = store_->Update(final_record);
+  if (!stored.ok()) {
+    // The stored status stays running/queued; the next start-up marks it interrupted.
+    spdlog::error("run {}: final status not stored: {}", final_record.id, stored.error().message);
+  }
+  hub_->CloseRun(final_record);
+  std::lock_guard lock(active_mutex_);
+  active_.erase(final_record.id);
+}
+
+void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
+  if (run->shutting_down()) return;  // stays queued in the store for the next start
+  if (run->cancelled()) {
+    Finalize(run, run->Mutate([](RunRecord& r) {
+      r.status = RunStatus::kCancelled;
+      r.finished_ms = NowUnixMs();
+      r.error = ErrorJson("cancelled", "cancelled before it started");
+    }));
+    return;
+  }
+  const RunRecord queued = run->record();
+  // Rebuild from the STORED resolved parameters: what runs is what a repeat would run.
+  const core::Scenario* scenario = core::FindScenario(queued.scenario);
+  std::map<std::string, core::ParamValue> params;
+  std::string build_error;
+  if (scenario == nullptr) {
+    build_error = "scenario '" + queued.scenario + "' is not in this build's registry";
+  } else {
+    std::vector<api::FieldError> errors;
+    params = api::ParamsFromJson(queued.params, scenario->info, errors);
+    if (!errors.empty()) build_error = errors.front().pointer + ": " + errors.front().message;
+  }
+  std::optional<core::SimulationModel> model;
+  if (build_error.empty()) {
+    auto built = core::BuildScenario(queued.scenario, params);
+    if (built.ok()) {
+      model = std::move(*built);
+    } else {
+      build_error = built.status().field() + ": " + built.status().message();
+    }
+  }
+  if (!model) {
+    Finalize(run, run->Mutate([&](RunRecord& r) {
+      r.status = RunStatus::kFailed;
+      r.finished_ms = NowUnixMs();
+      r.error = ErrorJson("invalid_params", build_error);
+    }));
+    return;
+  }
+
+  RunRecord running = run->Mutate([](RunRecord& r) {
+    r.status = RunStatus::kRunning;
+    r.started_ms = NowUnixMs();
+  });
+  if (auto s = store_->Update(running); !s.ok()) {
+    Finalize(run, run->Mutate([&](RunRecord& r) {
+      r.status = RunStatus::kFailed;
+      r.finished_ms = NowUnixMs();
+      r.error = ErrorJson("store", s.error().message);
+    }));
+    return;
+  }
+  hub_->PublishRunChanged(running);
+  hub_->PublishStatus(running.id, run->state());
+
+  RunSink sink(*store_, *hub_, *run, options_);
+  core::SimStatus status;
+  std::string exception;
+  try {
+    status = core::Simulate(*model, sink, run.get());
+  } catch (const std::exception& e) {
+    exception = e.what();
+  } catch (...) {
+    exception = "unknown exception";
+  }
+  if (!exception.empty() && !sink.finished()) sink.OnFinish(status, {});
+
+  RunRecord final_record = run->Mutate([&](RunRecord& r) {
+    r.finished_ms = NowUnixMs();
+    r.t = sink.t();
+    const double t_end = model->t_end;
+    r.progress = t_end > 0 ? std::clamp(sink.t() / t_end, 0.0, 1.0) : 0.0;
+    r.summary = api::ToJson(sink.summary());
+    r.end = api::ToJson(status);
+    r.error = nullptr;
+    if (!exception.empty()) {
+      r.status = RunStatus::kFailed;
+      r.error = ErrorJson("internal", "the simulation threw: " + exception);
+    } else if (run->store_failed()) {
+      r.status = RunStatus::kFailed;
+      r.error = ErrorJson("store", run->store_error().message);
+    } else if (status.reason == core::EndReason::kCancelled) {
+      if (run->shutting_down() && !run->cancelled()) {
+        r.status = RunStatus::kInterrupted;
+        r.error = ErrorJson("interrupted", "the server shut down while the run was running");
+      } else {
+        r.status = RunStatus::kCancelled;
+        r.error = ErrorJson("cancelled", status.message);
+      }
+    } else if (status.ok()) {
+      r.status = RunStatus::kSucceeded;
+    } else {
+      r.status = RunStatus::kFailed;
+      r.error = ErrorJson(core::ToString(status.reason), status.message);
+    }
+  });
+  // Counters come from the store (AppendBatch owns them).
+  if (auto stored = store_->Get(final_record.id); stored.ok()) {
+    final_record.num_samples = stored->num_samples;
+    final_record.num_events = stored->num_events;
+  }
+  Finalize(run, final_record);
+}
+
+}  // namespace rollout::server

@@ -1,0 +1,55 @@
+#pragma once
+// The sink of a run in the service (ARCHITECTURE.md data flow): rows and events are gathered in
+// batches; each batch is written to the store in one transaction and THEN published to the
+// stream hub (the order the hub's no-gap guarantee needs). Live runs are paced here. Runs on the
+// worker thread only; never blocks on a subscriber.
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "rollout/core/sink.h"
+#include "server/jobs/active_run.h"
+#include "server/jobs/run_service.h"
+
+namespace rollout::server {
+
+class RunSink final : public core::Sink {
+ public:
+  RunSink(RunStore& store, StreamHub& hub, ActiveRun& run, const RunServiceOptions& options);
+
+  void OnStart(const core::RunLayout& layout) override;
+  void OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) override;
+  void OnEvent(const core::Event& event) override;
+  void OnFinish(const core::SimStatus& status, const core::Summary& summary) override;
+
+  const core::SimStatus& status() const { return status_; }
+  const core::Summary& summary() const { return summary_; }
+  bool finished() const { return finished_; }
+  std::int64_t rows_stored() const { return next_index_; }
+  double t() const { return t_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void Flush();
+  void MaybePublishStatus(bool force);
+
+  RunStore& store_;
+  StreamHub& hub_;
+  ActiveRun& run_;
+  const RunServiceOptions& options_;
+  const bool live_;
+  int width_ = 0;
+  double t_end_ = 0.0;
+  double t_ = 0.0;
+  SampleBatch batch_;
+  std::int64_t next_index_ = 0;
+  std::int64_t next_event_ = 0;
+  Clock::time_point last_flush_;
+  Clock::time_point last_status_;
+  Clock::duration flush_period_;
+  core::SimStatus status_;
+  core::Summary summary_;
+  bool finished_ = false;
+};
+
+}  // namespace rollout::server

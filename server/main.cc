@@ -1,0 +1,36 @@
+// rollout-server: wiring only (ARCHITECTURE.md): config -> Server (store, jobs, stream, listener)
+// -> wait for SIGINT/SIGTERM -> orderly stop.
+#include <csignal>
+#include <iostream>
+
+#include <boost/asio/signal_set.hpp>
+#include <spdlog/spdlog.h>
+
+#include "server/app/config.h"
+#include "server/app/server.h"
+
+int main(int argc, char** argv) {
+  rollout::server::app::Config config;
+  if (const int code = rollout::server::app::ParseCommandLine(argc, argv, config); code >= 0) {
+    return code;
+  }
+  auto server = rollout::server::app::Server::Start(config);
+  if (!server.ok()) {
+    std::cerr << "rollout-server: " << server.error().message << "\n";
+    return 1;
+  }
+  // One line on stdout that scripts and tests read to learn the port (with --port 0).
+  std::cout << "rollout-server listening on http://" << config.host << ":" << (*server)->port()
+            << std::endl;
+  spdlog::info("database {}, web root {}, {} workers{}", config.db, config.web, config.workers,
+               config.token.empty() ? "" : ", token required for changes");
+
+  boost::asio::io_context signals_ioc;
+  boost::asio::signal_set signals(signals_ioc, SIGINT, SIGTERM);
+  signals.async_wait([](const boost::system::error_code&, int signal) {
+    spdlog::info("signal {}: stopping", signal);
+  });
+  signals_ioc.run();
+  (*server)->Stop();
+  return 0;
+}

@@ -1,0 +1,129 @@
+#include "server/net/http_session.h"
+
+#include <spdlog/spdlog.h>
+
+#include "server/net/websocket_session.h"
+
+namespace rollout::server::net {
+
+HttpSession::HttpSession(tcp::socket socket, std::shared_ptr<const HttpApp> app,
+                         std::shared_ptr<ConnectionCounter> counter)
+    : stream_(std::move(socket)),
+      // Pipelined bytes wait here; bounded (HttpLimits, pipelining bound).
+      buffer_(app->limits().max_header_bytes + app->limits().max_body_bytes + 64 * 1024),
+      app_(std::move(app)),
+      counter_(std::move(counter)) {}
+
+HttpSession::~HttpSession() {
+  if (counter_) counter_->Release();
+}
+
+void HttpSession::Run() {
+  asio::dispatch(stream_.get_executor(),
+                 beast::bind_front_handler(&HttpSession::DoRead, shared_from_this()));
+}
+
+void HttpSession::DoRead() {
+  parser_.emplace();
+  parser_->body_limit(app_->limits().max_body_bytes);
+  parser_->header_limit(app_->limits().max_header_bytes);
+  stream_.expires_after(app_->limits().read_timeout);
+  http::async_read(stream_, buffer_, *parser_,
+                   beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
+}
+
+void HttpSession::OnRead(beast::error_code ec, std::size_t /*bytes*/) {
+  if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+      ec == asio::error::connection_reset || ec == asio::error::operation_aborted) {
+    DoClose();
+    return;
+  }
+  if (ec) {
+    // The request could not be read whole: answer once and close (the rest of the bytes on the
+    // connection are not a request we can find the start of).
+    Problem problem;
+    if (ec == http::error::body_limit) {
+      problem = MakeProblem(ProblemKind::kPayloadTooLarge,
+                            "request body exceeds " +
+                                std::to_string(app_->limits().max_body_bytes) + " bytes");
+    } else if (ec == http::error::header_limit) {
+      problem = MakeProblem(ProblemKind::kHeadersTooLarge,
+                            "request headers exceed " +
+                                std::to_string(app_->limits().max_header_bytes) + " bytes");
+    } else if (ec == http::error::buffer_overflow) {
+      problem = MakeProblem(ProblemKind::kPayloadTooLarge, "too much pipelined data");
+    } else {
+      problem = MakeProblem(ProblemKind::kMalformed, "malformed HTTP request: " + ec.message());
+    }
+    const unsigned version = parser_->is_header_done() ? parser_->get().version() : 11;
+    Send(ProblemResponse(problem, version, false), true);
+    return;
+  }
+
+  Request request = parser_->release();
+  if (websocket::is_upgrade(request)) {
+    WsDecision decision = app_->HandleUpgrade(request);
+    if (decision.refusal) {
+      decision.refusal->keep_alive(false);
+      Send(std::move(*decision.refusal), true);
+      return;
+    }
+    // The socket now belongs to the WebSocket session; this session ends here.
+    std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(decision.source),
+                                       decision.authorized, app_->limits())
+        ->Run(std::move(request));
+    return;
+  }
+  Send(app_->Handle(request), false);
+}
+
+void HttpSession::Send(http::message_generator response, bool close_after) {
+  const bool keep_alive = response.keep_alive() && !close_after;
+  stream_.expires_after(app_->limits().write_timeout);
+  beast::async_write(stream_, std::move(response),
+                     beast::bind_front_handler(&HttpSession::OnWrite, shared_from_this(),
+                                               keep_alive));
+}
+
+void HttpSession::OnWrite(bool keep_alive, beast::error_code ec, std::size_t /*bytes*/) {
+  if (ec) {
+    DoClose();
+    return;
+  }
+  if (!keep_alive) {
+    DoLingeringClose();
+    return;
+  }
+  DoRead();
+}
+
+void HttpSession::DoLingeringClose() {
+  beast::error_code ec;
+  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  if (ec) {
+    DoClose();
+    return;
+  }
+  stream_.expires_after(std::chrono::seconds(2));
+  stream_.async_read_some(asio::buffer(linger_buffer_),
+                          beast::bind_front_handler(&HttpSession::OnLinger, shared_from_this()));
+}
+
+void HttpSession::OnLinger(beast::error_code ec, std::size_t bytes) {
+  lingered_bytes_ += bytes;
+  // Bounded: at most a few MiB or 2 s of discarding, then the connection is closed anyway.
+  if (ec || lingered_bytes_ > (4u << 20)) {
+    DoClose();
+    return;
+  }
+  stream_.async_read_some(asio::buffer(linger_buffer_),
+                          beast::bind_front_handler(&HttpSession::OnLinger, shared_from_this()));
+}
+
+void HttpSession::DoClose() {
+  beast::error_code ec;
+  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  stream_.socket().close(ec);
+}
+
+}  // namespace rollout::server::net

@@ -1,0 +1,87 @@
+#include "server/stream/stream_messages.h"
+
+#include <cmath>
+
+namespace rollout::server {
+namespace {
+
+Message Share(const Json& j) {
+  return std::make_shared<const std::string>(j.dump(-1, ' ', false, Json::error_handler_t::replace));
+}
+
+void AppendNumber(std::string& out, double v) {
+  if (std::isfinite(v)) {
+    out += api::FormatDouble(v);
+  } else {
+    out += "null";  // never expected: the core stops before a non-finite sample
+  }
+}
+
+}  // namespace
+
+Message MakeMeta(const RunRecord& run) {
+  auto field = [&](const char* key, Json fallback) {
+    auto it = run.layout.find(key);
+    return it != run.layout.end() ? *it : fallback;
+  };
+  return Share({{"type", "meta"},
+                {"run", run.ToJson()},
+                {"channels", field("channels", Json::array())},
+                {"output_dt", field("output_dt", 0.0)},
+                {"t_end", field("t_end", 0.0)},
+                {"settable_states", field("settable_states", Json::array())}});
+}
+
+Message MakeFrames(std::int64_t first_index, int width, const double* values, std::int64_t rows) {
+  std::string out;
+  out.reserve(static_cast<size_t>(48 + rows * width * 20));
+  out += R"({"type":"frames","first_index":)";
+  out += std::to_string(first_index);
+  out += R"(,"rows":[)";
+  for (std::int64_t r = 0; r < rows; ++r) {
+    out += r ? ",[" : "[";
+    const double* row = values + r * width;
+    for (int c = 0; c < width; ++c) {
+      if (c) out += ',';
+      AppendNumber(out, row[c]);
+    }
+    out += ']';
+  }
+  out += "]}";
+  return std::make_shared<const std::string>(std::move(out));
+}
+
+Message MakeEvent(std::int64_t index, const core::Event& event) {
+  return Share({{"type", "event"}, {"index", index}, {"event", api::ToJson(event)}});
+}
+
+Message MakeStatus(const LiveState& s) {
+  return Share({{"type", "status"},
+                {"status", ToString(s.status)},
+                {"progress", s.progress},
+                {"t", s.t},
+                {"paused", s.paused},
+                {"speed", s.speed}});
+}
+
+Message MakeEnd(const RunRecord& run) {
+  return Share({{"type", "end"},
+                {"status", ToString(run.status)},
+                {"summary", run.summary},
+                {"end", run.end},
+                {"error", run.error},
+                {"t", run.t},
+                {"progress", run.progress}});
+}
+
+Message MakeDropped(const std::string& reason) {
+  return Share({{"type", "dropped"}, {"reason", reason}});
+}
+
+Message MakeRunChanged(const RunRecord& run) {
+  return Share({{"type", "run"}, {"run", run.ToJson()}});
+}
+
+Message MakeRunDeleted(const std::string& id) { return Share({{"type", "deleted"}, {"id", id}}); }
+
+}  // namespace rollout::server

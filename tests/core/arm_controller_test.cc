@@ -1,0 +1,179 @@
+// TbgArmController reference outputs (tbg-arm-unicycle.md section 4.3) and its structure.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "arm_test_support.h"
+#include "rollout/core/arm/task_space.h"
+#include "rollout/core/arm/tbg_arm_controller.h"
+#include "rollout/core/arm/tbg_arm_plant.h"
+#include "rollout/core/time_base_generator.h"
+
+using namespace rollout::core;
+using namespace rollout::core::arm;
+using rollout::test::arm::FourLinkTable;
+using rollout::test::arm::kPi;
+using rollout::test::arm::ThreeLinkTable;
+
+namespace {
+
+TimeBaseGenerator ArmTbg() {
+  TbgParams p;
+  p.t_f = 5.0;
+  p.beta1 = p.beta2 = 0.75;
+  p.eps = 1e-4;
+  p.gamma_mode = GammaMode::kExact;
+  return TimeBaseGenerator(p);
+}
+
+TbgArmController ThreeLink(Subtask subtask, double g0) {
+  TbgArmSettings s;
+  s.x_target = Eigen::Vector2d(0.0, 1.5);
+  s.K3 = {1.0, 1.0, 1.0};
+  s.subtask = subtask;
+  return TbgArmController(PlanarArm(ThreeLinkTable(), g0), TaskSpace::Cartesian(), ArmTbg(), s);
+}
+
+double MaxAbs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
+
+}  // namespace
+
+TEST_CASE("3-link law: reference outputs of section 4.3", "[arm]") {
+  // The note prints 10 significant digits; 1e-8 absolute on values up to ~50 covers its
+  // rounding (5e-10 relative) with margin.
+  const Eigen::Vector3d q(kPi + 0.05, -11 * kPi / 12 - 0.1, -kPi / 3 + 0.2);
+  const Eigen::Vector3d qd(0.3, -0.2, 0.1);
+  struct Case {
+    Subtask subtask;
+    Eigen::Vector3d tau, r;
+  };
+  const Case cases[] = {
+      {Subtask::kNone, {6.8852677935, 45.3171521171, 2.2616211909},
+       {-2.0837326244, 1.3891550829, -0.6945775415}},
+      {Subtask::kJointTarget, {2.3481272721, 48.0973329522, 2.3126424297},
+       {-11.1196778909, 1.3891550829, -0.6945775415}},
+      {Subtask::kManipulability, {7.2842602967, 45.0726652414, 2.257134424},
+       {-2.0837326244, 0.2490903093, -9.233926952}},
+  };
+  for (const Case& c : cases) {
+    const TbgArmController law = ThreeLink(c.subtask, 9.81);
+    TbgArmTerms terms;
+    REQUIRE(law.CalcTbgLaw(q, qd, 0.5, 0.0, terms));
+    CHECK(std::abs(terms.a - 7.938029045) < 1e-8);
+    CHECK(std::abs(terms.c - 0.9922536307) < 1e-9);
+    CHECK((terms.F_c - Eigen::Vector2d(-14.004873704, 24.6277689224)).cwiseAbs().maxCoeff() <
+          1e-8);
+    CHECK(MaxAbs(terms.tau - c.tau) < 1e-8);
+    CHECK(MaxAbs(terms.r - c.r) < 1e-8);
+  }
+}
+
+TEST_CASE("4-link polar law: reference outputs of section 4.3", "[arm]") {
+  TbgArmSettings s;
+  s.x_target = Eigen::Vector2d(2 * kPi, 0.2);
+  s.K3 = {1.0, 1.0, 1.0, 1.0};
+  s.subtask = Subtask::kManipulability;
+  const TbgArmController law(PlanarArm(FourLinkTable(), 0.0),
+                             TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), s);
+  const Eigen::Vector4d q(0.0, kPi / 6, kPi / 3, kPi / 3), qd(0.1, 0.2, -0.1, 0.3);
+  TbgArmTerms terms;
+  REQUIRE(law.CalcTbgLaw(q, qd, 0.5, 0.0, terms));
+  CHECK((terms.task.x - Eigen::Vector2d(0.0, 0.2)).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((terms.F_c - Eigen::Vector2d(99.4879634799, 0.8334930497)).cwiseAbs().maxCoeff() < 1e-8);
+  CHECK(MaxAbs(terms.tau -
+               Eigen::Vector4d(40.3267642735, 0.6153926058, -34.6866034963, -37.3878688829)) <
+        1e-8);
+}
+
+TEST_CASE("The law realises x'' = F_c through the plant and projects r dynamically", "[arm]") {
+  // Section 4.4: with an exact model, q'' = M^-1 (tau - h - g) gives J q'' + J' q' = F_c, and
+  // the null-space part of q'' is (I - Jbar J) r. Rounding only: 1e-10 on O(10) numbers.
+  const Eigen::Vector3d q(kPi + 0.05, -11 * kPi / 12 - 0.1, -kPi / 3 + 0.2);
+  const Eigen::Vector3d qd(0.3, -0.2, 0.1);
+  for (Subtask subtask : {Subtask::kNone, Subtask::kJointTarget, Subtask::kManipulability}) {
+    const TbgArmController law = ThreeLink(subtask, 9.81);
+    TbgArmTerms terms;
+    REQUIRE(law.CalcTbgLaw(q, qd, 0.5, 0.0, terms));
+    Eigen::MatrixXd M(3, 3);
+    law.arm().CalcMassMatrix(q, M);
+    Eigen::VectorXd hg(3);
+    law.arm().CalcBiasForces(q, qd, hg);
+    const Eigen::VectorXd qdd = M.ldlt().solve(terms.tau - hg);
+    const Eigen::MatrixXd J = terms.task.J;
+    CHECK((J * qdd + terms.task.drift - terms.F_c).norm() < 1e-10);
+    const Eigen::MatrixXd Minv = M.inverse();
+    const Eigen::MatrixXd Jbar = Minv * J.transpose() * (J * Minv * J.transpose()).inverse();
+    const Eigen::MatrixXd N = Eigen::MatrixXd::Identity(3, 3) - Jbar * J;
+    const Eigen::VectorXd expected =
+        Jbar * (terms.F_c - terms.task.drift) + N * Eigen::VectorXd(terms.r);
+    CHECK((qdd - expected).norm() < 1e-10);
+  }
+}
+
+TEST_CASE("Polar task: branch-continuous angle, Jacobian and drift", "[arm]") {
+  const PlanarArm arm(FourLinkTable(), 0.0);
+  const TaskSpace task = TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4));
+  // The angle stays continuous across the atan2 cut at +-pi.
+  CHECK(task.PolarAngle(Eigen::Vector2d(-0.2, 0.4 - 1e-3), 3.1) ==
+        Approx(std::atan2(-1e-3, -0.2) + 2 * kPi).margin(1e-15));
+  CHECK(task.PolarAngle(Eigen::Vector2d(0.2, 0.4), 2 * kPi - 0.1) ==
+        Approx(2 * kPi).margin(1e-15));
+  CHECK(WrapAngle(kPi) == Approx(-kPi).margin(1e-15));
+  // J and the drift against central differences along a path q(t) = q0 + t qd (step 1e-6:
+  // truncation 1e-12, rounding 1e-10 on O(1) values).
+  const Eigen::Vector4d q(0.3, 0.4, 1.2, 0.7), qd(0.1, 0.2, -0.1, 0.3);
+  ArmKinematics kin;
+  arm.CalcKinematics(q, qd, kin);
+  TaskValues tv;
+  task.Evaluate(kin, qd, 0.0, tv);
+  const double h = 1e-6;
+  auto x_at = [&](const Eigen::Vector4d& qq) { return task.Position(arm.EndEffector(qq), 0.0); };
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector4d e = Eigen::Vector4d::Unit(k);
+    CHECK((tv.J.col(k) - (x_at(q + h * e) - x_at(q - h * e)) / (2 * h)).norm() < 1e-8);
+  }
+  // x'' at q'' = 0 is the second derivative of x(q0 + t qd) at t = 0 (step 1e-4: truncation
+  // 1e-8 |x''''|, rounding 1e-16 / 1e-8 = 1e-8).
+  const double h2 = 1e-4;
+  const Eigen::Vector2d xdd = (x_at(q + h2 * qd) - 2 * x_at(q) + x_at(q - h2 * qd)) / (h2 * h2);
+  CHECK((tv.drift - xdd).norm() < 1e-6);
+  CHECK((tv.x_dot - tv.J * qd).norm() < 1e-15);
+}
+
+TEST_CASE("Hold law keeps the switch posture with omega = 20 rad/s", "[arm]") {
+  // tau = h + g + M (-2 w q' - w^2 (q - q_sw)) makes q'' = -2 w q' - w^2 (q - q_sw) exactly.
+  const TbgArmController law = ThreeLink(Subtask::kNone, 9.81);
+  const Eigen::Vector3d q(0.3, -1.2, 0.7), qd(0.5, -0.4, 1.1), q_sw(0.2, -1.0, 0.6);
+  Eigen::VectorXd tau(3);
+  law.CalcHoldLaw(q, qd, q_sw, tau);
+  Eigen::MatrixXd M(3, 3);
+  law.arm().CalcMassMatrix(q, M);
+  Eigen::VectorXd hg(3);
+  law.arm().CalcBiasForces(q, qd, hg);
+  const Eigen::VectorXd qdd = M.ldlt().solve(tau - hg);
+  CHECK((qdd - (-40.0 * qd - 400.0 * (q - q_sw))).norm() < 1e-10);
+}
+
+TEST_CASE("The plant integrates the TBG in its clock form", "[arm]") {
+  // z1 = xi^(1 - beta1), z2 = (1 - xi)^(1 - beta2): through the chain rule both rates are
+  // xi' = f(xi): dxi/dt = xi / ((1 - beta1) z1) z1' = -(1 - xi) / ((1 - beta2) z2) z2'.
+  // Rounding of pow/expm1 only: 1e-11 relative.
+  const TimeBaseGenerator tbg = ArmTbg();
+  const TbgArmPlant plant(PlanarArm(ThreeLinkTable(), 0.0), tbg);
+  for (double xi : {0.9999, 0.7, 0.5, 0.1, 1e-6}) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(8), xdot(8);
+    REQUIRE(plant.SetNamed(x, "xi", xi).ok());
+    CHECK(plant.XiOf(x).xi == Approx(xi).epsilon(1e-14));
+    plant.CalcDerivatives(0.0, x, Eigen::VectorXd::Zero(3), xdot);
+    CHECK(xi / (0.25 * x[6]) * xdot[6] == Approx(tbg.Rate(xi)).epsilon(1e-11));
+    CHECK(-(1 - xi) / (0.25 * x[7]) * xdot[7] == Approx(tbg.Rate(xi)).epsilon(1e-11));
+  }
+  const Eigen::VectorXd x0 = plant.InitialState(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  CHECK(plant.XiOf(x0).xi == Approx(1 - 1e-4).epsilon(1e-15));
+  CHECK(plant.XiOf(x0).one_minus_xi == Approx(1e-4).epsilon(1e-12));
+  Eigen::VectorXd x = x0;
+  CHECK(plant.SetNamed(x, "xi", 1.5).field() == "xi");
+  CHECK(plant.SetNamed(x, "q4", 0.0).field() == "q4");
+}

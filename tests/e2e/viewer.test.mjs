@@ -1,0 +1,317 @@
+// The viewer end to end: the real rollout-server (ROLLOUT_SERVER=path, started by run.sh) and
+// headless Chromium. Each test drives the UI the way a person would and checks what the page
+// shows against what the server stored.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { startServer, launchBrowser, newPage, screenshot, until } from './harness.mjs';
+
+let server;
+let browser;
+let scenarios = [];
+const finished = {};   // system -> run id of a finished batch run
+const allErrors = [];
+
+async function api(path, init) {
+  const res = await fetch(server.base + path, init && init.body ? { ...init, headers: { 'Content-Type': 'application/json' } } : init);
+  const text = await res.text();
+  return { status: res.status, body: text ? (() => { try { return JSON.parse(text); } catch { return text; } })() : null, headers: res.headers };
+}
+
+async function post(body) {
+  const r = await api('/api/runs', { method: 'POST', body: JSON.stringify(body) });
+  assert.equal(r.status, 202, `POST /api/runs: ${JSON.stringify(r.body)}`);
+  return r.body;
+}
+
+async function waitRun(id, statuses = ['succeeded', 'failed', 'cancelled'], timeout = 60000) {
+  return until(async () => {
+    const r = await api(`/api/runs/${id}`);
+    return statuses.includes(r.body.status) ? r.body : null;
+  }, { timeout, interval: 200, message: `run ${id} to reach ${statuses}` });
+}
+
+function scenarioFor(system, preferred = []) {
+  for (const id of preferred) {
+    const s = scenarios.find((x) => x.id === id);
+    if (s) return s;
+  }
+  return scenarios.find((s) => s.system === system) || null;
+}
+
+async function openPage(path) {
+  const { page, errors } = await newPage(browser.context);
+  page.on('dialog', (d) => d.accept());
+  await page.goto(server.base + path);
+  return { page, errors };
+}
+
+async function closePage(p) {
+  allErrors.push(...p.errors);
+  assert.deepEqual(p.errors, [], 'no console errors or uncaught exceptions');
+  await p.page.close();
+}
+
+// A signature of a canvas's pixels (WebGL canvases keep their buffer: preserveDrawingBuffer).
+function canvasSignature(page, selector) {
+  return page.evaluate((sel) => {
+    const list = [...document.querySelectorAll(sel)];
+    return list.map((c) => c.toDataURL()).join('|');
+  }, selector);
+}
+
+// Fraction of canvas pixels that differ from the top-left background pixel.
+function canvasInk(page, selector) {
+  return page.evaluate((sel) => {
+    const c = document.querySelector(sel);
+    if (!c) return -1;
+    const tmp = document.createElement('canvas');
+    tmp.width = c.width; tmp.height = c.height;
+    const ctx = tmp.getContext('2d');
+    ctx.drawImage(c, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 30) n++;
+    return n / (d.length / 4);
+  }, selector);
+}
+
+before(async () => {
+  server = await startServer(process.env.ROLLOUT_SERVER);
+  browser = await launchBrowser();
+  const r = await api('/api/scenarios');
+  assert.equal(r.status, 200);
+  scenarios = Array.isArray(r.body) ? r.body : r.body.scenarios;
+  assert.ok(scenarios.length > 0, 'the server lists scenarios');
+});
+
+after(async () => {
+  if (browser) await browser.close();
+  if (server) await server.stop();
+});
+
+for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['arm', ['arm3.no_subtask']], ['unicycle', ['unicycle.straight']]]) {
+  test(`${system}: a run submitted from the form streams frames, animates, plots and ends with its summary`, async (t) => {
+    const sc = scenarioFor(system, preferred);
+    if (!sc) return t.skip(`the server has no ${system} scenario`);
+    const p = await openPage(`/#/new?scenario=${encodeURIComponent(sc.id)}`);
+    const { page } = p;
+    await page.waitForSelector(`.param-row`);
+    assert.equal(await page.inputValue('#scenario'), sc.id);
+    // every parameter of the schema has a field, with its default
+    for (const spec of sc.params) {
+      assert.ok(await page.$(`.param-row[data-param="${spec.name}"]`), `field for ${spec.name}`);
+    }
+    await page.fill('#label', `e2e-${system}`);
+    await page.click('button[type=submit]');
+    await page.waitForURL(/#\/runs\//);
+    const id = decodeURIComponent(page.url().split('#/runs/')[1]);
+    await page.waitForSelector('[data-testid=summary][data-ready=true]', { timeout: 60000 });
+    const status = await page.getAttribute('.run-head', 'data-status');
+    assert.equal(status, 'succeeded');
+    // the page holds every stored sample, and the animation and plots were drawn
+    const stored = await api(`/api/runs/${id}/samples?format=json`);
+    const nRows = stored.body.rows.length;
+    assert.ok(nRows > 10, `stored rows ${nRows}`);
+    await until(async () => Number(await page.getAttribute('.page[data-samples]', 'data-samples')) === nRows, { message: 'page sample count equals the stored rows' });
+    const ink = await canvasInk(page, '.anim canvas.world-canvas');
+    assert.ok(ink > 0.005, `animation drawn (ink ${ink})`);
+    const plots = await page.$$('.plot .uplot');
+    assert.ok(plots.length >= 1, 'at least one plot');
+    const summaryRows = await page.$$eval('[data-testid=summary] tr', (rows) => rows.length);
+    const run = (await api(`/api/runs/${id}`)).body;
+    assert.equal(summaryRows, Object.keys(run.summary || {}).length, 'every figure of merit is listed');
+    finished[system] = id;
+    await screenshot(page, `run-${system}`);
+    await closePage(p);
+  });
+}
+
+test('a validation error from the server appears next to the offending field', async (t) => {
+  const sc = scenarios.find((s) => s.params.some((p) => (p.type === 'number') && p.min !== null && p.min !== undefined));
+  if (!sc) return t.skip('no scenario with a bounded number');
+  const spec = sc.params.find((p) => p.type === 'number' && p.min !== null && p.min !== undefined);
+  const p = await openPage(`/#/new?scenario=${encodeURIComponent(sc.id)}`);
+  const { page } = p;
+  await page.waitForSelector(`.param-row[data-param="${spec.name}"]`);
+  const bad = spec.min - Math.max(1, Math.abs(spec.min));
+  await page.fill(`#param-${spec.name}`, String(bad));
+  await page.click('button[type=submit]');
+  const err = await page.waitForSelector(`.param-row[data-param="${spec.name}"] .field-error:not(:empty)`);
+  const text = await err.textContent();
+  assert.ok(text.length > 3, `message beside ${spec.name}: "${text}"`);
+  assert.equal(await page.getAttribute(`#param-${spec.name}`, 'aria-invalid'), 'true');
+  // only that field is marked, and no run was created (still on the form)
+  const marked = await page.$$eval('.param-row.invalid', (rows) => rows.map((r) => r.dataset.param));
+  assert.deepEqual(marked, [spec.name]);
+  assert.match(page.url(), /#\/new/);
+  // keyboard focus moved to the offending field
+  assert.equal(await page.evaluate(() => document.activeElement && document.activeElement.id), `param-${spec.name}`);
+  await screenshot(page, 'validation-error');
+  await closePage(p);
+});
+
+test('live run: pause holds the simulation, resume continues, a disturbance sets x = 8 m', async (t) => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight', 'unicycle.tbg_shape']);
+  if (!sc) return t.skip('no unicycle scenario');
+  const p = await openPage(`/#/new?scenario=${encodeURIComponent(sc.id)}`);
+  const { page } = p;
+  await page.waitForSelector('.param-row');
+  await page.check('#mode-live');
+  await page.fill('#speed', '0.25');
+  await page.click('button[type=submit]');
+  await page.waitForURL(/#\/runs\//);
+  const id = decodeURIComponent(page.url().split('#/runs/')[1]);
+  await page.waitForSelector('.live-controls:not([hidden]) [data-action=pause]');
+  const count = async () => Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+  await until(async () => (await count()) > 5, { message: 'frames arrive' });
+  await page.click('[data-action=pause]');
+  await page.waitForSelector('[data-action=resume]');
+  await page.waitForTimeout(400);  // frames already in flight when the pause arrived
+  const held = await count();
+  await page.waitForTimeout(1200);
+  assert.equal(await count(), held, 'no new samples while paused');
+  assert.match(await page.textContent('[data-testid=live-state]'), /paused/);
+  await screenshot(page, 'live-paused');
+  await page.click('[data-action=resume]');
+  await until(async () => (await count()) > held + 5, { message: 'samples after resume' });
+  // disturbance form from settable_states
+  const options = await page.$$eval('#disturb-state option', (o) => o.map((x) => x.value));
+  assert.ok(options.includes('x'), `settable states ${options}`);
+  await page.selectOption('#disturb-state', 'x');
+  await page.fill('#disturb-value', '8');
+  await page.click('.disturb button[type=submit]');
+  await page.waitForSelector('[data-event=disturbance]', { timeout: 20000 });
+  await screenshot(page, 'live-disturbed');
+  // speed up to finish, then check the stored samples show the jump
+  await page.selectOption('#live-speed', '20');
+  await page.waitForSelector('[data-testid=summary][data-ready=true]', { timeout: 60000 });
+  const s = (await api(`/api/runs/${id}/samples?format=json`)).body;
+  const xi = s.channels.findIndex((c) => (c.name || c) === 'x');
+  const xs = s.rows.map((r) => r[xi]);
+  // From x0 < 0 the undisturbed vehicle never passes x = 0; only the disturbance puts it at 8 m.
+  assert.ok(xs[0] < 0, `x0 = ${xs[0]}`);
+  assert.ok(Math.max(...xs) > 7.5, `max x ${Math.max(...xs)}`);
+  const events = (await api(`/api/runs/${id}/events`)).body;
+  const list = Array.isArray(events) ? events : events.events;
+  assert.ok(list.some((e) => e.type === 'disturbance'), 'disturbance event stored');
+  finished.live = id;
+  await closePage(p);
+});
+
+test('replay of a stored run moves the animation with the slider and plays', async (t) => {
+  const id = finished.ball_plate || finished.arm || finished.unicycle;
+  if (!id) return t.skip('no finished run');
+  const p = await openPage(`/#/runs/${encodeURIComponent(id)}`);
+  const { page } = p;
+  await page.waitForSelector('[data-testid=summary][data-ready=true]');
+  const n = Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+  assert.equal(Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')), n - 1, 'a stored run opens at its end');
+  const atEnd = await canvasSignature(page, '.anim canvas');
+  await page.focus('#replay-slider');
+  await page.keyboard.press('Home');
+  await until(async () => Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) === 0, { message: 'cursor at 0' });
+  const atStart = await canvasSignature(page, '.anim canvas');
+  assert.notEqual(atStart, atEnd, 'the animation changed with the slider');
+  assert.match(await page.textContent('.timeline .time'), /^0\.000 s/);
+  // half way with the mouse-free path: set the value and fire input
+  await page.$eval('#replay-slider', (el) => { el.value = '500'; el.dispatchEvent(new Event('input', { bubbles: true })); });
+  const mid = Number(await page.getAttribute('.page[data-cursor]', 'data-cursor'));
+  assert.ok(mid > 0.3 * n && mid < 0.7 * n, `cursor ${mid} of ${n}`);
+  await screenshot(page, 'replay-mid');
+  await page.keyboard.press('Home');
+  await page.selectOption('.timeline .speed', '10');
+  await page.click('.timeline .play');
+  await until(async () => Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) > 0, { message: 'playing moves the cursor' });
+  await page.click('.timeline .play');
+  await closePage(p);
+});
+
+test('history filters by label and status, pages with a cursor, updates live, deletes', async () => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']) || scenarios[0];
+  const label = `e2e-page-${Date.now()}`;  // unique, so a reused server's older runs do not match
+  const ids = [];
+  for (let k = 0; k < 3; k++) ids.push((await post({ scenario: sc.id, label })).id);
+  for (const id of ids) await waitRun(id);
+  const p = await openPage(`/#/history?label=${label}&limit=2`);
+  const { page } = p;
+  const rows = () => page.$$eval('[data-testid=runs-table] tbody tr', (r) => r.map((x) => x.dataset.run));
+  await until(async () => (await rows()).length === 2, { message: 'first page of 2' });
+  const first = await rows();
+  assert.deepEqual(first, [ids[2], ids[1]], 'newest first');
+  assert.equal(await page.isDisabled('[data-action=older]'), false);
+  await page.click('[data-action=older]');
+  await until(async () => JSON.stringify(await rows()) === JSON.stringify([ids[0]]), { message: 'second page' });
+  assert.equal(await page.isDisabled('[data-action=older]'), true);
+  await page.click('[data-action=newer]');
+  await until(async () => (await rows()).length === 2, { message: 'back to page 1' });
+  await screenshot(page, 'history');
+  // status filter: none of these failed
+  await page.selectOption('select[name=status]', 'failed');
+  await until(async () => (await page.textContent('.table-wrap')).includes('No runs match'), { message: 'no failed runs' });
+  await page.selectOption('select[name=status]', 'succeeded');
+  await until(async () => (await rows()).length === 2, { message: 'succeeded runs' });
+  // a new run appears without a reload (/api/stream)
+  const fresh = await post({ scenario: sc.id, label });
+  await waitRun(fresh.id);
+  await until(async () => (await rows())[0] === fresh.id, { message: 'live list update', timeout: 20000 });
+  // CSV link serves the samples with a t column
+  const href = await page.getAttribute(`tr[data-run="${fresh.id}"] a[download]`, 'href');
+  const csv = await (await fetch(server.base + href)).text();
+  const header = csv.split('\n').find((l) => l && !l.startsWith('#'));
+  assert.equal(header.split(',')[0], 't');
+  // delete through the table
+  await page.click(`tr[data-run="${fresh.id}"] button.danger`);
+  await until(async () => !(await rows()).includes(fresh.id), { message: 'row removed' });
+  assert.equal((await api(`/api/runs/${fresh.id}`)).status, 404);
+  await closePage(p);
+});
+
+test('compare overlays two runs on the same plots and paths', async (t) => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  if (!sc) return t.skip('no unicycle scenario');
+  const tf = sc.params.find((x) => x.name === 't_f');
+  const a = await post({ scenario: sc.id, label: 'cmp-a' });
+  const b = await post({ scenario: sc.id, label: 'cmp-b', params: tf ? { t_f: tf.default * 0.5 } : {} });
+  await waitRun(a.id);
+  await waitRun(b.id);
+  const p = await openPage('/#/history?label=cmp-a');
+  const { page } = p;
+  // pick both from the history table
+  await page.goto(`${server.base}/#/history`);
+  await page.waitForSelector(`tr[data-run="${a.id}"]`);
+  await page.check(`tr[data-run="${a.id}"] input[type=checkbox]`);
+  await page.check(`tr[data-run="${b.id}"] input[type=checkbox]`);
+  await page.click('[data-action=compare]');
+  await page.waitForSelector('.page[data-compared="2"]');
+  const legend = await page.textContent('[data-testid=compare-legend]');
+  assert.ok(legend.includes(a.id) && legend.includes(b.id));
+  // each plot carries a series of each run
+  const labels = await page.$$eval('.plot', (plots) => plots.map((p) => [...p.querySelectorAll('.u-legend .u-label')].map((l) => l.textContent)));
+  assert.ok(labels.length >= 1);
+  for (const l of labels) {
+    assert.ok(l.some((x) => x.includes('cmp-a')) && l.some((x) => x.includes('cmp-b')), `both runs in ${l}`);
+  }
+  await screenshot(page, 'compare');
+  await closePage(p);
+});
+
+test('phone-sized layout has no horizontal overflow on the run page', async (t) => {
+  const id = finished.arm || finished.unicycle || finished.ball_plate;
+  if (!id) return t.skip('no finished run');
+  const { page, errors } = await newPage(browser.context);
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.goto(`${server.base}/#/runs/${encodeURIComponent(id)}`);
+  await page.waitForSelector('[data-testid=summary][data-ready=true]');
+  await page.waitForTimeout(300);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+  assert.ok(overflow <= 1, `horizontal overflow ${overflow}px`);
+  await screenshot(page, 'phone-run');
+  await page.goto(`${server.base}/#/new`);
+  await page.waitForSelector('.param-row');
+  await screenshot(page, 'phone-new');
+  await closePage({ page, errors });
+});
+
+test('no uncaught errors in any page', () => {
+  assert.deepEqual(allErrors, []);
+});
