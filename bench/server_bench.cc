@@ -49,7 +49,7 @@ RunRecord Run(const std::string& id) {
 // One whole run: insert, 60 batches of 500 rows (one transaction each), final update.
 void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("ingest.db");
-  auto store = std::move(*SqliteRunStore::Open(path));
+  auto store = SqliteRunStore::Open(path).value();
   const std::vector<double> all = Rows(kRows);
   std::int64_t n = 0;
   for (auto _ : state) {
@@ -76,7 +76,7 @@ BENCHMARK(BM_StoreIngest30sAt1kHz)->Unit(benchmark::kMillisecond);
 
 void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("read.db");
-  auto store = std::move(*SqliteRunStore::Open(path));
+  auto store = SqliteRunStore::Open(path).value();
   RunRecord r = Run("r_read");
   (void)store->Insert(r);
   const std::vector<double> all = Rows(kRows);

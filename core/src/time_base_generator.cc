@@ -139,6 +139,60 @@ double TimeBaseGenerator::TimeScale(const XiPair& xi, double p) const {
   return p * gamma_ * std::pow(x, params_.beta1 - 1.0) * std::pow(c, params_.beta2);
 }
 
+namespace {
+
+// 1 - (1 - x)^m without cancellation for small x.
+double OneMinusPow(double x, double m) { return -std::expm1(m * std::log1p(-x)); }
+
+}  // namespace
+
+double TimeBaseGenerator::SmoothClockFromXi(double xi) const {
+  const double x = Clamp01(xi);
+  return std::pow(x, 1.0 - params_.beta1) + OneMinusPow(x, 1.0 - params_.beta2);
+}
+
+double TimeBaseGenerator::SmoothClockStart() const {
+  // (1 - eps)^m1 + 1 - eps^m2, with 2 - w = eps^m2 + (1 - (1 - eps)^m1) kept apart.
+  return 2.0 - (std::pow(params_.eps, 1.0 - params_.beta2) +
+                OneMinusPow(params_.eps, 1.0 - params_.beta1));
+}
+
+TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
+  if (!(w > 0.0)) return {0.0, 1.0};
+  if (!(w < 2.0)) return {1.0, 0.0};
+  const double m1 = 1.0 - params_.beta1, m2 = 1.0 - params_.beta2;
+  // Solve G(q) = q + (1 - (1 - q^k)^m) - ww = 0 for the small variable q:
+  //   xi <= 1/2:  q = xi^m1,       (k, m) = (1/m1, m2), ww = w;
+  //   xi >  1/2:  q = (1-xi)^m2,   (k, m) = (1/m2, m1), ww = 2 - w.
+  // G is increasing and convex with G(ww) >= 0, so Newton from q0 = ww decreases monotonically
+  // to the root; it stops when a step no longer decreases q.
+  const double w_mid = std::pow(0.5, m1) + 1.0 - std::pow(0.5, m2);
+  const bool end_half = w <= w_mid;
+  const double k = end_half ? 1.0 / m1 : 1.0 / m2;
+  const double m = end_half ? m2 : m1;
+  const double ww = end_half ? w : 2.0 - w;
+  double q = std::min(ww, std::pow(0.5, 1.0 / k));
+  for (int it = 0; it < 60; ++it) {
+    const double qk = std::pow(q, k);
+    const double log_rest = std::log1p(-qk);
+    const double rest_m = std::exp(m * log_rest);  // (1 - q^k)^m
+    const double g = q - std::expm1(m * log_rest) - ww;
+    const double dg = 1.0 + m * k * rest_m / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
+    const double step = g / dg;
+    if (!(step > 0.0)) break;
+    q -= step;
+    if (step <= 1e-16 * q) break;
+  }
+  const double small = std::pow(std::max(q, 0.0), k);  // xi (end half) or 1 - xi (start half)
+  return end_half ? XiPair{small, 1.0 - small} : XiPair{1.0 - small, small};
+}
+
+double TimeBaseGenerator::SmoothClockRate(const XiPair& xi) const {
+  const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
+  return -gamma_ * ((1.0 - params_.beta1) * std::pow(c, params_.beta2) +
+                    (1.0 - params_.beta2) * std::pow(x, params_.beta1));
+}
+
 double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }
 
 double TimeBaseGenerator::IncompleteBeta(double x) const {

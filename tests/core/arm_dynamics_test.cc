@@ -62,9 +62,14 @@ TEST_CASE("M(q) is symmetric positive definite", "[arm]") {
       const PlanarArm arm(RandomTable(n, rng), 9.81);
       const Eigen::VectorXd q = RandomVector(n, kPi, rng);
       const Eigen::MatrixXd M = Mass(arm, q);
-      // CalcMassMatrix symmetrises the RNEA columns (they agree to rounding); the kinetic-energy
-      // test below checks the entries independently.
       CHECK((M - M.transpose()).cwiseAbs().maxCoeff() == 0.0);
+      // Column k is RNEA(q, 0, e_k; g0 = 0) (section 4.2); CalcMassMatrix uses the equivalent
+      // composite-rigid-body sum, so the two agree to rounding (1e-13 on O(10) entries).
+      for (int k = 0; k < n; ++k) {
+        Eigen::VectorXd col(n);
+        arm.InverseDynamics(q, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Unit(n, k), 0.0, col);
+        CHECK((M.col(k) - col).cwiseAbs().maxCoeff() < 1e-13);
+      }
       const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
       CHECK(eig.eigenvalues().minCoeff() > 0.0);
     }

@@ -2,6 +2,8 @@
 // (ball-plate.md sections 2, 7, 10 and 12).
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <cmath>
 #include <numbers>
 #include <random>

@@ -2,6 +2,9 @@
 // the chart ODE against the rigid-body rotation, the reference RK4 step, projection and resets.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -64,18 +67,20 @@ TEST_CASE("plant: the lower contact point is at rest, the upper one moves with t
       const Eigen::Matrix3d R = AttitudeOf(x);
       const Eigen::Matrix3d Rdot = AttitudeOf(xdot);
       const Eigen::Matrix3d W = Rdot * R.transpose();  // skew(omega)
-      CHECK((W + W.transpose()).norm() < 1e-14);
+      // Recovering omega from Rdot R^T costs a few ulps of |omega| (up to ~40 rad/s here).
+      const double tol = 1e-14 * std::max(1.0, AttitudeOf(xdot).norm());
+      CHECK((W + W.transpose()).norm() < tol);
       const Eigen::Vector3d omega = Vee(W);
-      CHECK_THAT(omega.z(), WithinAbs(0.0, 1e-15));  // no spin at the lower contact
+      CHECK_THAT(omega.z(), WithinAbs(0.0, tol));  // no spin at the lower contact
       const Eigen::Vector3d centre_velocity(xdot[kXb], xdot[kYb], 0.0);
       // Lower contact (0, 0, -rho) from the centre: zero velocity (no slip).
       const Eigen::Vector3d bottom = centre_velocity + omega.cross(Eigen::Vector3d(0, 0, -rho));
-      CHECK(bottom.norm() < 1e-14);
+      CHECK(bottom.norm() < tol * rho);
       // Upper contact (0, 0, +rho): the plate velocity V(b) = p_dot + phi_dot J (b - p).
       const Eigen::Vector3d top = centre_velocity + omega.cross(Eigen::Vector3d(0, 0, rho));
       const Eigen::Vector2d plate(u[0] - u[2] * (b.y() - p.y()), u[1] + u[2] * (b.x() - p.x()));
-      CHECK((top.head<2>() - plate).norm() < 1e-14);
-      CHECK_THAT(top.z(), WithinAbs(0.0, 1e-15));
+      CHECK((top.head<2>() - plate).norm() < tol * rho);
+      CHECK_THAT(top.z(), WithinAbs(0.0, tol * rho));
     }
   }
 }
@@ -125,20 +130,21 @@ TEST_CASE("plant: the chart ODE and the rigid-body rotation agree along random i
 
 TEST_CASE("plant: one RK4 step matches the reference values", "[ball_plate]") {
   // Section 12: h = 1e-3 from b = (0.04, -0.03), p = (-0.02, 0.03), phi = 0, chart (0.3, 0.2,
-  // -0.3), rho = 0.05, p_dot = (0.1, -0.2), phi_dot = 2. The reference gives 8-11 digits.
+  // -0.3), rho = 0.05, p_dot = (0.1, -0.2), phi_dot = 2. Tolerances: half a unit in the last
+  // digit the reference gives (8-11 decimals), plus ~1e-12 for re-orthonormalisation.
   const BallPlatePlant plant(0.05);
   Eigen::VectorXd x =
       BallPlatePlant::MakeState({0.04, -0.03}, {-0.02, 0.03}, 0.0, RFromChart({0.3, 0.2, -0.3}));
   Rk4Step(plant, x, {0.1, -0.2, 2.0}, 1e-3);
-  CHECK_THAT(x[kXb], WithinAbs(0.04010992, 1e-11));
-  CHECK_THAT(x[kYb], WithinAbs(-0.030039995, 1e-11));
+  CHECK_THAT(x[kXb], WithinAbs(0.04010992, 5e-9));
+  CHECK_THAT(x[kYb], WithinAbs(-0.030039995, 5e-10));
   CHECK_THAT(x[kXp], WithinAbs(-0.0199, 1e-15));
   CHECK_THAT(x[kYp], WithinAbs(0.0298, 1e-15));
   CHECK_THAT(x[kPhi], WithinAbs(0.002, 1e-16));
   const Chart c = ChartFromR(AttitudeOf(x));
-  CHECK_THAT(c.u, WithinAbs(0.30186351496, 1e-11));
-  CHECK_THAT(c.v, WithinAbs(0.20148080071, 1e-11));
-  CHECK_THAT(c.psi, WithinAbs(-0.30043892490, 1e-11));
+  CHECK_THAT(c.u, WithinAbs(0.30186351496, 6e-12));
+  CHECK_THAT(c.v, WithinAbs(0.20148080071, 6e-12));
+  CHECK_THAT(c.psi, WithinAbs(-0.30043892490, 6e-12));
 }
 
 TEST_CASE("plant: rolling 1 cm along +y and +x from R0 gives the documented signs",
@@ -171,8 +177,9 @@ TEST_CASE("plant: projection restores a rotation matrix", "[ball_plate]") {
     x.segment<9>(kR00) += size * Eigen::VectorXd::LinSpaced(9, -1.0, 1.0);
     plant.Project(x);
     const Eigen::Matrix3d P = AttitudeOf(x);
-    CHECK((P.transpose() * P - Eigen::Matrix3d::Identity()).norm() < 1e-15);
-    CHECK_THAT(P.determinant(), WithinAbs(1.0, 1e-15));
+    // Orthonormal to rounding: a few ulps per entry of the 3x3 products.
+    CHECK((P.transpose() * P - Eigen::Matrix3d::Identity()).norm() < 1e-14);
+    CHECK_THAT(P.determinant(), WithinAbs(1.0, 1e-14));
     // The polar factor is the nearest rotation: within the perturbation's size of R.
     CHECK((P - R).norm() < 3 * size);
   }

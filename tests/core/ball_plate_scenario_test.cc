@@ -138,16 +138,22 @@ TEST_CASE("ball-plate scenarios: the run ends at duration if the supervisor has 
   CHECK(s.rows.size() == 25);  // t = 0, 0.5, ..., 12
 }
 
-TEST_CASE("ball-plate scenarios: a live disturbance of the attitude is applied", "[ball_plate]") {
-  // A scheduled reset of the chart angle v at t = 3 s: the plant converts it through the chart,
-  // the controller sees the new attitude and still converges (position control ignores it).
-  auto model = core::BuildScenario("ball_plate.orientation", {{"output_dt", 0.0}});
+TEST_CASE("ball-plate scenarios: a disturbance of position and attitude is applied",
+          "[ball_plate]") {
+  // A scheduled reset at t = 3 s of xb and of the chart angle v (converted by the plant through
+  // the chart). Position control is linear and global, so it still converges; it carries the
+  // attitude along without controlling it.
+  auto model = core::BuildScenario("ball_plate.position", {{"output_dt", 0.0}});
   REQUIRE(model.ok());
-  model->resets.push_back({3.0, {{"v", 0.1}}});
+  model->resets.push_back({3.0, {{"xb", 0.05}, {"v", 0.1}}});
   test::RecordingSink s;
   core::Simulate(*model, s);
   const auto d = s.of_type("disturbance");
   REQUIRE(d.size() == 1);
+  CHECK(d[0]->values.size() == 2);
+  CHECK_THAT(s.at("xb", 3.0), WithinAbs(0.05, 1e-15));
   CHECK_THAT(s.at("v", 3.0), WithinAbs(0.1, 1e-12));
-  CHECK(s.status.reason == core::EndReason::kReachedEnd);
+  REQUIRE(s.status.reason == core::EndReason::kReachedEnd);
+  CHECK(s.summary_value("stop_reason") == 1.0);
+  CHECK(s.summary_value("final_max_abs_bp") < 5e-5);
 }

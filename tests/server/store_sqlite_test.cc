@@ -95,6 +95,8 @@ TEST_CASE("store: runs, samples and events round-trip exactly", "[store]") {
   CHECK(store->AppendBatch(Batch("nope", 0, 10)).error().kind == ServiceError::Kind::kNotFound);
 
   r.status = RunStatus::kSucceeded;
+  r.t = 1.0;  // Update replaces t and progress; the sample and event counters stay the store's
+  r.progress = 1.0;
   r.started_ms = 1714564800200;
   r.finished_ms = 1714564801200;
   r.summary = {{"final_error", 1e-9}, {"reversals", 2}};

@@ -73,7 +73,7 @@ TEST_CASE("stream: a live run's viewers, early and late, see every stored sample
   }
   TempDir dir;
   auto store = OpenStore(dir.file("live_stream.db"));
-  auto service = *RunService::Create(store);
+  auto service = RunService::Create(store).value();
   rollout::api::RunRequest req = MakeRequest(scenario, 1.0, /*dense=*/true);
   req.mode = rollout::api::RunMode::kLive;
   req.speed = 2;
@@ -122,7 +122,7 @@ TEST_CASE("stream: a stalled viewer of a real run is dropped; the run and others
   auto store = OpenStore(dir.file("stalled.db"));
   RunServiceOptions o;
   o.hub.subscriber_capacity = 16;  // ~0.25 s of 60 Hz frames: the stalled one overflows soon
-  auto service = *RunService::Create(store, o);
+  auto service = RunService::Create(store, o).value();
   rollout::api::RunRequest req = MakeRequest(scenario, 1.0, /*dense=*/true);
   req.mode = rollout::api::RunMode::kLive;
   req.speed = 1;
@@ -154,7 +154,7 @@ TEST_CASE("stream: /api/stream announces every status change", "[stream]") {
   }
   TempDir dir;
   auto store = OpenStore(dir.file("lifecycle.db"));
-  auto service = *RunService::Create(store);
+  auto service = RunService::Create(store).value();
   auto sub = *service->SubscribeLifecycle();
   auto run = service->Submit(MakeRequest(scenario, 0.5));
   REQUIRE(run.ok());

@@ -124,8 +124,9 @@ TEST_CASE("live run: pause, resume, pace, disturb and cancel take effect", "[ws]
     CHECK(ev.at("type") == "disturbance");
     const double t_d = ev.at("t");
     // The first sample at or after the disturbance is near the new value; the last one before
-    // it is near the old one. Within one output step the plate moves the ball by far less than
-    // the 0.5 m jump (its speed is bounded by the plate's, ~0.1 m/s here).
+    // it is near the old one. Within one 10 ms output step the ball moves by far less than the
+    // 0.5 m jump: its speed is half the plate's relative motion, a few m/s at most here (the
+    // undisturbed run peaks at 1.6 m/s), i.e. < 0.05 m per step.
     // (A sample exactly at t_d may be either side of the reset, so it is not used.)
     size_t after = 0;
     while (after < live.log.rows.size() && live.log.rows[after][0] <= t_d) ++after;

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <string>
 
+#include "rollout/core/arm/arm_types.h"
+
 namespace rollout::core::arm {
 namespace {
 
 std::vector<std::string> PeakChannels(int n) {
   std::vector<std::string> names = {"ee_speed", "qdot_sq"};
-  for (int i = 1; i <= n; ++i) names.push_back("tau" + std::to_string(i));
+  for (int i = 1; i <= n; ++i) names.push_back(IndexedName("tau", i));
   return names;
 }
 

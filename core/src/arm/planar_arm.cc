@@ -107,20 +107,31 @@ void PlanarArm::CalcJacobianDerivative(const ArmKinematics& kin, int k, TaskJaco
   for (int j = 0; j < n_; ++j) dJ.col(j) = -kin.tail.col(j > k ? j : k);
 }
 
-void PlanarArm::InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
-                                const ConstVecRef& qddot, double gravity, VecRef tau) const {
-  assert(q.size() == n_ && qdot.size() == n_ && qddot.size() == n_ && tau.size() == n_);
+void PlanarArm::CalcTrig(const ConstVecRef& q, JointVector& cos_th, JointVector& sin_th) const {
+  cos_th.resize(n_);
+  sin_th.resize(n_);
+  double th = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    th += q[i];
+    cos_th[i] = std::cos(th);
+    sin_th[i] = std::sin(th);
+  }
+}
+
+void PlanarArm::Rnea(const JointVector& cos_th, const JointVector& sin_th,
+                     const ConstVecRef& qdot, const ConstVecRef& qddot, double gravity,
+                     VecRef tau) const {
+  assert(qdot.size() == n_ && qddot.size() == n_ && tau.size() == n_);
   std::array<Eigen::Vector2d, kMaxLinks> a_c, r_c, r_l;
   std::array<double, kMaxLinks> alpha{};
   // Forward pass: the base accelerates upward at g0, which models gravity along -y.
   Eigen::Vector2d a_joint(0.0, gravity);
-  double th = 0.0, omega = 0.0, alpha_i = 0.0;
+  double omega = 0.0, alpha_i = 0.0;
   for (int i = 0; i < n_; ++i) {
     const auto k = static_cast<size_t>(i);
-    th += q[i];
     omega += qdot[i];
     alpha_i += qddot[i];
-    const Eigen::Vector2d u(std::cos(th), std::sin(th));
+    const Eigen::Vector2d u(cos_th[i], sin_th[i]);
     r_c[k] = links_.lc[k] * u;
     r_l[k] = links_.l[k] * u;
     alpha[k] = alpha_i;
@@ -141,24 +152,65 @@ void PlanarArm::InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
   }
 }
 
-void PlanarArm::CalcMassMatrix(const ConstVecRef& q, Eigen::Ref<Eigen::MatrixXd> M) const {
+void PlanarArm::MassFromTrig(const JointVector& cos_th, const JointVector& sin_th,
+                             Eigen::Ref<Eigen::MatrixXd> M) const {
   assert(M.rows() == n_ && M.cols() == n_);
-  const JointVector zero = JointVector::Zero(n_);
-  JointVector e = JointVector::Zero(n_);
-  JointVector col(n_);
-  for (int k = 0; k < n_; ++k) {
-    e[k] = 1.0;
-    InverseDynamics(q, zero, e, 0.0, col);
-    M.col(k) = col;
-    e[k] = 0.0;
+  // M e_k = RNEA(q, 0, e_k; g0 = 0) (section 4.2) in closed form: with q' = 0 and g0 = 0 the
+  // passes reduce to the composite-rigid-body sum
+  //   M_ij = sum_{k >= max(i, j)} [ m_k (c_k - p_i) . (c_k - p_j) + I_k ],
+  // p_i the position of joint i and c_k the centre of mass of link k. One pass instead of n
+  // RNEA calls; the dynamics test checks it against the RNEA columns.
+  std::array<Eigen::Vector2d, kMaxLinks> p, c;
+  Eigen::Vector2d joint = Eigen::Vector2d::Zero();
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<size_t>(i);
+    const Eigen::Vector2d u(cos_th[i], sin_th[i]);
+    p[k] = joint;
+    c[k] = joint + links_.lc[k] * u;
+    joint += links_.l[k] * u;
   }
   for (int i = 0; i < n_; ++i) {
-    for (int j = i + 1; j < n_; ++j) {
-      const double avg = 0.5 * (M(i, j) + M(j, i));
-      M(i, j) = avg;
-      M(j, i) = avg;
+    for (int j = i; j < n_; ++j) {
+      double sum = 0.0;
+      for (int k = j; k < n_; ++k) {
+        const auto kk = static_cast<size_t>(k);
+        sum += links_.m[kk] * (c[kk] - p[static_cast<size_t>(i)]).dot(c[kk] - p[static_cast<size_t>(j)]) +
+               links_.I[kk];
+      }
+      M(i, j) = sum;
+      M(j, i) = sum;
     }
   }
+}
+
+void PlanarArm::InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
+                                const ConstVecRef& qddot, double gravity, VecRef tau) const {
+  assert(q.size() == n_);
+  JointVector c, s;
+  CalcTrig(q, c, s);
+  Rnea(c, s, qdot, qddot, gravity, tau);
+}
+
+void PlanarArm::CalcMassMatrix(const ConstVecRef& q, Eigen::Ref<Eigen::MatrixXd> M) const {
+  JointVector c, s;
+  CalcTrig(q, c, s);
+  MassFromTrig(c, s, M);
+}
+
+void PlanarArm::CalcDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
+                             Eigen::Ref<Eigen::MatrixXd> M, VecRef h_plus_g) const {
+  JointVector c, s;
+  CalcTrig(q, c, s);
+  MassFromTrig(c, s, M);
+  const JointVector zero = JointVector::Zero(n_);  // named: a Ref to an expression would allocate
+  Rnea(c, s, qdot, zero, g0_, h_plus_g);
+}
+
+void PlanarArm::CalcDynamics(const ArmKinematics& kin, const ConstVecRef& qdot,
+                             Eigen::Ref<Eigen::MatrixXd> M, VecRef h_plus_g) const {
+  MassFromTrig(kin.cos_th, kin.sin_th, M);
+  const JointVector zero = JointVector::Zero(n_);
+  Rnea(kin.cos_th, kin.sin_th, qdot, zero, g0_, h_plus_g);
 }
 
 void PlanarArm::CalcBiasForces(const ConstVecRef& q, const ConstVecRef& qdot,

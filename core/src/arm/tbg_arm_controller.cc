@@ -77,7 +77,10 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
   // Time scale a (eq. 12) and a'/a (section 2.3), functions of xi alone.
   terms.xi = xi;
   terms.a = tbg_.TimeScale(xi_pair, p);
-  terms.c = tbg_.TimeScaleRateRatio(xi);
+  // a'/a = (a/p) [(1 - beta1) + beta2 xi / (1 - xi)], the same as TimeScaleRateRatio(xi) but
+  // reusing a's powers (the law runs inside every integrator stage).
+  const double beta1 = tbg_.params().beta1, beta2 = tbg_.params().beta2;
+  terms.c = terms.a / p * ((1.0 - beta1) + beta2 * xi / xi_pair.one_minus_xi);
   const double a = terms.a, c = terms.c;
 
   // F_c = -a^2 K2^-1 K1 e - (a K2^-1 - c I) x'  (eq. 40).
@@ -88,9 +91,8 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
 
   // Operational-space quantities (eq. 25 and below), by factorizations.
   JointMatrix M(n, n);
-  arm_.CalcMassMatrix(q, M);
   JointVector hg(n);
-  arm_.CalcBiasForces(q, qdot, hg);
+  arm_.CalcDynamics(kin, qdot, M, hg);
   const Eigen::LDLT<JointMatrix> M_ldlt(M);
   const JointByTask Minv_Jt = M_ldlt.solve(J.transpose());
   const Eigen::Matrix2d Lambda_inv = J * Minv_Jt;  // J M^-1 J^T
@@ -124,14 +126,29 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
   return true;
 }
 
+double TbgArmController::CalcCondition(const ConstVecRef& q, double phi_prev) const {
+  const int n = arm_.num_links();
+  const JointVector zero = JointVector::Zero(n);
+  ArmKinematics kin;
+  arm_.CalcKinematics(q, zero, kin);
+  TaskValues task;
+  task_.Evaluate(kin, zero, phi_prev, task);
+  JointMatrix M(n, n);
+  JointVector hg(n);
+  arm_.CalcDynamics(kin, zero, M, hg);
+  const Eigen::LDLT<JointMatrix> M_ldlt(M);
+  const JointByTask Minv_Jt = M_ldlt.solve(task.J.transpose());
+  const Eigen::Matrix2d Lambda_inv = task.J * Minv_Jt;
+  return Condition2(Lambda_inv);
+}
+
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,
                                    const ConstVecRef& q_sw, VecRef tau) const {
   const int n = arm_.num_links();
   const double w = settings_.omega_hold;
   JointMatrix M(n, n);
-  arm_.CalcMassMatrix(q, M);
   JointVector hg(n);
-  arm_.CalcBiasForces(q, qdot, hg);
+  arm_.CalcDynamics(q, qdot, M, hg);
   JointVector qddot_ref = -2.0 * w * qdot - w * w * (q - q_sw);
   tau = hg;
   tau.noalias() += M * qddot_ref;
@@ -147,13 +164,13 @@ std::vector<ChannelInfo> TbgArmController::channels() const {
       {"s", "1", "virtual time s = -p ln xi (eq. 13); frozen during the terminal hold"},
   };
   for (int i = 1; i <= n; ++i) {
-    ch.push_back({"q" + std::to_string(i), "rad", "joint angle " + std::to_string(i)});
+    ch.push_back({IndexedName("q", i), "rad", IndexedName("joint angle ", i)});
   }
   for (int i = 1; i <= n; ++i) {
-    ch.push_back({"dq" + std::to_string(i), "rad/s", "joint rate " + std::to_string(i)});
+    ch.push_back({IndexedName("dq", i), "rad/s", IndexedName("joint rate ", i)});
   }
   for (int i = 1; i <= n; ++i) {
-    ch.push_back({"tau" + std::to_string(i), "N m", "joint torque " + std::to_string(i)});
+    ch.push_back({IndexedName("tau", i), "N m", IndexedName("joint torque ", i)});
   }
   ch.push_back({"ee_x", "m", "end-effector x"});
   ch.push_back({"ee_y", "m", "end-effector y"});
@@ -274,11 +291,9 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
     mem.phi_prev = task_.PolarAngle(arm_.EndEffector(q), mem.phi_prev);
   }
   if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
-  const JointVector qdot = x.segment(n, n);
-  TbgArmTerms terms;
-  const bool ok = CalcTbgLaw(q, qdot, XiForLaw(x), mem.phi_prev, terms);
-  if (!ok || terms.condition > settings_.max_condition) {
-    return "cond(J M^-1 J^T) = " + FormatNumber(terms.condition, 4) + " exceeds " +
+  const double condition = CalcCondition(q, mem.phi_prev);
+  if (!(condition <= settings_.max_condition)) {
+    return "cond(J M^-1 J^T) = " + FormatNumber(condition, 4) + " exceeds " +
            FormatNumber(settings_.max_condition, 4) + " at t = " + FormatNumber(t) +
            " s: singular task Jacobian";
   }

@@ -31,8 +31,8 @@ Eigen::VectorXd TbgArmPlant::InitialState(const ConstVecRef& q0, const ConstVecR
 std::vector<std::string> TbgArmPlant::state_names() const {
   const int n = arm_.num_links();
   std::vector<std::string> names;
-  for (int i = 1; i <= n; ++i) names.push_back("q" + std::to_string(i));
-  for (int i = 1; i <= n; ++i) names.push_back("dq" + std::to_string(i));
+  for (int i = 1; i <= n; ++i) names.push_back(IndexedName("q", i));
+  for (int i = 1; i <= n; ++i) names.push_back(IndexedName("dq", i));
   names.push_back("z1_tbg");
   names.push_back("z2_tbg");
   return names;
@@ -44,9 +44,8 @@ void TbgArmPlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const Cons
   const JointVector q = x.head(n);
   const JointVector qdot = x.segment(n, n);
   JointMatrix M(n, n);
-  arm_.CalcMassMatrix(q, M);
   JointVector hg(n);
-  arm_.CalcBiasForces(q, qdot, hg);
+  arm_.CalcDynamics(q, qdot, M, hg);
   JointVector rhs = u.head(n);
   rhs -= hg;
   const Eigen::LDLT<JointMatrix> ldlt(M);

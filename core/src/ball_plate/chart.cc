@@ -35,7 +35,13 @@ Chart ChartFromR(const Eigen::Matrix3d& R) {
   Chart c;
   c.u = std::asin(std::clamp(n.z(), -1.0, 1.0));
   c.v = std::atan2(-n.y(), n.x());
-  const Eigen::Vector3d a = R * ChartNorth(c.u, c.v);
+  // e_u(u, v) from n itself (cos u = |n_xy|, cos v = n_x / cos u, sin v = -n_y / cos u), which
+  // saves two sincos; at the poles (cos u = 0) fall back to the angles.
+  const double cos_u = std::hypot(n.x(), n.y());
+  const Eigen::Vector3d e_u = cos_u > 1e-8 ? Eigen::Vector3d(-n.z() * n.x() / cos_u,
+                                                             -n.z() * n.y() / cos_u, cos_u)
+                                           : ChartNorth(c.u, c.v);
+  const Eigen::Vector3d a = R * e_u;
   c.psi = std::atan2(-a.y(), a.x());
   return c;
 }

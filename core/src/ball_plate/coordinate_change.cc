@@ -39,10 +39,16 @@ double Lemma4Angle(double u, double v) {
 
 ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref,
                                              double psi_ref) {
-  const Eigen::Matrix2d rot = Rot(A);
+  // One sincos for the three rotations by A (this runs every control period).
+  const double c = std::cos(A), s = std::sin(A);
+  Eigen::Matrix2d rot;
+  rot << c, -s, s, c;
+  Eigen::Matrix3d rz, rx;
+  rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  rx << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
   const Eigen::Vector2d b_c = rot * BallOf(x);
   const Eigen::Vector2d p_c = rot * PlateOf(x);
-  const Eigen::Matrix3d R_c = Rz(A) * AttitudeOf(x) * Rx(A);
+  const Eigen::Matrix3d R_c = rz * AttitudeOf(x) * rx;
   const Chart chart = ChartFromR(R_c);
   ControllerFrameCoordinates q;
   q.xb = b_c.x();

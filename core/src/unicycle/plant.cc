@@ -12,15 +12,13 @@ Eigen::VectorXd UnicyclePlant::InitialState(double x, double y, double theta) co
   s[kY] = y;
   s[kTheta] = theta;
   if (tbg_) {
-    const TimeBaseGenerator::Clock c = tbg_->InitialClock();
-    s[kZ1] = c.z1;
-    s[kZ2] = c.z2;
+    s[kClock] = tbg_->SmoothClockStart();
   }
   return s;
 }
 
 std::vector<std::string> UnicyclePlant::state_names() const {
-  if (tbg_) return {"x", "y", "theta", "tbg_z1", "tbg_z2"};
+  if (tbg_) return {"x", "y", "theta", "tbg_clock"};
   return {"x", "y", "theta"};
 }
 
@@ -31,9 +29,7 @@ void UnicyclePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const Co
   xdot[kY] = v * std::sin(x[kTheta]);
   xdot[kTheta] = w;
   if (tbg_) {
-    const TimeBaseGenerator::Clock rate = tbg_->ClockRate(tbg_->XiFromClock({x[kZ1], x[kZ2]}));
-    xdot[kZ1] = rate.z1;
-    xdot[kZ2] = rate.z2;
+    xdot[kClock] = tbg_->SmoothClockRate(tbg_->XiFromSmoothClock(x[kClock]));
   }
 }
 

@@ -10,7 +10,7 @@
 //  * The initial pose is one vector `x0` = (x [m], y [m], theta [rad]); circle_start builds it
 //    from `radius`, `start_angle_deg` and `theta0` instead.
 // Integration (section 6): Dormand-Prince with abs = rel = 1e-10, max step t_f / 200 and a first
-// step of 1e-8 s (the near-singular starts have a microsecond-scale speed spike, section 5.3).
+// step of 1e-10 s (the near-singular starts have a microsecond-scale speed spike, section 5.3).
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -32,7 +32,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kPoseLimit = 1e3;    // |x0|, |y0| [m]
 constexpr double kDurationMargin = 1.2;
 constexpr double kSamplesPerTf = 200;  // output_dt and max step t_f / 200 (section 6)
-constexpr double kFirstStep = 1e-8;
+constexpr double kFirstStep = 1e-10;
 constexpr double kNearSingularShift = 1e-3;  // the paper's near-singular starts (section 5.5)
 
 IntegrationOptions Integration(double t_f, double output_dt) {

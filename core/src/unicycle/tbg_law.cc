@@ -23,12 +23,12 @@ const TbgLawMemory& Mem(const ControllerMemory& m) { return static_cast<const Tb
 TbgLawMemory& Mem(ControllerMemory& m) { return static_cast<TbgLawMemory&>(m); }
 
 constexpr int kX = UnicyclePlant::kX, kY = UnicyclePlant::kY, kTheta = UnicyclePlant::kTheta;
-constexpr int kZ1 = UnicyclePlant::kZ1, kZ2 = UnicyclePlant::kZ2;
+constexpr int kClock = UnicyclePlant::kClock;
 
 }  // namespace
 
 UnicycleTbgLaw::UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi_sw)
-    : tbg_(tbg), p_(p), xi_sw_(xi_sw), z1_sw_(tbg.ClockFromXi(xi_sw)) {
+    : tbg_(tbg), p_(p), xi_sw_(xi_sw), w_sw_(tbg.SmoothClockFromXi(xi_sw)) {
   assert(p > 0.0 && xi_sw > 0.0 && xi_sw < tbg.xi0());
 }
 
@@ -68,8 +68,7 @@ void UnicycleTbgLaw::CalcInput(double /*t*/, const ConstVecRef& x, const Control
   }
   // Only trial stages of the step that crosses the terminal-hold surface get beyond it; keep
   // them away from xi = 0, where a is infinite (section 2.4, pitfall 4).
-  const double z1 = std::max(x[kZ1], 0.5 * z1_sw_);
-  const double a = tbg_.TimeScale(tbg_.XiFromClock({z1, x[kZ2]}), p_);
+  const double a = tbg_.TimeScale(tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
   Law(x[kX], x[kY], x[kTheta], a, u[0], u[1]);
 }
 
@@ -78,8 +77,7 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
   const TbgLawMemory& m = Mem(memory);
   const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
   if (m.stage == Stage::kLaw) {
-    const TimeBaseGenerator::XiPair xi =
-        tbg_.XiFromClock({std::max(x[kZ1], 0.5 * z1_sw_), x[kZ2]});
+    const TimeBaseGenerator::XiPair xi = tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
     out[0] = xi.xi;
     out[1] = tbg_.Rate(xi.xi);
     out[2] = tbg_.TimeScale(xi, p_);
@@ -109,7 +107,7 @@ double UnicycleTbgLaw::SwitchingFunction(double t, const ConstVecRef& x,
                                          const ControllerMemory& memory) const {
   const double t_f = tbg_.params().t_f;
   switch (Mem(memory).stage) {
-    case Stage::kLaw: return std::min(x[kZ1] - z1_sw_, t_f - t);
+    case Stage::kLaw: return std::min(x[kClock] - w_sw_, t_f - t);
     case Stage::kHold: return t_f - t;
     case Stage::kAfterTf: return 1.0;
   }
@@ -123,9 +121,9 @@ void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& 
   const double t_f = tbg_.params().t_f;
   // The hold normally comes first (t_sw < t_c <= t_f); reaching t_f still under the law (not
   // possible with an exact run) enters it too.
-  if (m.stage == Stage::kLaw && (x[kZ1] <= z1_sw_ || t >= t_f)) {
+  if (m.stage == Stage::kLaw && (x[kClock] <= w_sw_ || t >= t_f)) {
     m.stage = Stage::kHold;
-    m.xi_hold = tbg_.XiFromClock({x[kZ1], x[kZ2]}).xi;
+    m.xi_hold = tbg_.XiFromSmoothClock(x[kClock]).xi;
     m.s_hold = TimeBaseGenerator::VirtualTime(m.xi_hold, p_);
     events.push_back({t, "terminal_hold", "xi reached xi_sw: v = w = 0 from now on (section 2.5)",
                       {{"xi", m.xi_hold}, {"r", c.r}}});

@@ -84,6 +84,23 @@ class TimeBaseGenerator {
   Clock ClockRate(const XiPair& xi) const;        // (z1', z2')
   // a = p gamma xi^(beta1-1) (1-xi)^beta2 (eq. 12) from both parts; infinite at xi = 0.
   double TimeScale(const XiPair& xi, double p) const;
+  // Note: z1 and z2 are integrated independently, so they drift apart by the integration error;
+  // where the reading switches (xi = 1/2) xi jumps by that amount (~1e-10 relative under
+  // abs_tol = rel_tol = 1e-10, measured on the unicycle). The smooth clock below has no switch.
+
+  // Smooth clock, a single variable with both ends resolved (the unicycle plant's TBG state):
+  //   w = xi^(1 - beta1) + 1 - (1 - xi)^(1 - beta2)  in (0, 2), increasing in xi,
+  //   w' = -gamma [(1 - beta1) (1 - xi)^beta2 + (1 - beta2) xi^beta1],
+  // bounded, smooth and nearly constant, so w is almost linear in t from w(xi0) to 0 at t_c
+  // (below 0 it means xi = 0). Near t_c, w ~ xi^(1-beta1) carries xi with full relative
+  // precision; near t = 0, 2 - w ~ (1-xi)^(1-beta2) carries 1 - xi. Under abs = rel = 1e-10
+  // the schedule stays within ~1e-14 s of the closed form. Reading xi back takes a few Newton
+  // steps on the small variable (xi^(1-beta1) or (1-xi)^(1-beta2)); no allocation.
+  double SmoothClockFromXi(double xi) const;
+  double SmoothClockStart() const;  // w(xi0), with (1 - eps)^(1 - beta1) computed without rounding
+  XiPair XiFromSmoothClock(double w) const;
+  double SmoothClockRate(const XiPair& xi) const;
+
   // Virtual time s = -p ln xi (eq. 13; not shifted, so s(0) = -p ln(1 - eps)).
   static double VirtualTime(double xi, double p);
 

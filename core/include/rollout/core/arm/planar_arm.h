@@ -56,11 +56,18 @@ class PlanarArm {
   // (the base accelerates upward at g0 to model gravity).
   void InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot, const ConstVecRef& qddot,
                        double gravity, VecRef tau) const;
-  // M(q): column k is RNEA(q, 0, e_k; g0 = 0). Symmetrised (the two triangles agree to rounding).
+  // M(q): column k is RNEA(q, 0, e_k; g0 = 0), evaluated in the equivalent composite-rigid-body
+  // form (exactly symmetric).
   void CalcMassMatrix(const ConstVecRef& q, Eigen::Ref<Eigen::MatrixXd> M) const;
   // h(q, q') + g(q) = RNEA(q, q', 0; g0) in one pass: the only combination the TBG laws and the
   // plant need (section 4.3).
   void CalcBiasForces(const ConstVecRef& q, const ConstVecRef& qdot, VecRef h_plus_g) const;
+  // M(q) and h + g together, the link angles' cos/sin computed once (or taken from `kin`,
+  // computed at the same q): what the law and the plant need at every evaluation.
+  void CalcDynamics(const ConstVecRef& q, const ConstVecRef& qdot, Eigen::Ref<Eigen::MatrixXd> M,
+                    VecRef h_plus_g) const;
+  void CalcDynamics(const ArmKinematics& kin, const ConstVecRef& qdot,
+                    Eigen::Ref<Eigen::MatrixXd> M, VecRef h_plus_g) const;
   // h(q, q') alone (g0 = 0) and g(q) alone, for tests and outputs.
   void CalcCoriolis(const ConstVecRef& q, const ConstVecRef& qdot, VecRef h) const;
   void CalcGravity(const ConstVecRef& q, VecRef g) const;
@@ -75,6 +82,13 @@ class PlanarArm {
   double CalcManipulabilityGradient(const ArmKinematics& kin, VecRef grad) const;
 
  private:
+  // The RNEA passes of section 4.2 given cos/sin of the absolute link angles.
+  void Rnea(const JointVector& cos_th, const JointVector& sin_th, const ConstVecRef& qdot,
+            const ConstVecRef& qddot, double gravity, VecRef tau) const;
+  void MassFromTrig(const JointVector& cos_th, const JointVector& sin_th,
+                    Eigen::Ref<Eigen::MatrixXd> M) const;
+  void CalcTrig(const ConstVecRef& q, JointVector& cos_th, JointVector& sin_th) const;
+
   LinkTable links_;
   int n_ = 0;
   double g0_ = 0.0;

@@ -84,6 +84,8 @@ class TbgArmController final : public FeedbackLaw {
                   TbgArmTerms& terms) const {
     return CalcTbgLaw(q, qdot, TimeBaseGenerator::XiPair{xi, 1.0 - xi}, phi_prev, terms);
   }
+  // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
+  double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
   void CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot, const ConstVecRef& q_sw,
                    VecRef tau) const;

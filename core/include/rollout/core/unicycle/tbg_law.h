@@ -6,7 +6,7 @@
 // is the same law without dividing by r (b2 ~ 1/r as r -> 0 while b2 v stays finite).
 //
 // Phases (section 2.5): the law runs while xi > xi_sw, then the terminal hold v = w = 0 for good
-// (event "terminal_hold", located exactly as a switching surface on z1 = xi^(1-beta1)). The time
+// (event "terminal_hold", located exactly as a switching surface on the plant's clock w). The time
 // t_f is a second switching surface, so "t_f_reached" is logged at t_f itself (not at the end of
 // the step that crosses it) with the arrival error and heading error as values. A step ending
 // with |b1| < 1e-12 stops the run with a numerical failure.
@@ -25,7 +25,7 @@ namespace rollout::core::unicycle {
 
 class UnicycleTbgLaw final : public FeedbackLaw {
  public:
-  // The plant must be a UnicyclePlant built with the same `tbg` (state x, y, theta, z1, z2).
+  // The plant must be a UnicyclePlant built with the same `tbg` (state x, y, theta, w).
   // Preconditions: p > 0, 0 < xi_sw < xi0 (the scenario validates them and names the field).
   UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi_sw);
 
@@ -54,7 +54,7 @@ class UnicycleTbgLaw final : public FeedbackLaw {
   TimeBaseGenerator tbg_;
   double p_;
   double xi_sw_;
-  double z1_sw_;  // xi_sw^(1 - beta1): the switching surface in the clock variable
+  double w_sw_;  // the switching surface xi = xi_sw in the clock variable w
 };
 
 }  // namespace rollout::core::unicycle
