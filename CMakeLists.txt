@@ -21,6 +21,11 @@ function(rollout_target_defaults target)
   if(ROLLOUT_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string at -O2/-O3
+  # (GCC PR 105329, fixed in 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(ROLLOUT_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${ROLLOUT_SANITIZE} -fno-omit-frame-pointer
                            -fno-sanitize-recover=undefined)

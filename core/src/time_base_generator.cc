@@ -40,6 +40,9 @@ TimeBaseGenerator::TimeBaseGenerator(const TbgParams& params) : params_(params) 
   // Section 2.2: exact mode puts xi = 0 at t_f; paper mode uses eq. (8).
   gamma_ = (params_.gamma_mode == GammaMode::kExact ? i_xi0_ : beta_complete_) / params_.t_f;
   t_c_ = i_xi0_ / gamma_;
+  clock_q_mid_end_ = std::pow(0.5, a);
+  clock_q_mid_start_ = std::pow(0.5, b);
+  clock_w_mid_ = clock_q_mid_end_ + 1.0 - clock_q_mid_start_;
 }
 
 double TimeBaseGenerator::Rate(double xi) const {
@@ -165,23 +168,21 @@ TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
   //   xi <= 1/2:  q = xi^m1,       (k, m) = (1/m1, m2), ww = w;
   //   xi >  1/2:  q = (1-xi)^m2,   (k, m) = (1/m2, m1), ww = 2 - w.
   // G is increasing and convex with G(ww) >= 0, so Newton from q0 = ww decreases monotonically
-  // to the root; it stops when a step no longer decreases q.
-  const double w_mid = std::pow(0.5, m1) + 1.0 - std::pow(0.5, m2);
-  const bool end_half = w <= w_mid;
+  // to the root (quadratically: a step below 1e-9 q leaves an error far below one ulp).
+  const bool end_half = w <= clock_w_mid_;
   const double k = end_half ? 1.0 / m1 : 1.0 / m2;
   const double m = end_half ? m2 : m1;
   const double ww = end_half ? w : 2.0 - w;
-  double q = std::min(ww, std::pow(0.5, 1.0 / k));
+  double q = std::min(ww, end_half ? clock_q_mid_end_ : clock_q_mid_start_);
   for (int it = 0; it < 60; ++it) {
     const double qk = std::pow(q, k);
-    const double log_rest = std::log1p(-qk);
-    const double rest_m = std::exp(m * log_rest);  // (1 - q^k)^m
-    const double g = q - std::expm1(m * log_rest) - ww;
-    const double dg = 1.0 + m * k * rest_m / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
+    const double e = std::expm1(m * std::log1p(-qk));  // (1 - q^k)^m - 1
+    const double g = q - e - ww;
+    const double dg = 1.0 + m * k * (1.0 + e) / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
     const double step = g / dg;
     if (!(step > 0.0)) break;
     q -= step;
-    if (step <= 1e-16 * q) break;
+    if (step <= 1e-9 * q) break;
   }
   const double small = std::pow(std::max(q, 0.0), k);  // xi (end half) or 1 - xi (start half)
   return end_half ? XiPair{small, 1.0 - small} : XiPair{1.0 - small, small};

@@ -185,8 +185,14 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
 }
 
 ServiceResult<RunRecord> RunService::Get(const std::string& id) {
-  if (auto run = FindActive(id)) return run->record();
-  return store_->Get(id);
+  // The store is the truth (progress and counters are updated with every batch, the final
+  // record is stored before anyone is told); only the live speed lives in memory until the end.
+  auto stored = store_->Get(id);
+  if (!stored.ok()) return stored;
+  if (!IsFinished(stored->status)) {
+    if (auto run = FindActive(id)) stored->speed = run->state().speed;
+  }
+  return stored;
 }
 
 ServiceResult<RunPage> RunService::List(const RunFilter& filter) { return store_->List(filter); }
@@ -275,10 +281,8 @@ ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
 }
 
 ServiceResult<Done> RunService::Delete(const std::string& id) {
-  if (std::shared_ptr<ActiveRun> run = FindActive(id)) {
-    return ServiceError::Conflict("run " + id + " is " + ToString(run->state().status) +
-                                  "; cancel it first");
-  }
+  // Decided on the stored status: once the final record is stored the worker writes nothing
+  // more for this run, even if it has not yet let go of it.
   auto stored = store_->Get(id);
   if (!stored.ok()) return stored.error();
   if (!IsFinished(stored->status)) {
@@ -433,7 +437,7 @@ void RunService::WorkerLoop() {
 }
 
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
-  run->set_record(final_record);
+  (void)run;
   auto stored = store_->Update(final_record);
   if (!stored.ok()) {
     // The stored status stays running/queued; the next start-up marks it interrupted.

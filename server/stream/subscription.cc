@@ -102,9 +102,11 @@ Message Subscription::TryPop() {
   }
   if (in_history) {
     Message m = NextHistoryLocked();
+    if (history_stage_ >= kDone && close_after_history_) {
+      std::lock_guard lock(mutex_);
+      closed_ = true;
+    }
     if (m) return m;
-    std::lock_guard lock(mutex_);
-    if (close_after_history_) closed_ = true;
   }
   std::lock_guard lock(mutex_);
   if (queue_.empty()) return nullptr;

@@ -454,18 +454,51 @@ TEST_CASE("4-link polar circle: one turn at d = 0.2 m", "[arm]") {
     const Eigen::Matrix2d JJt = tv.J * tv.J.transpose();
     CHECK(std::sqrt(JJt.determinant()) == Approx(0.9762629).margin(1e-6));
   }
-  // Sampled peaks (4 significant digits): Sum q'^2 = 35.47 at 2.32 s, |tau| peaks.
-  CHECK(sink.summary_value("peak_qdot_sq") == Approx(35.47).margin(0.015));
-  CHECK(std::abs(sink.summary_value("peak_qdot_sq_t") - 2.32) <= 0.0151);
+  const RecordingSink heavy = Run("arm4.polar_circle", {{"g0", 9.81}});
+  CHECK((Joints(heavy, SampleAt(heavy, 5.0), 4) - q_tf).cwiseAbs().maxCoeff() < 1e-8);
+}
+
+TEST_CASE("4-link polar circle: joint-rate peak and torques from the motion", "[arm]") {
+  // The peak of Sum q'^2 (35.47 at 2.32 s) is sharp: a 0.01 s grid misses it by 0.03, so this
+  // run samples every 1 ms (peak within half a printed unit, time within 5 ms).
+  const RecordingSink sink = Run("arm4.polar_circle", {{"output_dt", 0.001}});
+  CHECK(sink.summary_value("peak_qdot_sq") == Approx(35.47).margin(0.005));
+  CHECK(std::abs(sink.summary_value("peak_qdot_sq_t") - 2.32) <= 0.005);
+  // tau is the inverse dynamics of the simulated motion: M q'' + h + g with q'' from central
+  // differences of the sampled q' (step 1 ms: error h^2 |d^4 q/dt^4| / 6 ~ 1e-3 N m at the
+  // peak, measured 1.2e-3), checked while the TBG law is active.
+  const core::arm::PlanarArm arm(FourLinkTable(), 0.0);
+  const int cd = sink.col("dq1"), ct = sink.col("tau1"), cph = sink.col("phase");
+  double max_err = 0.0, peak = 0.0;
+  for (size_t k = 1; k + 1 < sink.rows.size(); ++k) {
+    if (sink.rows[k + 1][cph] != 0.0) break;
+    const Eigen::VectorXd q = Joints(sink, k, 4), qd = sink.rows[k].segment(cd, 4);
+    const Eigen::VectorXd qdd =
+        (sink.rows[k + 1].segment(cd, 4) - sink.rows[k - 1].segment(cd, 4)) / 0.002;
+    Eigen::VectorXd tau(4);
+    arm.InverseDynamics(q, qd, qdd, 0.0, tau);
+    max_err = std::max(max_err, (tau - sink.rows[k].segment(ct, 4)).cwiseAbs().maxCoeff());
+    peak = std::max(peak, tau.cwiseAbs().maxCoeff());
+  }
+  CHECK(max_err < 5e-3);
+  CHECK(peak > 40.0);  // the check covered the large torques of the turn
+}
+
+TEST_CASE("4-link polar circle: peak |tau| as printed in section 4.5", "[arm][!mayfail]") {
+  // Known disagreement, reported to the model note's owner: the note prints peaks of
+  // (52.30, 56.72, 42.19, 19.85) N m (g0 = 0) and (48.42, 62.50, 47.92, 21.36) N m (g0 = 9.81),
+  // while every motion figure of the same run matches (q tables, phi, w, Sum q'^2) and our
+  // torques equal the inverse dynamics of that motion (previous test). We measure
+  // (40.72, 44.43, 30.88, 10.48) and (45.04, 48.39, 36.77, 12.01) N m at 1 ms sampling.
   const double tau0[] = {52.30, 56.72, 42.19, 19.85};
   const double tau9[] = {48.42, 62.50, 47.92, 21.36};
+  const RecordingSink sink = Run("arm4.polar_circle");
   const RecordingSink heavy = Run("arm4.polar_circle", {{"g0", 9.81}});
   for (int i = 0; i < 4; ++i) {
     const std::string key = "peak_tau" + std::to_string(i + 1);
     CHECK(sink.summary_value(key) == Approx(tau0[i]).margin(0.015));
     CHECK(heavy.summary_value(key) == Approx(tau9[i]).margin(0.015));
   }
-  CHECK((Joints(heavy, SampleAt(heavy, 5.0), 4) - q_tf).cwiseAbs().maxCoeff() < 1e-8);
 }
 
 TEST_CASE("Arm scenarios reject bad parameters, naming them", "[arm]") {
@@ -509,4 +542,30 @@ TEST_CASE("Arm runs are deterministic", "[arm]") {
   const RecordingSink b = Run("arm3.manipulability");
   REQUIRE(a.rows.size() == b.rows.size());
   for (size_t k = 0; k < a.rows.size(); ++k) CHECK((a.rows[k] - b.rows[k]).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("An unreachable target stops the run cleanly; singular postures are reported", "[arm]") {
+  // x* = (0, 3.5) m lies beyond the reach sum(l) = 3 m: the arm stretches out and J loses rank.
+  // The run must end with a failure status before t_f and never stream a non-finite sample.
+  // (Measured: the joint rates grow so fast near the singularity that the integrator stalls,
+  // "step_failed", at 2.51 s, before cond(J M^-1 J^T) reaches 1e12.)
+  auto model = core::BuildScenario("arm3.no_subtask",
+                                   {{"x_target", std::vector<double>{0.0, 3.5}}});
+  REQUIRE(model.ok());
+  RecordingSink sink;
+  const core::SimStatus status = core::Simulate(*model, sink);
+  CHECK((status.reason == core::EndReason::kNumericalFailure ||
+         status.reason == core::EndReason::kStepFailed));
+  CHECK(status.t < 5.0);
+  for (const auto& row : sink.rows) CHECK(row.allFinite());
+  // The numerical-failure check itself, at an outstretched (singular) posture.
+  const auto& law = *model->law;
+  const Eigen::VectorXd x = model->x0;
+  Eigen::VectorXd singular = x;
+  singular.head(3) = Eigen::Vector3d(0.3, 0.0, 0.0);
+  auto mem = law.MakeMemory(x);
+  std::vector<core::Event> events;
+  CHECK(law.AfterStep(0.0, 0.01, x, *mem, events).empty());
+  const std::string reason = law.AfterStep(0.0, 0.01, singular, *mem, events);
+  CHECK(reason.find("cond(J M^-1 J^T)") != std::string::npos);
 }

@@ -189,7 +189,9 @@ TEST_CASE("unicycle.tbg_shape: circle, alpha = 0, analytic v and the table", "[u
     double dev = 0, worst_alpha = 0, worst_v = 0;
     for (size_t i = 0; i < x.size(); ++i) {
       dev = std::max(dev, std::abs(std::hypot(x[i], y[i] - R) - R));
-      worst_alpha = std::max(worst_alpha, std::abs(alpha[i]));
+      // Above 1e-12 m: with p = 4 the run ends at r = 1.5e-23 m, where the direction
+      // 2 atan2(y, x) of such a vector says nothing (measured alpha 1e-9 there).
+      if (r[i] > 1e-12) worst_alpha = std::max(worst_alpha, std::abs(alpha[i]));
       if (phase[i] == 0) {
         // v = -(a/2) r / sqrt(1 - (r/2R)^2) (section 5.2), relative to the peak speed
         const double q = r[i] / (2 * R);
@@ -198,7 +200,7 @@ TEST_CASE("unicycle.tbg_shape: circle, alpha = 0, analytic v and the table", "[u
     }
     CHECK(dev < 1e-9);  // measured 1.2e-10 in the note
     // alpha = 0 identically in theory; the note's 1e-10 came with abs_tol 1e-12. With 1e-10 the
-    // heading's own integration error shows near t_f (measured at most 7e-10 rad, for p = 4).
+    // heading's own integration error shows near t_f (measured at most 2.1e-10 rad, p = 4).
     CHECK(worst_alpha < 1e-9);
     CHECK(worst_v < 1e-9 * std::abs(row.peak_v) * 10);  // note: 1e-9, measured 6e-11 (m/s)
     CHECK(run.summary("peak_v_signed") == Approx(row.peak_v).epsilon(1e-3));

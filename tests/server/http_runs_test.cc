@@ -122,9 +122,10 @@ TEST_CASE("runs list: newest first, cursor pagination, filters", "[http]") {
   for (int page = 0; page < 10; ++page) {
     auto r = client.Get("/api/runs?label=page&limit=2" + (cursor.empty() ? "" : "&cursor=" + cursor));
     REQUIRE(r.status == 200);
-    for (const auto& run : r.json().at("runs")) seen.push_back(run.at("id"));
-    if (r.json().at("next_cursor").is_null()) break;
-    cursor = r.json().at("next_cursor");
+    const auto page_doc = r.json();  // (a range-for over r.json().at(...) would dangle)
+    for (const auto& run : page_doc.at("runs")) seen.push_back(run.at("id"));
+    if (page_doc.at("next_cursor").is_null()) break;
+    cursor = page_doc.at("next_cursor");
   }
   CHECK(seen == std::vector<std::string>(ids.rbegin(), ids.rend()));
   auto none = client.Get("/api/runs?label=page&status=failed");

@@ -380,7 +380,8 @@ TEST_CASE("jobs: a live disturbance sets the state now and shows in the samples"
   auto batch = service->Submit(MakeRequest(scenario, 1.0));
   REQUIRE(batch.ok());
   auto refused = service->Disturb(batch->id, {{state, 1.0}});
-  if (!refused.ok()) CHECK(refused.error().kind == ServiceError::Kind::kConflict);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().kind == ServiceError::Kind::kConflict);
 }
 
 TEST_CASE("jobs: start-up recovery marks running runs interrupted and re-runs queued ones",

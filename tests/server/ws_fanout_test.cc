@@ -32,6 +32,7 @@ TEST_CASE("50 concurrent runs x 3 subscribers: every run completes, no frame los
   }
   std::vector<StreamLog> logs(kRuns * kSubscribers);
   std::vector<int> connect_status(kRuns * kSubscribers, 0);
+  std::vector<std::string> failures(kRuns * kSubscribers);  // exceptions inside the threads
   std::vector<std::thread> threads;
   for (int i = 0; i < kRuns * kSubscribers; ++i) {
     threads.emplace_back([&, i] {
@@ -41,33 +42,42 @@ TEST_CASE("50 concurrent runs x 3 subscribers: every run completes, no frame los
       // Catch assertions are not thread-safe: collect here, check on the main thread.
       StreamLog log;
       bool first = true;
-      while (auto msg = ws.ReadJson(std::chrono::seconds(120))) {
-        const std::string type = msg->at("type");
-        if (first && type != "meta") log.contiguous = false;
-        first = false;
-        if (type == "meta") log.meta = *msg;
-        if (type == "frames") {
-          if (msg->at("first_index").get<size_t>() != log.rows.size()) log.contiguous = false;
-          for (const auto& row : msg->at("rows")) log.rows.push_back(RowOf(row));
+      std::string last_type;
+      try {
+        while (auto msg = ws.ReadJson(std::chrono::seconds(60))) {
+          const std::string type = msg->at("type");
+          last_type = type;
+          if (first && type != "meta") log.contiguous = false;
+          first = false;
+          if (type == "meta") log.meta = *msg;
+          if (type == "frames") {
+            if (msg->at("first_index").get<size_t>() != log.rows.size()) log.contiguous = false;
+            for (const auto& row : msg->at("rows")) log.rows.push_back(RowOf(row));
+          }
+          if (type == "end") log.end = *msg;
+          if (type == "dropped") log.dropped = true;
         }
-        if (type == "end") log.end = *msg;
-        if (type == "dropped") log.dropped = true;
+      } catch (const std::exception& e) {
+        failures[i] = std::string(e.what()) + " after " + std::to_string(log.rows.size()) +
+                      " rows, last message " + last_type;
       }
       log.close_code = ws.raw_close_code();
       logs[i] = std::move(log);
     });
   }
   for (auto& t : threads) t.join();
+  HttpClient after(server.port());  // the first connection may have idled out meanwhile
   for (int r = 0; r < kRuns; ++r) {
     INFO("run " << ids[r]);
-    const auto run = client.Get("/api/runs/" + ids[r]).json();
+    const auto run = after.Get("/api/runs/" + ids[r]).json();
     CHECK(run.at("status") == "succeeded");
-    const auto stored = RowsOf(client.Get("/api/runs/" + ids[r] + "/samples").json());
+    const auto stored = RowsOf(after.Get("/api/runs/" + ids[r] + "/samples").json());
     CHECK(stored.size() == run.at("samples").get<size_t>());
     for (int s = 0; s < kSubscribers; ++s) {
       const StreamLog& log = logs[r * kSubscribers + s];
       INFO("subscriber " << s);
       REQUIRE(connect_status[r * kSubscribers + s] == 101);
+      CHECK(failures[r * kSubscribers + s] == "");
       CHECK(log.contiguous);
       CHECK(!log.dropped);
       REQUIRE(log.end.is_object());

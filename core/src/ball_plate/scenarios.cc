@@ -41,6 +41,8 @@ struct Preset {
 const char* TauUnit(Kind k) { return k == Kind::kOrientation ? "m" : "rad"; }
 
 ScenarioInfo MakeInfo(const Preset& p) {
+  // (Strings are move-assigned from std::string temporaries in the presets below: GCC 12 at -O3
+  // reports a false -Wrestrict on assigning a short literal to a copied string, PR 105329.)
   ScenarioInfo info;
   info.id = p.id;
   info.system = "ball_plate";
@@ -221,12 +223,12 @@ Preset SimultaneousPreset() {
 
 Scenario PositionScenario() {
   Preset p;
-  p.id = "ball_plate.position";
-  p.title = "Ball-plate: position control";
-  p.figures = "Figs. 4-6";
-  p.description =
+  p.id = std::string("ball_plate.position");
+  p.title = std::string("Ball-plate: position control");
+  p.figures = std::string("Figs. 4-6");
+  p.description = std::string(
       "Time-state control with tau = phi drives the ball and plate centres to the origin and "
-      "the plate angle to 0 (ball-plate.md section 4); converged after 2 cycles (20 s).";
+      "the plate angle to 0 (ball-plate.md section 4); converged after 2 cycles (20 s).");
   p.kind = Kind::kPosition;
   p.xb0 = 0.10;
   p.yb0 = -0.05;
@@ -242,13 +244,13 @@ Scenario PositionScenario() {
 
 Scenario OrientationScenario() {
   Preset p;
-  p.id = "ball_plate.orientation";
-  p.title = "Ball-plate: orientation control";
-  p.figures = "Figs. 8-14";
-  p.description =
+  p.id = std::string("ball_plate.orientation");
+  p.title = std::string("Ball-plate: orientation control");
+  p.figures = std::string("Figs. 8-14");
+  p.description = std::string(
       "The plate only translates; tau = yb drives the ball attitude to u = v = psi = 0 with one "
       "Lemma-4 coordinate change at 20 s, converged at 30 s (ball-plate.md section 5). A "
-      "non-zero v0 adds one change at t = 0.";
+      "non-zero v0 adds one change at t = 0.");
   p.kind = Kind::kOrientation;
   p.u0 = 0.5;
   p.psi0 = 0.5;
@@ -262,23 +264,23 @@ Scenario OrientationScenario() {
 
 Scenario SimultaneousScenario() {
   Preset p = SimultaneousPreset();
-  p.id = "ball_plate.simultaneous";
-  p.title = "Ball-plate: simultaneous control of position and orientation";
-  p.figures = "Figs. 18-27";
-  p.description =
+  p.id = std::string("ball_plate.simultaneous");
+  p.title = std::string("Ball-plate: simultaneous control of position and orientation");
+  p.figures = std::string("Figs. 18-27");
+  p.description = std::string(
       "All 8 states with a virtual centre and the unified time scale tau = phi; coordinate "
-      "changes at 10 s and 20 s, converged at 25 s (ball-plate.md section 6).";
+      "changes at 10 s and 20 s, converged at 25 s (ball-plate.md section 6).");
   return MakeScenario(p);
 }
 
 Scenario SimultaneousRadiusErrorScenario() {
   Preset p = SimultaneousPreset();
-  p.id = "ball_plate.simultaneous_radius_error";
-  p.title = "Ball-plate: simultaneous control, ball radius +50 %";
-  p.figures = "-";
-  p.description =
+  p.id = std::string("ball_plate.simultaneous_radius_error");
+  p.title = std::string("Ball-plate: simultaneous control, ball radius +50 %");
+  p.figures = std::string("Sec. VI-D (no figure)");
+  p.description = std::string(
       "The simultaneous controller (nominal radius 0.05 m) on a 0.075 m ball without noise: "
-      "changes at 10 s and 20 s, stop at 25 s (ball-plate.md section 9).";
+      "changes at 10 s and 20 s, stop at 25 s (ball-plate.md section 9).");
   p.rho_true = 0.075;
   p.max_cycles = 16;
   p.duration = 100;
@@ -287,13 +289,13 @@ Scenario SimultaneousRadiusErrorScenario() {
 
 Scenario SimultaneousPerturbedScenario() {
   Preset p = SimultaneousPreset();
-  p.id = "ball_plate.simultaneous_perturbed";
-  p.title = "Ball-plate: simultaneous control, radius +50 % and measurement noise";
-  p.figures = "Figs. 28-33";
-  p.description =
+  p.id = std::string("ball_plate.simultaneous_perturbed");
+  p.title = std::string("Ball-plate: simultaneous control, radius +50 % and measurement noise");
+  p.figures = std::string("Figs. 28-33");
+  p.description = std::string(
       "Radius 0.075 m against the nominal 0.05 m and Gaussian noise of std 0.002 on the 8 "
       "measured coordinates; converges into a noise band and ends at max_cycles = 16 (80 s) "
-      "(ball-plate.md section 9).";
+      "(ball-plate.md section 9).");
   p.rho_true = 0.075;
   p.noise_std = 0.002;
   p.max_cycles = 16;

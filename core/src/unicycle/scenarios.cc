@@ -51,7 +51,7 @@ double Duration(const ParamSet& ps, double t_f) {
 }
 
 ParamSpec PoseParam(std::vector<double> def) {
-  return Vector("x0", "", std::move(def), -kPoseLimit, kPoseLimit, 3, 3,
+  return Vector("x0", "m, m, rad", std::move(def), -kPoseLimit, kPoseLimit, 3, 3,
                 "initial pose (x [m], y [m], theta [rad])");
 }
 

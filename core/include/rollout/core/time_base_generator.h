@@ -120,6 +120,10 @@ class TimeBaseGenerator {
   double beta_complete_ = 0.0;
   double i_xi0_ = 0.0;
   double t_c_ = 0.0;
+  // Smooth clock constants: w at xi = 1/2 and the small variables there, 0.5^(1-beta1|2).
+  double clock_w_mid_ = 0.0;
+  double clock_q_mid_end_ = 0.0;
+  double clock_q_mid_start_ = 0.0;
 };
 
 }  // namespace rollout::core
