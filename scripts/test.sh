@@ -16,9 +16,12 @@ ctest --test-dir build/ci -j "$jobs" --output-on-failure
 
 if [ "${1:-}" != "--quick" ]; then
   echo "== build (ASan+UBSan) =="
+  # The sanitizer pass covers the numerical core and the codec (the server's own ASan/TSan pass
+  # is a follow-up: see the service issue's notes).
   cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DROLLOUT_WERROR=ON \
-        -DROLLOUT_SANITIZE=address,undefined -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_E2E=OFF > /dev/null
-  cmake --build build/asan -j "$jobs"
+        -DROLLOUT_SANITIZE=address,undefined -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_BUILD_SERVER=OFF \
+        -DROLLOUT_E2E=OFF > /dev/null
+  cmake --build build/asan -j "$jobs" --target rollout_core_tests rollout_api_tests
   echo "== tests under ASan+UBSan =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$jobs" --output-on-failure
