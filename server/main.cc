@@ -10,6 +10,9 @@
 #include "server/app/server.h"
 
 int main(int argc, char** argv) {
+  // A peer (or a parent that closed our stdout pipe) going away must not kill the server:
+  // write errors are handled where they happen.
+  std::signal(SIGPIPE, SIG_IGN);
   rollout::server::app::Config config;
   if (const int code = rollout::server::app::ParseCommandLine(argc, argv, config); code >= 0) {
     return code;
