@@ -60,16 +60,10 @@ void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w
 }
 
 std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
-  return {{"x", "m", "position x"},
-          {"y", "m", "position y"},
-          {"theta", "rad", "heading"},
-          {"v", "m/s", "forward speed input"},
-          {"w", "rad/s", "turn rate input"},
-          {"r", "m", "distance to the target (eq. 57)"},
-          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
-          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"},
-          {"a_arc", "m", "arc length to the target along the circle (section 5.4)"},
-          {"phase", "1", "always 0 (no terminal hold)"}};
+  std::vector<ChannelInfo> channels = PoseAndInputChannels();
+  channels.push_back({"a_arc", "m", "arc length to the target along the circle (section 5.4)"});
+  channels.push_back({"phase", "1", "always 0 (no terminal hold)"});
+  return channels;
 }
 
 std::unique_ptr<ControllerMemory> CanudasDeWitLaw::MakeMemory(const ConstVecRef& /*x0*/) const {

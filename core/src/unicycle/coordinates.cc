@@ -40,4 +40,15 @@ Status CheckStart(double x, double y, double theta, const std::string& field) {
   return Status::Ok();
 }
 
+std::vector<ChannelInfo> PoseAndInputChannels() {
+  return {{"x", "m", "position x"},
+          {"y", "m", "position y"},
+          {"theta", "rad", "heading"},
+          {"v", "m/s", "forward speed input"},
+          {"w", "rad/s", "turn rate input"},
+          {"r", "m", "distance to the target (eq. 57)"},
+          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
+          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"}};
+}
+
 }  // namespace rollout::core::unicycle

@@ -40,19 +40,13 @@ void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, 
 }
 
 std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
-  return {{"xi", "1", "TBG variable xi (eq. 83)"},
-          {"xi_dot", "1/s", "TBG rate xi'"},
-          {"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"},
-          {"s", "1", "virtual time s = -p ln xi (eq. 13)"},
-          {"x", "m", "position x"},
-          {"y", "m", "position y"},
-          {"theta", "rad", "heading"},
-          {"v", "m/s", "forward speed input"},
-          {"w", "rad/s", "turn rate input"},
-          {"r", "m", "distance to the target (eq. 57)"},
-          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
-          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"},
-          {"phase", "1", "0 TBG law, 1 terminal hold"}};
+  std::vector<ChannelInfo> channels = {{"xi", "1", "TBG variable xi (eq. 83)"},
+                                       {"xi_dot", "1/s", "TBG rate xi'"},
+                                       {"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"},
+                                       {"s", "1", "virtual time s = -p ln xi (eq. 13)"}};
+  for (auto& c : PoseAndInputChannels()) channels.push_back(std::move(c));
+  channels.push_back({"phase", "1", "0 TBG law, 1 terminal hold"});
+  return channels;
 }
 
 std::unique_ptr<ControllerMemory> UnicycleTbgLaw::MakeMemory(const ConstVecRef& /*x0*/) const {

@@ -5,7 +5,9 @@
 //   b1 = (x cos theta + y sin theta) / r,  b2 = 2 (y cos theta - x sin theta) / r^2,
 //   r' = b1 v,  alpha' = b2 v + w.
 #include <string>
+#include <vector>
 
+#include "rollout/core/channels.h"
 #include "rollout/core/status.h"
 
 namespace rollout::core::unicycle {
@@ -33,5 +35,9 @@ Status CheckStart(double x, double y, double theta, const std::string& field);
 // Singularity thresholds of section 5.2.
 inline constexpr double kStartB1Min = 1e-9;   // rejected start
 inline constexpr double kFailureB1 = 1e-12;   // "numerical_failure" during a run
+
+// The pose and input channels both unicycle laws log, in order: x, y, theta, v, w, r, alpha, b1
+// (tbg-arm-unicycle.md section 7).
+std::vector<ChannelInfo> PoseAndInputChannels();
 
 }  // namespace rollout::core::unicycle
