@@ -544,7 +544,7 @@ TEST_CASE("Arm runs are deterministic", "[arm]") {
   for (size_t k = 0; k < a.rows.size(); ++k) CHECK((a.rows[k] - b.rows[k]).cwiseAbs().maxCoeff() == 0.0);
 }
 
-TEST_CASE("An unreachable target stops the run cleanly; singular postures are reported", "[arm]") {
+TEST_CASE("An unreachable target stops the run cleanly and singular postures are reported", "[arm]") {
   // x* = (0, 3.5) m lies beyond the reach sum(l) = 3 m: the arm stretches out and J loses rank.
   // The run must end with a failure status before t_f and never stream a non-finite sample.
   // (Measured: the joint rates grow so fast near the singularity that the integrator stalls,

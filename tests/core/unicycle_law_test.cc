@@ -24,7 +24,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTenDigits = 1e-9;
 }  // namespace
 
-TEST_CASE("unicycle wrap maps to [-pi, pi)", "[unicycle]") {
+TEST_CASE("unicycle wrap maps angles into -pi .. pi (half-open)", "[unicycle]") {
   CHECK(WrapAngle(kPi) == Approx(-kPi).epsilon(1e-15));
   CHECK(WrapAngle(-kPi) == Approx(-kPi).epsilon(1e-15));
   CHECK(WrapAngle(3 * kPi / 2) == Approx(-kPi / 2).epsilon(1e-15));

@@ -179,7 +179,7 @@ TEST_CASE("jobs: invalid requests name the field and store nothing", "[jobs]") {
   CHECK(store->List({})->runs.empty());
 }
 
-TEST_CASE("jobs: a full queue refuses before storing; cancel queued and running", "[jobs]") {
+TEST_CASE("jobs: a full queue refuses before storing and queued or running runs can be cancelled", "[jobs]") {
   REQUIRE_SCENARIO(scenario);
   TempDir dir;
   auto store = OpenStore(dir.file("queue.db"));

@@ -111,7 +111,7 @@ TEST_CASE("stream: a live run's viewers, early and late, see every stored sample
   CHECK(saw_status);
 }
 
-TEST_CASE("stream: a stalled viewer of a real run is dropped; the run and others go on",
+TEST_CASE("stream: a stalled viewer of a real run is dropped and the run and others go on",
           "[stream]") {
   const std::string scenario = FastScenario();
   if (scenario.empty()) {

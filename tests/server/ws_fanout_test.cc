@@ -88,7 +88,7 @@ TEST_CASE("50 concurrent runs x 3 subscribers: every run completes, no frame los
   }
 }
 
-TEST_CASE("a subscriber that never reads is dropped; the others are unaffected", "[ws][load]") {
+TEST_CASE("a subscriber that never reads is dropped and the others are unaffected", "[ws][load]") {
   TempDir dir;
   auto config = TestConfig(dir);
   config.subscriber_queue = 16;               // small bound for the test
