@@ -1,6 +1,7 @@
 // The REST client (API.md): thin fetch wrappers plus the pure helpers that shape queries and read
 // problem+json errors (RFC 9457). No DOM; `fetch` is the platform's.
 import { SeriesStore } from './series.js';
+import { authHeaders, getToken, requestToken } from './token.js';
 
 export class ApiError extends Error {
   constructor(status, problem, fallback) {
@@ -85,13 +86,30 @@ export function isFinished(status) {
   return ['succeeded', 'failed', 'cancelled', 'interrupted'].includes(status);
 }
 
+// A 401 (the server runs with --token) asks for the token and repeats the request with it; a
+// refused token asks again, until the person declines (then the 401 is the caller's error).
 async function request(method, path, body) {
-  const init = { method, headers: { Accept: 'application/json, application/problem+json' } };
+  for (let attempt = 0; ; attempt++) {
+    const sent = getToken();
+    const res = await send(method, path, body, sent);
+    if (res.status === 401 && attempt < 5) {
+      const token = await requestToken({ rejected: !!sent });
+      if (token) continue;
+    }
+    return readBody(res);
+  }
+}
+
+function send(method, path, body, token) {
+  const init = { method, headers: { Accept: 'application/json, application/problem+json', ...authHeaders(method, token) } };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
   }
-  const res = await fetch(path, init);
+  return fetch(path, init);
+}
+
+async function readBody(res) {
   const text = await res.text();
   let doc = null;
   if (text) {

@@ -6,6 +6,7 @@ import { RunPage } from './run_view.js';
 import { HistoryPage } from './history.js';
 import { ComparePage } from './compare.js';
 import { h, fill, toast } from './dom.js';
+import { installTokenDialog } from './token_dialog.js';
 
 const SYSTEM_TITLES = { ball_plate: 'Ball between two plates', arm: 'Redundant planar arm', unicycle: 'Unicycle' };
 
@@ -182,6 +183,7 @@ class NewRunPage {
 }
 
 async function start() {
+  installTokenDialog();
   try {
     scenarios = await api.scenarios();
   } catch (e) {

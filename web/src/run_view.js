@@ -149,6 +149,13 @@ export class RunPage {
       case 'closed':
         if (!st.ended && !this.destroyed) this.reloadLater();
         break;
+      case 'error':
+        // a command the server refused (e.g. a disturbance of an unknown state)
+        toast(st.error, 'error');
+        break;
+      case 'unauthorized':
+        toast('Live controls need the server\'s access token.', 'error');
+        break;
       default:
     }
   }
@@ -239,6 +246,11 @@ export class RunPage {
   }
 
   renderLiveControls(st) {
+    // A second meta (the stream reopened with the token) keeps the controls, and the focus.
+    if (this.pauseBtn && this.liveBox.contains(this.pauseBtn)) {
+      this.liveBox.hidden = false;
+      return;
+    }
     const settable = st.settable || [];
     const speedSel = h('select', { id: 'live-speed', 'aria-label': 'Simulation speed' },
       PACE_SPEEDS.map((s) => h('option', { value: String(s), selected: Number(this.run.speed ?? 1) === s, text: `${s}× real time` })));

@@ -2,6 +2,7 @@
 // the history list live. reduceStream is the pure part: it folds server messages into a run's
 // view state, so the same code serves live runs, late joiners and the unit tests.
 import { SeriesStore } from './series.js';
+import { withTokenQuery, requestToken, getToken } from './token.js';
 
 export function initialStreamState() {
   return { run: null, channels: null, store: null, events: [], settable: [], outputDt: null, status: null, paused: false, speed: null, progress: 0, ended: false, summary: null, endInfo: null, dropped: false, seen: 0 };
@@ -61,33 +62,81 @@ export function wsUrl(path, loc = globalThis.location) {
 }
 
 // One run's stream. onChange(kind, state) after each message; the socket closes itself after
-// `end`. Client->server commands: pace, pause, resume, disturb, cancel.
+// `end`. Client->server commands: pace, pause, resume, disturb, cancel. The server answers every
+// command with an `ack` or an `error`, in order; an "unauthorized" error means the socket was
+// opened without the bearer token, so the stream asks for it, reopens with ?token= (the server
+// replays the history after a new `meta`) and sends the refused commands again.
 export class RunStream {
   constructor(runId, onChange) {
+    this.path = `/api/runs/${encodeURIComponent(runId)}/stream`;
     this.state = initialStreamState();
     this.onChange = onChange;
     this.closed = false;
-    this.ws = new WebSocket(wsUrl(`/api/runs/${encodeURIComponent(runId)}/stream`));
-    this.ws.onmessage = (ev) => {
+    this.inFlight = [];   // commands sent and not yet answered, oldest first
+    this.retry = [];      // commands to send again once the socket has the token
+    this.open();
+  }
+
+  open() {
+    const ws = new WebSocket(wsUrl(withTokenQuery(this.path)));
+    this.ws = ws;
+    this.inFlight = [];
+    ws.onopen = () => {
+      const again = this.retry;
+      this.retry = [];
+      for (const m of again) this.send(m);
+    };
+    ws.onmessage = (ev) => {
       let msg;
       try {
         msg = JSON.parse(ev.data);
       } catch {
         return;
       }
+      if (msg && (msg.type === 'ack' || msg.type === 'error')) {
+        const cmd = this.inFlight.shift();
+        if (msg.type === 'error' && msg.code === 'unauthorized' && cmd) {
+          this.retry.push(cmd);
+          this.reauthorize();
+          return;
+        }
+      }
       const kind = reduceStream(this.state, msg);
       if (kind) this.onChange(kind, this.state);
     };
-    this.ws.onclose = () => {
+    ws.onclose = () => {
+      if (ws !== this.ws) return;  // a socket replaced by reauthorize()
       if (!this.closed) this.onChange('closed', this.state);
       this.closed = true;
     };
-    this.ws.onerror = () => {};
+    ws.onerror = () => {};
+  }
+
+  async reauthorize() {
+    if (this.reauthorizing) return;
+    this.reauthorizing = true;
+    const had = getToken();
+    const token = await requestToken({ rejected: !!had });
+    this.reauthorizing = false;
+    if (this.closed) return;
+    if (!token) {
+      this.retry = [];
+      this.onChange('unauthorized', this.state);
+      return;
+    }
+    const old = this.ws;
+    this.open();
+    try {
+      old.close();
+    } catch {
+      /* already closed */
+    }
   }
 
   send(msg) {
     if (this.ws.readyState === WebSocket.OPEN) {
       this.ws.send(JSON.stringify(msg));
+      this.inFlight.push(msg);
       return true;
     }
     return false;
