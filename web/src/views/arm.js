@@ -1,8 +1,9 @@
 // Planar arm animation (tbg-arm-unicycle.md section 4.1): the links as a stick figure from the
 // relative joint angles q1..qn and the link lengths (run.params.l, or fitted to ee_x, ee_y), the
 // EE path so far, the target x* and, for the polar task, the pole P.
-import { WorldCanvas, drawPath, drawCross, drawGrid, drawTimeLabel, GrowingBounds } from './canvas.js';
-import { fitTransform, padBounds, armPoints, inferLinkLengths } from '../transforms.js';
+import { drawPath, drawCross, drawTimeLabel } from './canvas.js';
+import { PathView } from './path_view.js';
+import { padBounds, armPoints, inferLinkLengths } from '../transforms.js';
 import { naturalCompare } from '../channels.js';
 import { legend } from './ball_plate.js';
 
@@ -40,37 +41,20 @@ export function armTarget(params) {
   return { pole, point: x };
 }
 
-export class ArmView {
+export class ArmView extends PathView {
   constructor(container) {
-    this.root = document.createElement('div');
-    this.root.className = 'view-single';
-    container.append(this.root);
-    this.cv = new WorldCanvas(this.root, { label: 'Arm stick figure, end-effector path and target', aspect: 1.4 });
-    this.cv.onResize = () => this.render(this.index);
-    this.bounds = new GrowingBounds();
-    this.overlays = [];
-    this.index = -1;
+    super(container, { label: 'Arm stick figure, end-effector path and target', pathChannels: ['ee_x', 'ee_y'] });
   }
 
   setData(run, store) {
-    this.run = run;
-    this.store = store;
+    super.setData(run, store);
     this.qNames = store.channels.map((c) => c.name).filter((n) => /^q\d+$/.test(n)).sort(naturalCompare);
     this.lengths = null;
     this.target = armTarget(run && run.params);
-    this.bounds.reset();
   }
 
-  setOverlays(overlays) {
-    this.overlays = overlays || [];
-    this.bounds.reset();
-  }
-
-  render(index) {
+  draw(i) {
     const s = this.store;
-    if (!s || s.length === 0) return;
-    const i = Math.max(0, Math.min(index, s.length - 1));
-    this.index = i;
     if (!this.lengths || this.lengthsFrom < Math.min(s.length, 200)) {
       this.lengths = linkLengths(this.run && this.run.params, s, this.qNames);
       this.lengthsFrom = s.length;
@@ -84,17 +68,7 @@ export class ArmView {
     if (this.target.pole) extra.push(this.target.pole);
     if (pts) extra.push(...pts);
     const b = this.bounds.update(s, [[ex, ey]], s.length - 1, extra);
-    for (const o of this.overlays) {
-      const ox = o.store.column('ee_x'), oy = o.store.column('ee_y');
-      if (ox) for (let k = 0; k < o.store.length; k += 10) this.bounds.addPoint(ox[k], oy[k]);
-    }
-    const { width, height } = this.cv;
-    const T = fitTransform(padBounds(b, 0.12, Math.max(0.2, reach * 0.3)), width, height, 10);
-    const ctx = this.cv.begin();
-    ctx.fillStyle = '#f8f9fa';
-    ctx.fillRect(0, 0, width, height);
-    drawGrid(ctx, T, width, height);
-    for (const o of this.overlays) drawPath(ctx, T, o.store.column('ee_x'), o.store.column('ee_y'), o.store.length - 1, { color: o.color, width: 1.5, dash: [5, 3] });
+    const { ctx, T, width } = this.frame(b, (bb) => padBounds(bb, 0.12, Math.max(0.2, reach * 0.3)));
     drawPath(ctx, T, ex, ey, i, { color: '#1c7ed6', width: 2 });
     if (this.target.pole) {
       const [px, py] = T.toScreen(...this.target.pole);
@@ -138,10 +112,5 @@ export class ArmView {
     }
     drawTimeLabel(ctx, s.t[i], width);
     legend(ctx, [['#343a40', `${this.qNames.length}-link arm`], ['#1c7ed6', 'EE path'], ['#2b8a3e', 'target x*'], ...(this.target.pole ? [['#ae3ec9', 'pole P']] : [])]);
-  }
-
-  destroy() {
-    this.cv.destroy();
-    this.root.remove();
   }
 }

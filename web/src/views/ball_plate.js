@@ -5,6 +5,7 @@
 import { WorldCanvas, drawPath, drawCross, drawGrid, drawTimeLabel, GrowingBounds } from './canvas.js';
 import { fitTransform, padBounds, rot2 } from '../transforms.js';
 import { createBallView } from './ball3d.js';
+import { overlayBounds, mergeBounds, drawOverlayPaths } from './path_view.js';
 
 function paramNumber(run, names, fallback) {
   const p = (run && run.params) || {};
@@ -27,6 +28,7 @@ export class BallPlateView {
     this.ball = createBallView(ball);
     this.bounds = new GrowingBounds();
     this.overlays = [];
+    this.overlayBox = overlayBounds([], 'xb', 'yb');
     this.index = -1;
   }
 
@@ -39,7 +41,7 @@ export class BallPlateView {
 
   setOverlays(overlays) {
     this.overlays = overlays || [];
-    this.bounds.reset();
+    this.overlayBox = overlayBounds(this.overlays, 'xb', 'yb');
   }
 
   render(index) {
@@ -52,14 +54,7 @@ export class BallPlateView {
     const cx = col('cx'), cy = col('cy');
     const plateHalf = 3 * this.rho;  // the upper plate drawn as a 6 rho square about its centre
     const b = this.bounds.update(s, [[xb, yb], [xp, yp], [cx, cy]], s.length - 1, [[0, 0]]);
-    const ob = { ...b };
-    for (const o of this.overlays) {
-      const ox = o.store.column('xb'), oy = o.store.column('yb');
-      if (ox) for (let k = 0; k < o.store.length; k += 10) {
-        ob.xmin = Math.min(ob.xmin, ox[k]); ob.xmax = Math.max(ob.xmax, ox[k]);
-        ob.ymin = Math.min(ob.ymin, oy[k]); ob.ymax = Math.max(ob.ymax, oy[k]);
-      }
-    }
+    const ob = mergeBounds(b, this.overlayBox);
     const grown = { xmin: ob.xmin - plateHalf, xmax: ob.xmax + plateHalf, ymin: ob.ymin - plateHalf, ymax: ob.ymax + plateHalf };
     const { width, height } = this.top;
     const T = fitTransform(padBounds(grown, 0.04, 4 * this.rho), width, height, 8);
@@ -70,10 +65,7 @@ export class BallPlateView {
     // target: ball at the origin
     const [tx, ty] = T.toScreen(0, 0);
     drawCross(ctx, tx, ty, 6, '#2b8a3e');
-    for (const [k, o] of this.overlays.entries()) {
-      drawPath(ctx, T, o.store.column('xb'), o.store.column('yb'), o.store.length - 1, { color: o.color, width: 1.5, dash: [5, 3], alpha: 0.9 });
-      if (k > 8) break;
-    }
+    drawOverlayPaths(ctx, T, this.overlays, 'xb', 'yb');
     drawPath(ctx, T, xp, yp, i, { color: '#e8590c', width: 1.2, dash: [4, 3], alpha: 0.8 });
     if (cx && cy) drawPath(ctx, T, cx, cy, i, { color: '#ae3ec9', width: 1, alpha: 0.6 });
     drawPath(ctx, T, xb, yb, i, { color: '#1c7ed6', width: 2 });

@@ -1,0 +1,83 @@
+// What the planar views share: a world canvas showing a path (the arm's end effector, the
+// unicycle, the ball) with the paths of compared runs overlaid. Overlay bounds are computed once
+// when the overlays are set, so a replay frame costs only the drawing.
+import { WorldCanvas, drawPath, drawGrid, GrowingBounds } from './canvas.js';
+import { fitTransform, padBounds } from '../transforms.js';
+
+const OVERLAY_STYLE = { width: 1.5, dash: [5, 3], alpha: 0.9 };
+
+// Bounds of every sample of the overlays' (xName, yName) paths; overlays: [{store, color}].
+export function overlayBounds(overlays, xName, yName) {
+  const b = new GrowingBounds();
+  for (const o of overlays) {
+    const xs = o.store.column(xName), ys = o.store.column(yName);
+    if (!xs || !ys) continue;
+    for (let k = 0; k < o.store.length; k++) b.addPoint(xs[k], ys[k]);
+  }
+  return b.b;
+}
+
+export function mergeBounds(a, b) {
+  return { xmin: Math.min(a.xmin, b.xmin), xmax: Math.max(a.xmax, b.xmax), ymin: Math.min(a.ymin, b.ymin), ymax: Math.max(a.ymax, b.ymax) };
+}
+
+// Each compared run's whole path, dashed in its colour.
+export function drawOverlayPaths(ctx, T, overlays, xName, yName) {
+  for (const o of overlays) {
+    drawPath(ctx, T, o.store.column(xName), o.store.column(yName), o.store.length - 1, { ...OVERLAY_STYLE, color: o.color });
+  }
+}
+
+// Base of a one-canvas view. Subclasses set `pathChannels` ([x, y] names), may extend setData,
+// and implement draw(i) using frame() for the background.
+export class PathView {
+  constructor(container, { label, pathChannels, aspect = 1.4 }) {
+    this.root = document.createElement('div');
+    this.root.className = 'view-single';
+    container.append(this.root);
+    this.cv = new WorldCanvas(this.root, { label, aspect });
+    this.cv.onResize = () => this.render(this.index);
+    this.pathChannels = pathChannels;
+    this.bounds = new GrowingBounds();
+    this.overlays = [];
+    this.overlayBox = overlayBounds([], ...pathChannels);
+    this.index = -1;
+  }
+
+  setData(run, store) {
+    this.run = run;
+    this.store = store;
+    this.bounds.reset();
+  }
+
+  setOverlays(overlays) {
+    this.overlays = overlays || [];
+    this.overlayBox = overlayBounds(this.overlays, ...this.pathChannels);
+  }
+
+  render(index) {
+    const s = this.store;
+    if (!s || s.length === 0) return;
+    const i = Math.max(0, Math.min(index, s.length - 1));
+    this.index = i;
+    this.draw(i);
+  }
+
+  // Clears the canvas to a fitted, gridded world that holds `bounds` and the overlays, draws the
+  // overlays, and returns {ctx, T, width, height}. pad(b) pads the merged bounds.
+  frame(bounds, pad = (b) => padBounds(b, 0.1), background = '#f8f9fa') {
+    const { width, height } = this.cv;
+    const T = fitTransform(pad(mergeBounds(bounds, this.overlayBox)), width, height, 10);
+    const ctx = this.cv.begin();
+    ctx.fillStyle = background;
+    ctx.fillRect(0, 0, width, height);
+    drawGrid(ctx, T, width, height);
+    drawOverlayPaths(ctx, T, this.overlays, ...this.pathChannels);
+    return { ctx, T, width, height };
+  }
+
+  destroy() {
+    this.cv.destroy();
+    this.root.remove();
+  }
+}
