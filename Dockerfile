@@ -15,7 +15,7 @@ RUN apt-get update -qq \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev \
       libsqlite3-dev libsqlitecpp-dev sqlite3 \
       catch2 libspdlog-dev libcli11-dev libbenchmark-dev \
-      chromium \
+      chromium curl python3 python3-websockets \
       nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 

@@ -10,7 +10,7 @@ PACKAGES=(
   libeigen3-dev libboost1.81-dev nlohmann-json3-dev
   libsqlite3-dev libsqlitecpp-dev sqlite3
   catch2 libspdlog-dev libcli11-dev libbenchmark-dev
-  chromium
+  chromium curl python3 python3-websockets
 )
 # Node.js and npm: the machine image ships them (nodesource build, npm bundled); Debian's
 # separate npm package conflicts with that build, so only add Debian's when node is absent.

@@ -36,6 +36,12 @@ if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
   if(TARGET rollout_server_tests AND TARGET rollout-server)
     add_dependencies(rollout_server_tests rollout-server)
   endif()
+  # The README's tour, executed against the real server (curl, python3-websockets).
+  if(TARGET rollout-server)
+    add_test(NAME "tour: the README tour runs against a real server"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tour/readme_tour.sh $<TARGET_FILE:rollout-server>)
+    set_tests_properties("tour: the README tour runs against a real server" PROPERTIES TIMEOUT 120)
+  endif()
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
   add_subdirectory(e2e)
