@@ -43,8 +43,8 @@ async function waitForHealth(base, proc, timeoutMs = 20000) {
 }
 
 // Starts the server binary (or uses ROLLOUT_E2E_URL when set, for a server already running).
-// Returns {base, stop(), log()}.
-export async function startServer(binary) {
+// Returns {base, stop(), log()}. extraArgs: more command-line options (e.g. ['--token', 't']).
+export async function startServer(binary, extraArgs = []) {
   if (process.env.ROLLOUT_E2E_URL) {
     const base = process.env.ROLLOUT_E2E_URL.replace(/\/$/, '');
     await waitForHealth(base, null);
@@ -54,6 +54,7 @@ export async function startServer(binary) {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'rollout-e2e-'));
   const port = await freePort();
   const args = ['--host', '127.0.0.1', '--port', String(port), '--db', path.join(dir, 'rollout.db'), '--web', path.join(repoRoot, 'web'), '--workers', '2'];
+  args.push(...extraArgs);
   if (process.env.ROLLOUT_E2E_SERVER_ARGS) args.push(...process.env.ROLLOUT_E2E_SERVER_ARGS.split(' ').filter(Boolean));
   let output = '';
   const proc = spawn(binary, args, { cwd: dir, stdio: ['ignore', 'pipe', 'pipe'] });
@@ -104,14 +105,15 @@ export async function launchBrowser() {
   };
 }
 
-// A page whose console errors and uncaught exceptions are collected in `errors`.
-export async function newPage(context) {
+// A page whose console errors and uncaught exceptions are collected in `errors`. Chromium logs
+// every 4xx response as a console error; `expected` lists the statuses a test provokes on purpose
+// (422 for the validation test's bad value, 401 for the token test), which are not script errors.
+export async function newPage(context, { expected = [422] } = {}) {
   const page = await context.newPage();
   const errors = [];
+  const allowed = new RegExp(`status of (${expected.join('|')})\\b`);
   page.on('console', (msg) => {
-    // Chromium logs every 4xx response as a console error; a 422 is the expected answer to the
-    // validation test's bad value, not a script error.
-    if (msg.type() === 'error' && !/status of 422/.test(msg.text())) errors.push(`console: ${msg.text()}`);
+    if (msg.type() === 'error' && !(expected.length && allowed.test(msg.text()))) errors.push(`console: ${msg.text()}`);
   });
   page.on('pageerror', (err) => errors.push(`pageerror: ${err.message}`));
   return { page, errors };

@@ -75,6 +75,40 @@ function canvasInk(page, selector) {
   }, selector);
 }
 
+// Every event marker a plot reports drawing: is there a pixel of its colour in that column of
+// the plot's canvas? Returns [{type, x, found}] over all plots.
+function markerPixels(page, colors) {
+  return page.evaluate((cols) => {
+    const out = [];
+    for (const root of document.querySelectorAll('.plot .uplot')) {
+      const list = JSON.parse(root.dataset.markers || '[]');
+      const c = root.querySelector('canvas');
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      for (const [type, x] of list) {
+        const [r, g, b] = cols[type];
+        let found = false;
+        for (let y = 0; y < c.height && !found; y++) {
+          for (let dx = -1; dx <= 1 && !found; dx++) {
+            const k = 4 * (y * c.width + Math.min(c.width - 1, Math.max(0, x + dx)));
+            found = Math.abs(d[k] - r) + Math.abs(d[k + 1] - g) + Math.abs(d[k + 2] - b) < 40;
+          }
+        }
+        out.push({ type, x, found });
+      }
+    }
+    return out;
+  }, colors);
+}
+
+// The plots' event colours (web/src/channels.js EVENT_STYLE) as RGB.
+async function eventColors(page) {
+  return page.evaluate(async () => {
+    const { EVENT_STYLE } = await import('/src/channels.js');
+    const rgb = (hex) => [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+    return Object.fromEntries(Object.entries(EVENT_STYLE).map(([k, v]) => [k, rgb(v.color)]));
+  });
+}
+
 before(async () => {
   server = await startServer(process.env.ROLLOUT_SERVER);
   browser = await launchBrowser();
@@ -101,6 +135,7 @@ for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['ar
     for (const spec of sc.params) {
       assert.ok(await page.$(`.param-row[data-param="${spec.name}"]`), `field for ${spec.name}`);
     }
+    if (system === 'ball_plate') await screenshot(page, 'new-run');
     await page.fill('#label', `e2e-${system}`);
     await page.click('button[type=submit]');
     await page.waitForURL(/#\/runs\//);
@@ -120,6 +155,22 @@ for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['ar
     const summaryRows = await page.$$eval('[data-testid=summary] tr', (rows) => rows.length);
     const run = (await api(`/api/runs/${id}`)).body;
     assert.equal(summaryRows, Object.keys(run.summary || {}).length, 'every figure of merit is listed');
+    // every stored event type is in the marker legend, and each marker is in the plots' raster
+    const events = (await api(`/api/runs/${id}/events`)).body;
+    const types = [...new Set((Array.isArray(events) ? events : events.events).map((e) => e.type))].sort();
+    const legend = await page.$$eval('[data-testid=event-legend] li', (li) => li.map((x) => x.dataset.eventType).sort());
+    assert.deepEqual(legend, types, 'event legend');
+    if (types.length) {
+      const marks = await markerPixels(page, await eventColors(page));
+      assert.ok(marks.length >= types.length, `markers drawn: ${JSON.stringify(marks)}`);
+      assert.deepEqual(marks.filter((m) => !m.found), [], 'every marker has its colour in the canvas');
+    }
+    if (system === 'ball_plate') {
+      // the 3-D ball is drawn with WebGL (SwiftShader here) and shows its marked surface
+      assert.equal(await page.getAttribute('.ball-canvas', 'data-renderer'), 'webgl');
+      const ink = await canvasInk(page, '.ball-canvas');
+      assert.ok(ink > 0.05, `ball drawn (ink ${ink})`);
+    }
     finished[system] = id;
     await screenshot(page, `run-${system}`);
     await closePage(p);
@@ -181,6 +232,7 @@ test('live run: pause holds the simulation, resume continues, a disturbance sets
   await page.fill('#disturb-value', '8');
   await page.click('.disturb button[type=submit]');
   await page.waitForSelector('[data-event=disturbance]', { timeout: 20000 });
+  await page.waitForSelector('[data-testid=event-legend] li[data-event-type=disturbance]');
   await screenshot(page, 'live-disturbed');
   // speed up to finish, then check the stored samples show the jump
   await page.selectOption('#live-speed', '20');
@@ -245,6 +297,14 @@ test('history filters by label and status, pages with a cursor, updates live, de
   await page.click('[data-action=newer]');
   await until(async () => (await rows()).length === 2, { message: 'back to page 1' });
   await screenshot(page, 'history');
+  // date filter: nothing was created tomorrow; today has them all again
+  const day = (offset) => { const d = new Date(); d.setDate(d.getDate() + offset); return `${d.getFullYear()}-${String(d.getMonth() + 1).padStart(2, '0')}-${String(d.getDate()).padStart(2, '0')}`; };
+  await page.fill('input[name=from]', day(1));
+  await until(async () => (await page.textContent('.table-wrap')).includes('No runs match'), { message: 'no runs from tomorrow' });
+  await page.fill('input[name=from]', day(0));
+  await page.fill('input[name=to]', day(0));
+  await until(async () => (await rows()).length === 2, { message: 'runs of today' });
+  assert.match(page.url(), /from=/);
   // status filter: none of these failed
   await page.selectOption('select[name=status]', 'failed');
   await until(async () => (await page.textContent('.table-wrap')).includes('No runs match'), { message: 'no failed runs' });
@@ -279,9 +339,13 @@ test('compare overlays two runs on the same plots and paths', async (t) => {
   // pick both from the history table
   await page.goto(`${server.base}/#/history`);
   await page.waitForSelector(`tr[data-run="${a.id}"]`);
-  await page.check(`tr[data-run="${a.id}"] input[type=checkbox]`);
-  await page.check(`tr[data-run="${b.id}"] input[type=checkbox]`);
-  await page.click('[data-action=compare]');
+  // from the keyboard: Space ticks a checkbox, Enter presses the button
+  for (const r of [a, b]) {
+    await page.focus(`tr[data-run="${r.id}"] input[type=checkbox]`);
+    await page.keyboard.press('Space');
+  }
+  await page.focus('[data-action=compare]');
+  await page.keyboard.press('Enter');
   await page.waitForSelector('.page[data-compared="2"]');
   const legend = await page.textContent('[data-testid=compare-legend]');
   assert.ok(legend.includes(a.id) && legend.includes(b.id));
@@ -292,6 +356,30 @@ test('compare overlays two runs on the same plots and paths', async (t) => {
     assert.ok(l.some((x) => x.includes('cmp-a')) && l.some((x) => x.includes('cmp-b')), `both runs in ${l}`);
   }
   await screenshot(page, 'compare');
+  await closePage(p);
+});
+
+test('a 30 s run at 1 kHz: the page holds every sample, the CSV has every row, each plot draws at most two points per pixel column', async (t) => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  if (!sc || !sc.params.some((x) => x.name === 'output_dt')) return t.skip('no unicycle scenario with output_dt');
+  const run = await post({ scenario: sc.id, label: 'e2e-1khz', params: { duration: 30, output_dt: 0.001 } });
+  await waitRun(run.id);
+  const p = await openPage(`/#/runs/${encodeURIComponent(run.id)}`);
+  const { page } = p;
+  await page.waitForSelector('[data-testid=summary][data-ready=true]', { timeout: 30000 });
+  assert.equal(Number(await page.getAttribute('.page[data-samples]', 'data-samples')), 30001);
+  const plots = await page.$$eval('.plot', (list) => list.map((f) => ({ points: Number(f.dataset.points), width: f.querySelector('.uplot').clientWidth })));
+  assert.ok(plots.length >= 1);
+  for (const pl of plots) assert.ok(pl.points > 100 && pl.points <= 2 * pl.width, `decimated: ${JSON.stringify(pl)}`);
+  const csv = await (await fetch(server.base + await page.getAttribute('.run-actions a[download]', 'href'))).text();
+  const dataLines = csv.split('\n').filter((l) => l && !l.startsWith('#'));
+  assert.equal(dataLines.length, 1 + 30001, 'header + every sample in the download');
+  // the slider still moves the animation at this size
+  await page.focus('#replay-slider');
+  await page.keyboard.press('Home');
+  await until(async () => Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) === 0, { message: 'cursor at 0' });
+  await page.keyboard.press('PageUp');
+  assert.ok(Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) > 0);
   await closePage(p);
 });
 
@@ -309,6 +397,20 @@ test('phone-sized layout has no horizontal overflow on the run page', async (t) 
   await page.goto(`${server.base}/#/new`);
   await page.waitForSelector('.param-row');
   await screenshot(page, 'phone-new');
+  const wide = () => page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+  assert.ok(await wide() <= 1, 'new-run page fits');
+  await page.goto(`${server.base}/#/history`);
+  await page.waitForSelector('[data-testid=runs-table]');
+  assert.ok(await wide() <= 1, 'history fits (the table scrolls inside its card)');
+  await screenshot(page, 'phone-history');
+  const ids = [finished.unicycle, finished.live].filter(Boolean);
+  if (ids.length === 2) {
+    await page.goto(`${server.base}/#/compare?ids=${ids.join(',')}`);
+    await page.waitForSelector('.page[data-compared="2"]');
+    await page.waitForTimeout(200);
+    assert.ok(await wide() <= 1, 'compare fits');
+    await screenshot(page, 'phone-compare');
+  }
   await closePage({ page, errors });
 });
 

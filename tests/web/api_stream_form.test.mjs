@@ -83,3 +83,14 @@ test('form values parse by schema type', () => {
   assert.equal(boundsText({ min: null, max: 5 }), 'in (-inf, 5]');
   assert.equal(boundsText({ bounds: 'in (0, 1) s' }), 'in (0, 1) s');
 });
+
+test('history date filter: local days become created_from (inclusive) and created_to (next midnight, exclusive)', async () => {
+  const { dayRange } = await import('../../web/src/api.js');
+  const r = dayRange('2024-05-01', '2024-05-03');
+  assert.equal(r.created_from, new Date(2024, 4, 1).getTime());
+  assert.equal(r.created_to, new Date(2024, 4, 4).getTime());
+  // the last day of a month rolls over
+  assert.equal(dayRange('', '2024-02-29').created_to, new Date(2024, 2, 1).getTime());
+  assert.deepEqual(dayRange('', ''), {});
+  assert.deepEqual(dayRange('yesterday', '5/1/2024'), {});
+});

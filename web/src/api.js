@@ -49,6 +49,24 @@ export function buildQuery(params) {
   return s ? `?${s}` : '';
 }
 
+// Local calendar days as date inputs give them ("2024-05-01") -> the server's created_from
+// (inclusive) and created_to (exclusive) in unix ms, so "to" covers the whole of its day.
+export function dayRange(from, to) {
+  const day = (s) => {
+    const m = /^(\d{4})-(\d{2})-(\d{2})$/.exec(s || '');
+    return m ? new Date(Number(m[1]), Number(m[2]) - 1, Number(m[3])) : null;
+  };
+  const out = {};
+  const a = day(from);
+  const b = day(to);
+  if (a) out.created_from = a.getTime();
+  if (b) {
+    b.setDate(b.getDate() + 1);
+    out.created_to = b.getTime();
+  }
+  return out;
+}
+
 // Samples in JSON, as the server may shape them: {channels, rows} (rows [t, ...]), or
 // {channels, columns} / {channels, data} (one array per channel), or {t: [...], x: [...]}.
 // channels may be names or {name, unit, description}. Returns a SeriesStore.

@@ -1,7 +1,7 @@
-// Past runs: filters (scenario, system, status, label), cursor paging (newest first), open,
+// Past runs: filters (scenario, system, status, label, creation date), cursor paging (newest first), open,
 // delete, CSV download, pick several to compare; the list refreshes when /api/stream announces
 // a change.
-import { api } from './api.js';
+import { api, dayRange } from './api.js';
 import { LifecycleStream } from './stream.js';
 import { formatNumber } from './channels.js';
 import { h, fill, statusBadge, toast, formatTime } from './dom.js';
@@ -14,7 +14,7 @@ export class HistoryPage {
     this.root = root;
     this.scenarios = scenarios;
     this.navigate = navigate;
-    this.filters = { scenario: query.scenario || '', system: query.system || '', status: query.status || '', label: query.label || '', limit: Number(query.limit) || 20 };
+    this.filters = { scenario: query.scenario || '', system: query.system || '', status: query.status || '', label: query.label || '', from: query.from || '', to: query.to || '', limit: Number(query.limit) || 20 };
     this.cursors = [null];  // cursor of each page visited; the last is the current page
     this.selected = new Set();
     this.build();
@@ -31,6 +31,8 @@ export class HistoryPage {
       sel('system', 'System', systems),
       sel('status', 'Status', STATUSES),
       h('label', {}, 'Label', h('input', { name: 'label', type: 'text', 'data-filter': 'label', value: this.filters.label, placeholder: 'exact label' })),
+      h('label', {}, 'Created from', h('input', { name: 'from', type: 'date', 'data-filter': 'from', value: this.filters.from })),
+      h('label', {}, 'to', h('input', { name: 'to', type: 'date', 'data-filter': 'to', value: this.filters.to })),
       h('label', {}, 'Per page', h('select', { name: 'limit', 'data-filter': 'limit' }, [...new Set([...PAGE_SIZES, this.filters.limit])].sort((a, b) => a - b).map((n) => h('option', { value: String(n), text: String(n), selected: n === this.filters.limit })))),
       h('button', { type: 'submit', class: 'btn primary', text: 'Apply' }),
       h('button', { type: 'reset', class: 'btn', text: 'Clear' }));
@@ -41,7 +43,7 @@ export class HistoryPage {
       this.load();
     });
     this.form.addEventListener('change', (ev) => {
-      if (ev.target.tagName === 'SELECT') this.form.requestSubmit();
+      if (ev.target.tagName === 'SELECT' || ev.target.type === 'date') this.form.requestSubmit();
     });
     this.form.addEventListener('reset', () => setTimeout(() => this.form.requestSubmit(), 0));
     this.tableBox = h('div', { class: 'table-wrap card' });
@@ -65,7 +67,7 @@ export class HistoryPage {
 
   readFilters() {
     const fd = new FormData(this.form);
-    for (const k of ['scenario', 'system', 'status', 'label']) this.filters[k] = String(fd.get(k) || '').trim();
+    for (const k of ['scenario', 'system', 'status', 'label', 'from', 'to']) this.filters[k] = String(fd.get(k) || '').trim();
     this.filters.limit = Number(fd.get('limit')) || 20;
     const q = new URLSearchParams(Object.entries(this.filters).filter(([k, v]) => v !== '' && !(k === 'limit' && v === 20)));
     history.replaceState(null, '', `#/history${q.toString() ? `?${q}` : ''}`);
@@ -75,7 +77,8 @@ export class HistoryPage {
     const cursor = this.cursors[this.cursors.length - 1];
     const seq = (this.seq = (this.seq || 0) + 1);
     try {
-      const { runs, next_cursor } = await api.listRuns({ ...this.filters, cursor });
+      const { from, to, ...rest } = this.filters;
+      const { runs, next_cursor } = await api.listRuns({ ...rest, ...dayRange(from, to), cursor });
       if (seq !== this.seq) return;
       this.runs = runs;
       this.next = next_cursor;

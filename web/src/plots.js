@@ -27,10 +27,16 @@ function markersPlugin(getState) {
           const { top, height } = u.bbox;
           ctx.save();
           ctx.lineWidth = Math.max(1, devicePixelRatio);
+          const drawn = [];
+          const gap = 3 * devicePixelRatio;
           for (const ev of events) {
-            const x = u.valToPos(ev.t, 'x', true);
+            let x = u.valToPos(ev.t, 'x', true);
             if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) continue;
+            // Events at the same moment (the unicycle's terminal hold and t_f) would hide each
+            // other: each further one at that spot steps a few pixels right.
+            while (drawn.some(([type, dx]) => type !== ev.type && Math.abs(dx - x) < gap)) x += gap;
             const st = eventStyle(ev.type);
+            drawn.push([ev.type, Math.round(x)]);
             ctx.strokeStyle = st.color;
             ctx.setLineDash([4 * devicePixelRatio, 3 * devicePixelRatio]);
             ctx.beginPath();
@@ -38,6 +44,8 @@ function markersPlugin(getState) {
             ctx.lineTo(x, top + height);
             ctx.stroke();
           }
+          // where the markers are, in canvas pixels, so a test can look for them in the raster
+          u.root.dataset.markers = JSON.stringify(drawn);
           if (cursorT !== null && cursorT !== undefined) {
             const x = u.valToPos(cursorT, 'x', true);
             ctx.setLineDash([]);
@@ -52,6 +60,17 @@ function markersPlugin(getState) {
       ],
     },
   };
+}
+
+// uPlot's padded auto range, except for a constant series (a heading that stays 0): uPlot would
+// show it against [0, 100]; a band of +-10 % (or +-1) around the value reads as "constant".
+function yRange(u, min, max) {
+  if (min === null || max === null || !Number.isFinite(min) || !Number.isFinite(max)) return [-1, 1];
+  if (min === max) {
+    const pad = Math.abs(min) * 0.1 || 1;
+    return [min - pad, max + pad];
+  }
+  return uPlot.rangeNum(min, max, 0.1, true);
 }
 
 // A grid of plots. sources: [{store, label}] (one for a run, several to compare).
@@ -69,7 +88,11 @@ export class PlotGrid {
     this.toolbar.setAttribute('role', 'group');
     this.toolbar.setAttribute('aria-label', 'Plots shown');
     this.grid = el('div', 'plot-grid');
-    container.replaceChildren(this.toolbar, this.grid);
+    // what the dashed marker lines mean: one entry per event type present, with its count
+    this.eventLegend = el('ul', 'event-legend');
+    this.eventLegend.setAttribute('aria-label', 'Event markers');
+    this.eventLegend.dataset.testid = 'event-legend';
+    container.replaceChildren(this.toolbar, this.eventLegend, this.grid);
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(this.grid);
   }
@@ -103,6 +126,17 @@ export class PlotGrid {
 
   setEvents(events) {
     this.events = events || [];
+    const counts = new Map();
+    for (const ev of this.events) counts.set(ev.type, (counts.get(ev.type) || 0) + 1);
+    this.eventLegend.replaceChildren(...[...counts].map(([type, n]) => {
+      const st = eventStyle(type);
+      const li = el('li');
+      li.dataset.eventType = type;
+      const sw = el('span', 'swatch');
+      sw.style.borderColor = st.color;
+      li.append(sw, document.createTextNode(`${st.label}${n > 1 ? ` ×${n}` : ''}`));
+      return li;
+    }));
     for (const p of this.plots.values()) p.u.redraw(false);
   }
 
@@ -157,13 +191,15 @@ export class PlotGrid {
         width,
         height: this.height,
         series,
-        scales: { x: { time: false } },
+        scales: { x: { time: false }, y: { range: yRange } },
         axes: [{ label: 't [s]', labelSize: 16, size: 34 }, { size: 56 }],
         legend: { live: true },
         cursor: { drag: { x: true, y: false } },
         plugins: [markersPlugin(() => ({ events: this.events, cursorT: this.cursorT }))],
       };
-      const u = new uPlot(opts, this.data(names, width), box);
+      const data = this.data(names, width);
+      box.dataset.points = String(data[0].length);  // drawn per series, after decimation
+      const u = new uPlot(opts, data, box);
       this.plots.set(g.id, { u, names, box });
     }
   }
@@ -182,7 +218,11 @@ export class PlotGrid {
   // New samples arrived (live): refresh every plot's data.
   refresh() {
     const width = this.width();
-    for (const p of this.plots.values()) p.u.setData(this.data(p.names, width));
+    for (const p of this.plots.values()) {
+      const data = this.data(p.names, width);
+      p.box.dataset.points = String(data[0].length);
+      p.u.setData(data);
+    }
   }
 
   resize() {

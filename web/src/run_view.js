@@ -12,6 +12,12 @@ import { h, fill, statusBadge, toast, formatTime } from './dom.js';
 const PACE_SPEEDS = [0.1, 0.25, 0.5, 1, 2, 5, 10, 20];
 const PLOT_REFRESH_MS = 250;
 
+// User Timing entries for the viewer benchmark (tests/e2e/bench_viewer.mjs), recorded only when
+// it sets globalThis.__rolloutPerf, so a long live session does not fill the timeline.
+function measure(name, start) {
+  if (globalThis.__rolloutPerf) performance.measure(name, { start, end: performance.now() });
+}
+
 export class RunPage {
   constructor(root, runId, { scenarios = [], navigate } = {}) {
     this.root = root;
@@ -23,6 +29,7 @@ export class RunPage {
     this.dirty = false;
     this.lastPlotRefresh = 0;
     this.destroyed = false;
+    this.openedAt = performance.now();
     this.build();
     this.load().catch((e) => this.fail(e));
   }
@@ -71,6 +78,7 @@ export class RunPage {
     this.timeline.setRange(store.length ? store.t[0] : 0, store.tEnd);
     this.timeline.seek(store.tEnd);
     this.plots.setCursor(null);
+    measure('rollout:open-stored', this.openedAt);
   }
 
   setupData(store) {
@@ -91,6 +99,7 @@ export class RunPage {
   }
 
   connect() {
+    cancelAnimationFrame(this.raf);  // a reconnect must not start a second redraw loop
     this.timeline.setLive(true);
     this.timeline.setFollow(true);
     this.stream = new RunStream(this.id, (kind, st) => this.onStream(kind, st));
@@ -183,18 +192,23 @@ export class RunPage {
     this.dirty = false;
     const s = this.store;
     if (!s) return;
+    const t0 = performance.now();
     this.showCount();
     this.timeline.setRange(s.length ? s.t[0] : 0, s.tEnd);
     const now = performance.now();
     if (force || now - this.lastPlotRefresh > PLOT_REFRESH_MS) {
       this.lastPlotRefresh = now;
       this.plots.refresh();
+      measure('rollout:live-frame+plots', t0);
+    } else {
+      measure('rollout:live-frame', t0);
     }
   }
 
   seek(t, quiet) {
     const s = this.store;
     if (!s || !s.length) return;
+    const t0 = performance.now();
     const i = s.indexAtTime(t);
     if (this.view) this.view.render(i);
     const now = performance.now();
@@ -205,6 +219,7 @@ export class RunPage {
     this.plots.setCursor(this.timeline.follow ? null : t);
     this.root.dataset.cursor = String(i);
     void quiet;
+    if (!this.timeline.follow) measure('rollout:seek', t0);
   }
 
   // Status messages arrive many times a second: touch only the badge and the progress bar.
