@@ -22,6 +22,9 @@ RUN apt-get update -qq \
 WORKDIR /src
 COPY . /src
 RUN rm -rf build web/node_modules tests/e2e/node_modules
+# The viewer's libraries (uPlot, three.js) are served from web/node_modules: without them the page
+# at / cannot load its modules.
+RUN cd web && npm ci --no-audit --no-fund --loglevel=error
 
 # Build (warnings are errors), then the C++ suite. The viewer's headless-browser tests need
 # network access for npm; they run in CI (scripts/test.sh), not here.

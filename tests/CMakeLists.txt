@@ -43,6 +43,8 @@ if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
     set_tests_properties("tour: the README tour runs against a real server" PROPERTIES TIMEOUT 120)
   endif()
 endif()
+add_test(NAME "packaging: the Dockerfile installs every package of scripts/setup.sh"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/docker_packages.sh)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
   add_subdirectory(e2e)
 endif()
