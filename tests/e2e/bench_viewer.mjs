@@ -7,9 +7,10 @@
 // 10x: the per-frame cost of live updates (new frames appended, animation redrawn, and every
 // 250 ms the plots re-decimated), and the frame intervals meanwhile. Costs are the viewer's own
 // User Timing measures (run_view.js, enabled by __rolloutPerf); intervals come from rAF.
+import path from 'node:path';
 import { startServer, launchBrowser, until } from './harness.mjs';
 
-const binary = process.argv[2] || process.env.ROLLOUT_SERVER;
+const binary = path.resolve(process.argv[2] || process.env.ROLLOUT_SERVER);
 const scenario = process.argv[3] || 'unicycle.straight';
 const PARAMS = { duration: 30, output_dt: 0.001 };
 
@@ -123,13 +124,24 @@ try {
   const live = await measures(page, 'rollout:live-frame');
   const livePlots = await measures(page, 'rollout:live-frame+plots');
   const liveRows = Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+  // where the live page's time went: every measure by name (count, total, max)
+  const liveBreakdown = await page.evaluate(() => {
+    const by = {};
+    for (const e of performance.getEntriesByType('measure')) {
+      const b = (by[e.name] ||= { n: 0, total_ms: 0, max_ms: 0 });
+      b.n++;
+      b.total_ms = Math.round((b.total_ms + e.duration) * 10) / 10;
+      b.max_ms = Math.max(b.max_ms, Math.round(e.duration * 10) / 10);
+    }
+    return by;
+  });
 
   console.log(JSON.stringify({
     scenario, params: PARAMS, stored_rows: rows, live_rows_on_page: liveRows, webgl_renderer: gpu, points_per_plot: plotPoints,
     open_stored_ms: { wall_to_drawn: stats(open), app_synchronous: stats(openApp) },
     slider_move_ms: { seek_cost: stats(seek), frame_interval: stats(seekFrames) },
     replay_1x_frame_interval_ms: stats(playFrames),
-    live_10x_ms: { frame_cost: stats(live), frame_cost_with_plot_refresh: stats(livePlots), frame_interval: stats(liveFrames) },
+    live_10x_ms: { frame_cost: stats(live), frame_cost_with_plot_refresh: stats(livePlots), frame_interval: stats(liveFrames), breakdown: liveBreakdown },
   }, null, 2));
 } finally {
   await browser.close();

@@ -8,15 +8,10 @@ import { PlotGrid } from './plots.js';
 import { Timeline } from './replay.js';
 import { createSystemView } from './views/index.js';
 import { h, fill, statusBadge, toast, formatTime } from './dom.js';
+import { measure, measureWithPlots } from './perf.js';
 
 const PACE_SPEEDS = [0.1, 0.25, 0.5, 1, 2, 5, 10, 20];
 const PLOT_REFRESH_MS = 250;
-
-// User Timing entries for the viewer benchmark (tests/e2e/bench_viewer.mjs), recorded only when
-// it sets globalThis.__rolloutPerf, so a long live session does not fill the timeline.
-function measure(name, start) {
-  if (globalThis.__rolloutPerf) performance.measure(name, { start, end: performance.now() });
-}
 
 export class RunPage {
   constructor(root, runId, { scenarios = [], navigate } = {}) {
@@ -199,9 +194,9 @@ export class RunPage {
     if (force || now - this.lastPlotRefresh > PLOT_REFRESH_MS) {
       this.lastPlotRefresh = now;
       this.plots.refresh();
-      measure('rollout:live-frame+plots', t0);
+      measureWithPlots('rollout:live-frame+plots', t0);
     } else {
-      measure('rollout:live-frame', t0);
+      measureWithPlots('rollout:live-frame', t0);
     }
   }
 
@@ -219,7 +214,7 @@ export class RunPage {
     this.plots.setCursor(this.timeline.follow ? null : t);
     this.root.dataset.cursor = String(i);
     void quiet;
-    if (!this.timeline.follow) measure('rollout:seek', t0);
+    if (!this.timeline.follow) measureWithPlots('rollout:seek', t0);
   }
 
   // Status messages arrive many times a second: touch only the badge and the progress bar.

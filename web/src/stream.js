@@ -3,6 +3,7 @@
 // view state, so the same code serves live runs, late joiners and the unit tests.
 import { SeriesStore } from './series.js';
 import { withTokenQuery, requestToken, getToken } from './token.js';
+import { measure } from './perf.js';
 
 export function initialStreamState() {
   return { run: null, channels: null, store: null, events: [], settable: [], outputDt: null, status: null, paused: false, speed: null, progress: 0, ended: false, summary: null, endInfo: null, dropped: false, seen: 0 };
@@ -87,22 +88,15 @@ export class RunStream {
       for (const m of again) this.send(m);
     };
     ws.onmessage = (ev) => {
+      const t0 = performance.now();
       let msg;
       try {
         msg = JSON.parse(ev.data);
       } catch {
         return;
       }
-      if (msg && (msg.type === 'ack' || msg.type === 'error')) {
-        const cmd = this.inFlight.shift();
-        if (msg.type === 'error' && msg.code === 'unauthorized' && cmd) {
-          this.retry.push(cmd);
-          this.reauthorize();
-          return;
-        }
-      }
-      const kind = reduceStream(this.state, msg);
-      if (kind) this.onChange(kind, this.state);
+      this.handle(msg);
+      measure(`rollout:ws-${msg && msg.type}`, t0);
     };
     ws.onclose = () => {
       if (ws !== this.ws) return;  // a socket replaced by reauthorize()
@@ -110,6 +104,19 @@ export class RunStream {
       this.closed = true;
     };
     ws.onerror = () => {};
+  }
+
+  handle(msg) {
+    if (msg && (msg.type === 'ack' || msg.type === 'error')) {
+      const cmd = this.inFlight.shift();
+      if (msg.type === 'error' && msg.code === 'unauthorized' && cmd) {
+        this.retry.push(cmd);
+        this.reauthorize();
+        return;
+      }
+    }
+    const kind = reduceStream(this.state, msg);
+    if (kind) this.onChange(kind, this.state);
   }
 
   async reauthorize() {

@@ -50,19 +50,43 @@ function paintTexture(width = 1024, height = 512) {
   return canvas;
 }
 
-function webglAvailable() {
-  try {
-    const c = document.createElement('canvas');
-    return !!(c.getContext('webgl2') || c.getContext('webgl'));
-  } catch {
-    return false;
+// The texture costs ~half a million trigonometric pixel evaluations: paint it once per page
+// load, not once per run opened.
+let textureCanvas = null;
+function surfaceTexture() {
+  if (!textureCanvas) textureCanvas = paintTexture();
+  return textureCanvas;
+}
+
+// Probed once: every probe creates a WebGL context, and browsers cap the live ones (~16).
+// `software`: the renderer is a CPU rasterizer (SwiftShader, llvmpipe: headless Chromium, no
+// GPU), where multisampling costs about a quarter of each replay frame (BENCHMARKS.md, Viewer).
+let webgl = null;
+function webglProbe() {
+  if (webgl === null) {
+    webgl = { ok: false, software: false };
+    try {
+      const c = document.createElement('canvas');
+      const gl = c.getContext('webgl2') || c.getContext('webgl');
+      if (gl) {
+        const info = gl.getExtension('WEBGL_debug_renderer_info');
+        const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+        webgl = { ok: true, software: /swiftshader|llvmpipe|software/i.test(name) };
+        const lose = gl.getExtension('WEBGL_lose_context');
+        if (lose) lose.loseContext();
+      }
+    } catch {
+      webgl = { ok: false, software: false };
+    }
   }
+  return webgl;
 }
 
 export function createBallView(container) {
-  if (webglAvailable()) {
+  const gl = webglProbe();
+  if (gl.ok) {
     try {
-      return new Ball3D(container);
+      return new Ball3D(container, { antialias: !gl.software });
     } catch {
       /* fall through to 2-D */
     }
@@ -79,7 +103,7 @@ function caption(container, text) {
 }
 
 class Ball3D {
-  constructor(container) {
+  constructor(container, { antialias = true } = {}) {
     this.kind = 'webgl';
     this.container = container;
     this.canvas = document.createElement('canvas');
@@ -87,9 +111,10 @@ class Ball3D {
     this.canvas.setAttribute('role', 'img');
     this.canvas.setAttribute('aria-label', 'Ball attitude in 3-D');
     this.canvas.dataset.renderer = 'webgl';
+    this.canvas.dataset.antialias = String(antialias);
     container.append(this.canvas);
     this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red ring: contact');
-    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: true, alpha: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias, alpha: true, preserveDrawingBuffer: true });
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(32, 1, 0.1, 50);
     this.camera.up.set(0, 0, 1);  // ground frame: z up
@@ -99,7 +124,7 @@ class Ball3D {
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(2, -3, 1);
     this.scene.add(sun);
-    const texture = new THREE.CanvasTexture(paintTexture());
+    const texture = new THREE.CanvasTexture(surfaceTexture());
     texture.colorSpace = THREE.SRGBColorSpace;
     texture.anisotropy = 4;
     const mesh = new THREE.Mesh(new THREE.SphereGeometry(1, 64, 48), new THREE.MeshLambertMaterial({ map: texture }));
@@ -125,7 +150,14 @@ class Ball3D {
     addAxis([1, 0, 0], 0xd9480f);
     addAxis([0, 1, 0], 0x2f9e44);
     this.scene.add(axes);
-    this.ro = new ResizeObserver(() => this.draw());
+    // The size comes from the observer, never from getBoundingClientRect() in draw(): a replay
+    // frame changes the values table first, and reading layout then would force a reflow.
+    this.size = [1, 1];
+    this.ro = new ResizeObserver((entries) => {
+      const r = entries[entries.length - 1].contentRect;
+      this.size = [Math.max(1, Math.round(r.width)), Math.max(1, Math.round(r.height))];
+      this.draw();
+    });
     this.ro.observe(this.canvas);
     this.setAttitude(0, 0, 0, 0);
   }
@@ -139,9 +171,7 @@ class Ball3D {
   }
 
   draw() {
-    const r = this.canvas.getBoundingClientRect();
-    const w = Math.max(1, Math.round(r.width));
-    const h = Math.max(1, Math.round(r.height));
+    const [w, h] = this.size;
     const dpr = globalThis.devicePixelRatio || 1;
     if (this.w !== w || this.h !== h) {
       this.renderer.setPixelRatio(dpr);
@@ -155,7 +185,16 @@ class Ball3D {
 
   destroy() {
     this.ro.disconnect();
+    this.scene.traverse((o) => {
+      if (o.geometry) o.geometry.dispose();
+      if (o.material) {
+        if (o.material.map) o.material.map.dispose();
+        o.material.dispose();
+      }
+    });
     this.renderer.dispose();
+    // release the WebGL context now: browsers keep only ~16 and warn when the oldest is lost
+    this.renderer.forceContextLoss();
     this.canvas.remove();
     this.caption.remove();
   }
