@@ -195,6 +195,9 @@ test('a validation error from the server appears next to the offending field', a
   const marked = await page.$$eval('.param-row.invalid', (rows) => rows.map((r) => r.dataset.param));
   assert.deepEqual(marked, [spec.name]);
   assert.match(page.url(), /#\/new/);
+  // regression: [hidden] lost to .btn's display rule, showing the token button on servers
+  // without --token
+  assert.equal(await page.isVisible('#token-button'), false, 'no token button without --token');
   // keyboard focus moved to the offending field
   assert.equal(await page.evaluate(() => document.activeElement && document.activeElement.id), `param-${spec.name}`);
   await screenshot(page, 'validation-error');
