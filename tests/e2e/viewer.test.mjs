@@ -329,12 +329,14 @@ test('history filters by label and status, pages with a cursor, updates live, de
   await closePage(p);
 });
 
-test('compare overlays two runs on the same plots and paths', async (t) => {
-  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+test('compare overlays two runs on the same plots and paths (the TBG unicycle against Canudas de Wit)', async (t) => {
+  const sc = scenarioFor('unicycle', ['unicycle.tbg_shape', 'unicycle.straight']);
   if (!sc) return t.skip('no unicycle scenario');
+  // the paper's comparison when the server has it, else the same law with half the t_f
+  const cdw = scenarios.find((x) => x.id === 'unicycle.canudas_de_wit');
   const tf = sc.params.find((x) => x.name === 't_f');
   const a = await post({ scenario: sc.id, label: 'cmp-a' });
-  const b = await post({ scenario: sc.id, label: 'cmp-b', params: tf ? { t_f: tf.default * 0.5 } : {} });
+  const b = await post(cdw ? { scenario: cdw.id, label: 'cmp-b' } : { scenario: sc.id, label: 'cmp-b', params: tf ? { t_f: tf.default * 0.5 } : {} });
   await waitRun(a.id);
   await waitRun(b.id);
   const p = await openPage('/#/history?label=cmp-a');
@@ -358,7 +360,16 @@ test('compare overlays two runs on the same plots and paths', async (t) => {
   for (const l of labels) {
     assert.ok(l.some((x) => x.includes('cmp-a')) && l.some((x) => x.includes('cmp-b')), `both runs in ${l}`);
   }
+  // only channels both runs have are plotted (the TBG's xi is not in Canudas de Wit's run)
+  const plotted = await page.$$eval('.plot .u-legend .u-label', (l) => l.map((x) => x.textContent));
+  if (cdw) assert.ok(!plotted.some((x) => x.startsWith('xi ')), `no xi overlay: ${plotted}`);
+  // the animation shows both paths: the overlay's colour is in the canvas
+  const ink = await canvasInk(page, '.anim canvas.world-canvas');
+  assert.ok(ink > 0.005, `compare animation drawn (ink ${ink})`);
   await screenshot(page, 'compare');
+  // half way, each run's position is marked on the shared animation
+  await page.$eval('#replay-slider', (el) => { el.value = '300'; el.dispatchEvent(new Event('input', { bubbles: true })); });
+  await screenshot(page, 'compare-mid');
   await closePage(p);
 });
 

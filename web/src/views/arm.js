@@ -68,7 +68,7 @@ export class ArmView extends PathView {
     if (this.target.pole) extra.push(this.target.pole);
     if (pts) extra.push(...pts);
     const b = this.bounds.update(s, [[ex, ey]], s.length - 1, extra);
-    const { ctx, T, width } = this.frame(b, (bb) => padBounds(bb, 0.12, Math.max(0.2, reach * 0.3)));
+    const { ctx, T, width } = this.frame(i, b, (bb) => padBounds(bb, 0.12, Math.max(0.2, reach * 0.3)));
     drawPath(ctx, T, ex, ey, i, { color: '#1c7ed6', width: 2 });
     if (this.target.pole) {
       const [px, py] = T.toScreen(...this.target.pole);

@@ -65,7 +65,7 @@ export class BallPlateView {
     // target: ball at the origin
     const [tx, ty] = T.toScreen(0, 0);
     drawCross(ctx, tx, ty, 6, '#2b8a3e');
-    drawOverlayPaths(ctx, T, this.overlays, 'xb', 'yb');
+    drawOverlayPaths(ctx, T, this.overlays, 'xb', 'yb', s.t[i]);
     drawPath(ctx, T, xp, yp, i, { color: '#e8590c', width: 1.2, dash: [4, 3], alpha: 0.8 });
     if (cx && cy) drawPath(ctx, T, cx, cy, i, { color: '#ae3ec9', width: 1, alpha: 0.6 });
     drawPath(ctx, T, xb, yb, i, { color: '#1c7ed6', width: 2 });

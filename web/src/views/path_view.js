@@ -21,10 +21,27 @@ export function mergeBounds(a, b) {
   return { xmin: Math.min(a.xmin, b.xmin), xmax: Math.max(a.xmax, b.xmax), ymin: Math.min(a.ymin, b.ymin), ymax: Math.max(a.ymax, b.ymax) };
 }
 
-// Each compared run's whole path, dashed in its colour.
-export function drawOverlayPaths(ctx, T, overlays, xName, yName) {
+// Each compared run's whole path, dashed in its colour, and where that run is at time t: two
+// laws may trace the same curve (the TBG and Canudas de Wit arcs do), and then only the moving
+// dots tell them apart.
+export function drawOverlayPaths(ctx, T, overlays, xName, yName, t = null) {
   for (const o of overlays) {
-    drawPath(ctx, T, o.store.column(xName), o.store.column(yName), o.store.length - 1, { ...OVERLAY_STYLE, color: o.color });
+    const xs = o.store.column(xName), ys = o.store.column(yName);
+    if (!xs || !ys || !o.store.length) continue;
+    drawPath(ctx, T, xs, ys, o.store.length - 1, { ...OVERLAY_STYLE, color: o.color });
+    if (t === null || !Number.isFinite(t)) continue;
+    const k = o.store.indexAtTime(t);
+    if (!Number.isFinite(xs[k]) || !Number.isFinite(ys[k])) continue;
+    const [sx, sy] = T.toScreen(xs[k], ys[k]);
+    ctx.save();
+    ctx.fillStyle = o.color;
+    ctx.strokeStyle = '#fff';
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    ctx.arc(sx, sy, 6, 0, 2 * Math.PI);
+    ctx.fill();
+    ctx.stroke();
+    ctx.restore();
   }
 }
 
@@ -64,15 +81,16 @@ export class PathView {
   }
 
   // Clears the canvas to a fitted, gridded world that holds `bounds` and the overlays, draws the
-  // overlays, and returns {ctx, T, width, height}. pad(b) pads the merged bounds.
-  frame(bounds, pad = (b) => padBounds(b, 0.1), background = '#f8f9fa') {
+  // overlays as they are at sample i's time, and returns {ctx, T, width, height}. pad(b) pads
+  // the merged bounds.
+  frame(i, bounds, pad = (b) => padBounds(b, 0.1), background = '#f8f9fa') {
     const { width, height } = this.cv;
     const T = fitTransform(pad(mergeBounds(bounds, this.overlayBox)), width, height, 10);
     const ctx = this.cv.begin();
     ctx.fillStyle = background;
     ctx.fillRect(0, 0, width, height);
     drawGrid(ctx, T, width, height);
-    drawOverlayPaths(ctx, T, this.overlays, ...this.pathChannels);
+    drawOverlayPaths(ctx, T, this.overlays, ...this.pathChannels, this.store.t[i]);
     return { ctx, T, width, height };
   }
 

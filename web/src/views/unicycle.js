@@ -33,7 +33,7 @@ export class UnicycleView extends PathView {
     const x = s.column('x'), y = s.column('y'), th = s.column('theta');
     const pairCols = this.pairs.map(([a, b]) => [s.column(a), s.column(b)]);
     const b = this.bounds.update(s, [[x, y], ...pairCols], s.length - 1, [[0, 0]]);
-    const { ctx, T, width } = this.frame(b, (bb) => padBounds(bb, 0.1, Math.max(1, Math.max(bb.xmax - bb.xmin, bb.ymax - bb.ymin) * 0.2)));
+    const { ctx, T, width } = this.frame(i, b, (bb) => padBounds(bb, 0.1, Math.max(1, Math.max(bb.xmax - bb.xmin, bb.ymax - bb.ymin) * 0.2)));
     const arrowLen = 28;
     const [tx, ty] = T.toScreen(0, 0);
     drawArrow(ctx, tx, ty, 0, arrowLen, '#2b8a3e', 3);  // target pose: origin, heading 0
