@@ -51,28 +51,28 @@ async function closePage(p) {
   await p.page.close();
 }
 
-// A signature of a canvas's pixels (WebGL canvases keep their buffer: preserveDrawingBuffer).
-function canvasSignature(page, selector) {
-  return page.evaluate((sel) => {
-    const list = [...document.querySelectorAll(sel)];
-    return list.map((c) => c.toDataURL()).join('|');
-  }, selector);
+// What the person sees of an element: a screenshot of it (the composited page, so a WebGL
+// canvas counts without preserveDrawingBuffer).
+async function seen(page, selector) {
+  return page.locator(selector).first().screenshot();
 }
 
-// Fraction of canvas pixels that differ from the top-left background pixel.
-function canvasInk(page, selector) {
-  return page.evaluate((sel) => {
-    const c = document.querySelector(sel);
-    if (!c) return -1;
+// Fraction of the element's screenshot pixels that differ from its top-left pixel.
+async function canvasInk(page, selector) {
+  const png = (await seen(page, selector)).toString('base64');
+  return page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
     const tmp = document.createElement('canvas');
-    tmp.width = c.width; tmp.height = c.height;
+    tmp.width = img.width; tmp.height = img.height;
     const ctx = tmp.getContext('2d');
-    ctx.drawImage(c, 0, 0);
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    ctx.drawImage(img, 0, 0);
+    const d = ctx.getImageData(0, 0, img.width, img.height).data;
     let n = 0;
     for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 30) n++;
     return n / (d.length / 4);
-  }, selector);
+  }, png);
 }
 
 // Every event marker a plot reports drawing: is there a pixel of its colour in that column of
@@ -168,8 +168,14 @@ for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['ar
     if (system === 'ball_plate') {
       // the 3-D ball is drawn with WebGL (SwiftShader here) and shows its marked surface
       assert.equal(await page.getAttribute('.ball-canvas', 'data-renderer'), 'webgl');
-      const ink = await canvasInk(page, '.ball-canvas');
-      assert.ok(ink > 0.05, `ball drawn (ink ${ink})`);
+      // the ball turns with the attitude: its picture at t = 0 differs from the one at the end
+      const atEnd = await seen(page, '.ball-canvas');
+      await page.focus('#replay-slider');
+      await page.keyboard.press('Home');
+      await until(async () => Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) === 0, { message: 'cursor at 0' });
+      await page.waitForTimeout(100);
+      assert.ok(!(await seen(page, '.ball-canvas')).equals(atEnd), 'the 3-D ball moved with the slider');
+      await page.keyboard.press('End');
     }
     finished[system] = id;
     await screenshot(page, `run-${system}`);
@@ -261,12 +267,12 @@ test('replay of a stored run moves the animation with the slider and plays', asy
   await page.waitForSelector('[data-testid=summary][data-ready=true]');
   const n = Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
   assert.equal(Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')), n - 1, 'a stored run opens at its end');
-  const atEnd = await canvasSignature(page, '.anim canvas');
+  const atEnd = await seen(page, '.anim');
   await page.focus('#replay-slider');
   await page.keyboard.press('Home');
   await until(async () => Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) === 0, { message: 'cursor at 0' });
-  const atStart = await canvasSignature(page, '.anim canvas');
-  assert.notEqual(atStart, atEnd, 'the animation changed with the slider');
+  const atStart = await seen(page, '.anim');
+  assert.ok(!atStart.equals(atEnd), 'the animation changed with the slider');
   assert.match(await page.textContent('.timeline .time'), /^0\.000 s/);
   // half way with the mouse-free path: set the value and fire input
   await page.$eval('#replay-slider', (el) => { el.value = '500'; el.dispatchEvent(new Event('input', { bubbles: true })); });

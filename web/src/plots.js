@@ -16,13 +16,15 @@ function el(tag, cls, text) {
   return e;
 }
 
-// Draws the event lines and the cursor line on top of the series.
+// Draws the event lines on top of the series. The replay cursor is not drawn here: it is a DOM
+// line over the plot (placeCursor), so moving the slider repaints no plot canvas.
 function markersPlugin(getState) {
   return {
     hooks: {
       draw: [
         (u) => {
           const { events, cursorT } = getState();
+          placeCursor(u, cursorT);
           const ctx = u.ctx;
           const { top, height } = u.bbox;
           ctx.save();
@@ -46,20 +48,27 @@ function markersPlugin(getState) {
           }
           // where the markers are, in canvas pixels, so a test can look for them in the raster
           u.root.dataset.markers = JSON.stringify(drawn);
-          if (cursorT !== null && cursorT !== undefined) {
-            const x = u.valToPos(cursorT, 'x', true);
-            ctx.setLineDash([]);
-            ctx.strokeStyle = 'rgba(20,20,20,0.55)';
-            ctx.beginPath();
-            ctx.moveTo(x, top);
-            ctx.lineTo(x, top + height);
-            ctx.stroke();
-          }
           ctx.restore();
         },
       ],
     },
   };
+}
+
+// The replay cursor of one plot: a 1 px line inside uPlot's overlay element (which spans the
+// plotting area), moved with a transform; hidden when t is null or outside the x range.
+function placeCursor(u, t) {
+  let line = u.over.querySelector('.replay-cursor');
+  if (!line) {
+    line = document.createElement('div');
+    line.className = 'replay-cursor';
+    u.over.append(line);
+  }
+  const x = t === null || t === undefined ? NaN : u.valToPos(t, 'x');
+  // bbox is in canvas pixels; reading it (not clientWidth) forces no layout
+  const inside = Number.isFinite(x) && x >= 0 && x <= u.bbox.width / (globalThis.devicePixelRatio || 1);
+  line.hidden = !inside;
+  if (inside) line.style.transform = `translateX(${x}px)`;
 }
 
 // uPlot's padded auto range, except for a constant series (a heading that stays 0): uPlot would
@@ -141,9 +150,9 @@ export class PlotGrid {
   }
 
   setCursor(t) {
-    if (t === this.cursorT) return;  // redrawing every plot per animation frame is the costly part
+    if (t === this.cursorT) return;
     this.cursorT = t;
-    for (const p of this.plots.values()) p.u.redraw(false);
+    for (const p of this.plots.values()) placeCursor(p.u, t);
   }
 
   width() {

@@ -345,11 +345,17 @@ export class RunPage {
     );
   }
 
+  // The table is built once per store; a slider move only rewrites its value cells.
   renderValues(i) {
     const s = this.store;
     if (!s) return;
-    const rows = s.channels.map((c, k) => h('tr', { 'data-channel': c.name }, h('th', { scope: 'row', text: c.name }), h('td', { text: formatNumber(s.data[k][i], 6) }), h('td', { class: 'muted', text: c.unit || '' })));
-    fill(this.valuesBox, h('h3', { text: 'Values at the cursor' }), h('table', { class: 'kv values-table' }, h('tbody', {}, rows)));
+    if (this.valueCellsFor !== s) {
+      this.valueCells = s.channels.map(() => h('td'));
+      const rows = s.channels.map((c, k) => h('tr', { 'data-channel': c.name }, h('th', { scope: 'row', text: c.name }), this.valueCells[k], h('td', { class: 'muted', text: c.unit || '' })));
+      fill(this.valuesBox, h('h3', { text: 'Values at the cursor' }), h('table', { class: 'kv values-table' }, h('tbody', {}, rows)));
+      this.valueCellsFor = s;
+    }
+    this.valueCells.forEach((cell, k) => { cell.textContent = formatNumber(s.data[k][i], 6); });
   }
 
   fail(e) {

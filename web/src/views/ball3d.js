@@ -114,7 +114,7 @@ class Ball3D {
     this.canvas.dataset.antialias = String(antialias);
     container.append(this.canvas);
     this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red ring: contact');
-    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias, alpha: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias, alpha: true });
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(32, 1, 0.1, 50);
     this.camera.up.set(0, 0, 1);  // ground frame: z up
