@@ -82,9 +82,9 @@ message_generator ListRuns(RunService& service, const RequestContext& ctx) {
 message_generator GetRun(RunService& service, const RequestContext& ctx) {
   const std::string& id = ctx.params.at("id");
   if (!IsPlausibleRunId(id)) return Fail(ctx, NoSuchRun(id));
-  auto run = service.Get(id);
-  if (!run.ok()) return Fail(ctx, run.error());
-  return net::JsonResponse(ctx.request, status::ok, run->ToJson());
+  auto text = service.GetJson(id);
+  if (!text.ok()) return Fail(ctx, text.error());
+  return net::TextResponse(ctx.request, status::ok, "application/json", **text);
 }
 
 message_generator GetSamples(RunService& service, const RequestContext& ctx) {

@@ -58,6 +58,9 @@ std::string RunServiceOptions::Validate() const {
   if (hub.subscriber_capacity < 1) return "hub.subscriber_capacity must be >= 1";
   if (hub.history_rows < 1) return "hub.history_rows must be >= 1";
   if (max_sample_values < 1) return "max_sample_values must be >= 1";
+  if (run_cache_entries < 1 || run_cache_entries > 1'000'000) {
+    return "run_cache_entries must be in 1..1e6";
+  }
   return {};
 }
 
@@ -65,6 +68,7 @@ RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions option
     : store_(std::move(store)),
       options_(options),
       hub_(std::make_unique<StreamHub>(store_, options_.hub)),
+      run_json_(options_.run_cache_entries),
       queue_(options_.queue_capacity) {}
 
 ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<RunStore> store,
@@ -195,6 +199,18 @@ ServiceResult<RunRecord> RunService::Get(const std::string& id) {
   return stored;
 }
 
+ServiceResult<std::shared_ptr<const std::string>> RunService::GetJson(const std::string& id) {
+  if (auto cached = run_json_.Find(id)) return cached;
+  const std::uint64_t generation = run_json_.generation();
+  auto run = Get(id);
+  if (!run.ok()) return run.error();
+  auto text = std::make_shared<const std::string>(
+      run->ToJson().dump(-1, ' ', false, Json::error_handler_t::replace));
+  // Queued and running runs change with every batch: only terminal ones are kept.
+  if (IsFinished(run->status)) run_json_.Insert(id, text, generation);
+  return text;
+}
+
 ServiceResult<RunPage> RunService::List(const RunFilter& filter) { return store_->List(filter); }
 
 ServiceResult<SampleTable> RunService::Samples(const std::string& id, const SamplesQuery& query) {
@@ -290,6 +306,8 @@ ServiceResult<Done> RunService::Delete(const std::string& id) {
                                   "; cancel it first");
   }
   auto deleted = store_->Delete(id);
+  // Even a failed delete may have changed the row (the store reports, it does not promise).
+  run_json_.Invalidate(id);
   if (!deleted.ok()) return deleted.error();
   hub_->PublishRunDeleted(id);
   return Done{};
@@ -439,6 +457,10 @@ void RunService::WorkerLoop() {
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
   (void)run;
   auto stored = store_->Update(final_record);
+  // Nothing can have cached a run that was not yet finished, but the final record is the last
+  // change of a stored run besides Delete: invalidating here keeps the rule "every change of a
+  // stored run invalidates" true without relying on that.
+  run_json_.Invalidate(final_record.id);
   if (!stored.ok()) {
     // The stored status stays running/queued; the next start-up marks it interrupted.
     spdlog::error("run {}: final status not stored: {}", final_record.id, stored.error().message);

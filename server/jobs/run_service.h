@@ -11,6 +11,8 @@
 //       stored) -> store the run (queued) -> open its stream channel -> enqueue. So an accepted
 //       run is always stored, and a rejected one never is.
 //   Get(id)                -> RunRecord                        404 kNotFound
+//   GetJson(id)            -> the run object's JSON text (what GET /api/runs/{id} sends);
+//                             finished runs' texts are cached (run_json_cache.h)
 //   List(filter)           -> RunPage {runs newest first, next_cursor}; see run_query.h for the
 //                             query-string parser (bad values: kInvalid with "/limit", "/cursor")
 //   Samples(id, query)     -> SampleTable; SamplesToJson / SamplesToCsv format it
@@ -49,6 +51,7 @@
 
 #include "rollout/api/run_request.h"
 #include "server/jobs/job_queue.h"
+#include "server/jobs/run_json_cache.h"
 #include "server/store/run_store.h"
 #include "server/stream/stream_hub.h"
 
@@ -73,6 +76,8 @@ struct RunServiceOptions {
   double max_speed = 1000.0;          // live speed bound (simulated s per wall s)
   StreamHubOptions hub;
   std::int64_t max_sample_values = 20'000'000;  // per samples response (SampleRange)
+  // Bound of the cache of finished runs' JSON texts (run_json_cache.h states the policy).
+  std::size_t run_cache_entries = 1024;
 
   // Empty if valid, else the first problem ("workers must be in 1..64").
   std::string Validate() const;
@@ -109,6 +114,9 @@ class RunService {
 
   ServiceResult<RunRecord> Submit(const api::RunRequest& request);
   ServiceResult<RunRecord> Get(const std::string& id);
+  // Get(id)->ToJson() dumped, from the cache for a finished run. Equal, byte for byte, to what
+  // a fresh Get would give (a finished run does not change until it is deleted).
+  ServiceResult<std::shared_ptr<const std::string>> GetJson(const std::string& id);
   ServiceResult<RunPage> List(const RunFilter& filter);
   ServiceResult<SampleTable> Samples(const std::string& id, const SamplesQuery& query);
   ServiceResult<std::vector<core::Event>> Events(const std::string& id);
@@ -129,6 +137,7 @@ class RunService {
   std::size_t running();
   const RunServiceOptions& options() const { return options_; }
   StreamHub& hub() { return *hub_; }
+  RunJsonCache& run_json_cache() { return run_json_; }
   RunStore& store() { return *store_; }
 
  private:
@@ -142,6 +151,7 @@ class RunService {
   std::shared_ptr<RunStore> store_;
   RunServiceOptions options_;
   std::unique_ptr<StreamHub> hub_;
+  RunJsonCache run_json_;
   JobQueue<std::shared_ptr<ActiveRun>> queue_;
   std::mutex active_mutex_;
   std::map<std::string, std::shared_ptr<ActiveRun>> active_;  // queued or running
