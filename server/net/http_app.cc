@@ -1,5 +1,6 @@
 #include "server/net/http_app.h"
 
+#include <algorithm>
 #include <exception>
 
 #include <spdlog/spdlog.h>
@@ -19,7 +20,12 @@ Problem Unauthorized() {
                     http::field::www_authenticate, "Bearer realm=\"rollout\"");
 }
 
-Problem MethodNotAllowed(const std::vector<http::verb>& allowed) {
+Problem MethodNotAllowed(std::vector<http::verb> allowed) {
+  // Every GET route answers HEAD too (Route).
+  if (std::find(allowed.begin(), allowed.end(), http::verb::get) != allowed.end() &&
+      std::find(allowed.begin(), allowed.end(), http::verb::head) == allowed.end()) {
+    allowed.push_back(http::verb::head);
+  }
   const std::string allow = Router<HttpHandler>::AllowHeader(allowed);
   return WithHeader(
       MakeProblem(ProblemKind::kMethodNotAllowed, "this resource allows " + allow + " only"),
@@ -57,7 +63,12 @@ http::message_generator HttpApp::Handle(const Request& request) const {
 }
 
 http::message_generator HttpApp::Route(const Request& request, const Target& target) const {
-  if (auto match = http_routes_.Find(request.method(), target.segments)) {
+  // HEAD is GET without the body (RFC 9110, 9.3.2): the GET handler runs, and the response
+  // helpers below (TextResponse, JsonResponse, ErrorResponse) keep the headers, Content-Length
+  // included, and drop the body.
+  const http::verb method =
+      request.method() == http::verb::head ? http::verb::get : request.method();
+  if (auto match = http_routes_.Find(method, target.segments)) {
     if (match->handler != nullptr) {
       return (*match->handler)(RequestContext{request, target, std::move(match->params),
                                               IsAuthorized(access_,
@@ -146,11 +157,14 @@ StringResponse TextResponse(const Request& request, http::status status, std::st
   res.keep_alive(request.keep_alive());
   res.body() = std::move(body);
   res.prepare_payload();
+  if (request.method() == http::verb::head) res.body().clear();
   return res;
 }
 
 StringResponse ErrorResponse(const Request& request, const Problem& problem) {
-  return ProblemResponse(problem, request.version(), request.keep_alive());
+  StringResponse res = ProblemResponse(problem, request.version(), request.keep_alive());
+  if (request.method() == http::verb::head) res.body().clear();
+  return res;
 }
 
 }  // namespace rollout::server::net

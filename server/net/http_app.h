@@ -49,6 +49,7 @@ class HttpApp {
   void WebSocket(std::string_view pattern, WsHandler handler);
 
   // A plain (non-upgrade) request -> its response. Never throws: a handler's exception is a 500.
+  // HEAD is answered by the GET route of the path, without the body.
   http::message_generator Handle(const Request& request) const;
   // An upgrade request -> accept (with a source) or refuse.
   WsDecision HandleUpgrade(const Request& request) const;
@@ -66,7 +67,8 @@ class HttpApp {
   Router<WsHandler> ws_routes_;
 };
 
-// Response helpers for handlers.
+// Response helpers for handlers. For a HEAD request (routed to the GET handler) they keep every
+// header, Content-Length of the GET body included, and send no body.
 StringResponse JsonResponse(const Request& request, http::status status, const api::Json& body);
 StringResponse TextResponse(const Request& request, http::status status, std::string content_type,
                             std::string body);

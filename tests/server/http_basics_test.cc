@@ -74,11 +74,11 @@ TEST_CASE("routing: 404, 405 with Allow, 426 for a plain GET on a WebSocket", "[
 
   r = client.Request(http::verb::put, "/api/runs", "{}");
   CHECK(r.status == 405);
-  CHECK(r.header("allow") == "POST, GET");
+  CHECK(r.header("allow") == "POST, GET, HEAD");
 
   r = client.Request(http::verb::patch, "/api/health", "{}");
   CHECK(r.status == 405);
-  CHECK(r.header("allow") == "GET");
+  CHECK(r.header("allow") == "GET, HEAD");
 
   r = client.Get("/api/stream");
   CHECK(r.status == 426);
