@@ -173,8 +173,8 @@ for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['ar
       await page.focus('#replay-slider');
       await page.keyboard.press('Home');
       await until(async () => Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')) === 0, { message: 'cursor at 0' });
-      await page.waitForTimeout(100);
-      assert.ok(!(await seen(page, '.ball-canvas')).equals(atEnd), 'the 3-D ball moved with the slider');
+      // (on a software rasterizer the ball redraws at most every 100 ms: poll)
+      await until(async () => !(await seen(page, '.ball-canvas')).equals(atEnd), { timeout: 3000, message: 'the 3-D ball moved with the slider' });
       await page.keyboard.press('End');
     }
     finished[system] = id;

@@ -58,6 +58,11 @@ function surfaceTexture() {
   return textureCanvas;
 }
 
+// On a CPU rasterizer one frame of the ball costs tens of ms of raster, which held the whole
+// page (plots, top view, slider) to 10-20 frames a second (BENCHMARKS.md, Viewer). There the
+// ball is redrawn at most this often; the rest of the page keeps its frame rate.
+const SOFTWARE_FRAME_MS = 100;
+
 // Probed once: every probe creates a WebGL context, and browsers cap the live ones (~16).
 // `software`: the renderer is a CPU rasterizer (SwiftShader, llvmpipe: headless Chromium, no
 // GPU), where multisampling costs about a quarter of each replay frame (BENCHMARKS.md, Viewer).
@@ -86,7 +91,7 @@ export function createBallView(container) {
   const gl = webglProbe();
   if (gl.ok) {
     try {
-      return new Ball3D(container, { antialias: !gl.software });
+      return new Ball3D(container, { antialias: !gl.software, minFrameMs: gl.software ? SOFTWARE_FRAME_MS : 0 });
     } catch {
       /* fall through to 2-D */
     }
@@ -103,7 +108,9 @@ function caption(container, text) {
 }
 
 class Ball3D {
-  constructor(container, { antialias = true } = {}) {
+  constructor(container, { antialias = true, minFrameMs = 0 } = {}) {
+    this.minFrameMs = minFrameMs;
+    this.lastDraw = -Infinity;
     this.kind = 'webgl';
     this.container = container;
     this.canvas = document.createElement('canvas');
@@ -167,10 +174,21 @@ class Ball3D {
     const R = chartToRotation(u, v, psi);
     this.ball.matrix.set(R[0][0], R[0][1], R[0][2], 0, R[1][0], R[1][1], R[1][2], 0, R[2][0], R[2][1], R[2][2], 0, 0, 0, 0, 1);
     this.ball.matrixWorldNeedsUpdate = true;
-    this.draw();
+    this.requestDraw();
+  }
+
+  // Draws now, or once the minimum frame interval has passed (the latest attitude wins).
+  requestDraw() {
+    const wait = this.lastDraw + this.minFrameMs - performance.now();
+    if (wait <= 0) {
+      this.draw();
+    } else if (!this.timer) {
+      this.timer = setTimeout(() => { this.timer = null; this.draw(); }, wait);
+    }
   }
 
   draw() {
+    this.lastDraw = performance.now();
     const [w, h] = this.size;
     const dpr = globalThis.devicePixelRatio || 1;
     if (this.w !== w || this.h !== h) {
@@ -184,6 +202,7 @@ class Ball3D {
   }
 
   destroy() {
+    clearTimeout(this.timer);
     this.ro.disconnect();
     this.scene.traverse((o) => {
       if (o.geometry) o.geometry.dispose();
