@@ -66,9 +66,10 @@ struct RunServiceOptions {
   std::size_t queue_capacity = 256;
   int workers = 2;                   // simulation threads, 1..64
   // A batch is written to the store (one transaction) and then published to the stream hub
-  // when it holds batch_rows rows, or when batch_wall_s of wall time passed since the last one
-  // (batch runs) / 1/live_publish_hz (live runs), whichever first; an event also cuts a batch,
-  // so each batch's events precede its rows.
+  // when it holds batch_rows rows, or at the next point of a grid of batch_wall_s (batch runs)
+  // / 1/live_publish_hz (live runs) steps of wall time from the start, whichever first; an event
+  // also cuts a batch, so each batch's events precede its rows. The first row is a batch of its
+  // own, written at once, so a viewer's first frame does not wait for a whole batch.
   std::size_t batch_rows = 500;
   double batch_wall_s = 0.1;
   double live_publish_hz = 60.0;

@@ -14,7 +14,7 @@ RunSink::RunSink(RunStore& store, StreamHub& hub, ActiveRun& run,
       flush_period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
           live_ ? 1.0 / options.live_publish_hz : options.batch_wall_s))) {
   batch_.run_id = run.id();
-  last_flush_ = last_status_ = Clock::now();
+  start_ = next_flush_ = last_status_ = Clock::now();
 }
 
 void RunSink::OnStart(const core::RunLayout& layout) {
@@ -46,7 +46,13 @@ void RunSink::Flush() {
   run_.set_progress(batch_.t, batch_.progress, next_index_, next_event_);
   batch_.values.clear();
   batch_.events.clear();
-  last_flush_ = Clock::now();
+  // The next time-based flush is the next point of a grid of flush_period_ steps from the
+  // start, not "one period after this flush": rows due every 10 ms (a 100 Hz output) then give
+  // 60 frames messages per second at 60 Hz (flushing 1 or 2 rows), where "a period since the
+  // last flush" waited for every second row (50 Hz). A run that fell behind (a pause, a slow
+  // store) resumes on the grid without a burst of catch-up flushes.
+  const Clock::time_point now = Clock::now();
+  next_flush_ = start_ + flush_period_ * ((now - start_) / flush_period_ + 1);
   MaybePublishStatus(false);
 }
 
@@ -64,8 +70,11 @@ void RunSink::OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) {
   if (live_) run_.Pace(t, [this] { Flush(); });
   batch_.values.insert(batch_.values.end(), row.data(), row.data() + row.size());
   t_ = t;
-  if (batch_.values.size() >= options_.batch_rows * static_cast<size_t>(width_) ||
-      Clock::now() - last_flush_ >= flush_period_) {
+  // The first row is written and published alone, at once: a viewer's first frame then waits
+  // for one small commit instead of a whole batch (batch_rows rows or flush_period_ of wall
+  // time, i.e. the whole of a short run). It costs one transaction per run.
+  const bool full = batch_.values.size() >= options_.batch_rows * static_cast<size_t>(width_);
+  if (next_index_ == 0 || full || Clock::now() >= next_flush_) {
     Flush();
   }
 }

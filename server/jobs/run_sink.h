@@ -44,7 +44,8 @@ class RunSink final : public core::Sink {
   SampleBatch batch_;
   std::int64_t next_index_ = 0;
   std::int64_t next_event_ = 0;
-  Clock::time_point last_flush_;
+  Clock::time_point start_;       // origin of the flush grid
+  Clock::time_point next_flush_;  // time-based flush due at (a point of the grid)
   Clock::time_point last_status_;
   Clock::duration flush_period_;
   core::SimStatus status_;
