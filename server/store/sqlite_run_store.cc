@@ -4,8 +4,10 @@
 
 #include <SQLiteCpp/SQLiteCpp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <numeric>
 #include <system_error>
 #include <utility>
 
@@ -213,6 +215,10 @@ std::unique_ptr<SQLite::Database> SqliteRunStore::OpenConnection(bool writer) co
 
 ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::string& path,
                                                                     SqliteStoreOptions options) {
+  if (options.page_size < 512 || options.page_size > 65536 ||
+      (options.page_size & (options.page_size - 1)) != 0) {
+    return ServiceError::Invalid("page_size must be a power of two in 512..65536");
+  }
   if (path.empty() || path == ":memory:" || path.rfind("file:", 0) == 0) {
     return ServiceError::Invalid("database path must be a file path, got '" + path + "'");
   }
@@ -229,6 +235,8 @@ ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::s
   try {
     store->writer_ = store->OpenConnection(/*writer=*/true);
     SQLite::Database& db = *store->writer_;
+    // Before WAL and before any table: only then does a new file take the page size.
+    db.exec("PRAGMA page_size = " + std::to_string(options.page_size));
     // WAL needs a writable directory for its -wal and -shm files; asking for it also proves
     // the file is a database.
     const std::string mode = db.execAndGet("PRAGMA journal_mode = WAL").getString();
@@ -518,6 +526,12 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
     if (range.t_to) q.bind(":to", *range.t_to);
 
     SampleRows out;
+    // No time filter, no decimation, every column: the rows of a chunk inside the index range
+    // are one contiguous block of its blob, copied at once. (The general path below copies the
+    // blob, then tests and appends row by row: a whole 30 s x 1 kHz run took 3.6-26 ms that
+    // way, ~2-3.5 ms this way; BENCHMARKS.md, Store.)
+    const bool whole_rows =
+        !range.t_from && !range.t_to && range.every == 1 && range.columns.empty();
     std::vector<double> chunk;
     while (q.executeStep()) {
       const std::int64_t first = q.getColumn(0).getInt64();
@@ -533,9 +547,32 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
           return ServiceError::Internal("store: column " + std::to_string(c) + " out of range");
         }
       }
+      out.width = range.columns.empty() ? width : static_cast<int>(range.columns.size());
+      if (whole_rows) {
+        const std::int64_t lo = std::max(first, range.begin_index);
+        const std::int64_t hi = std::min(first + n, range.end_index);
+        if (hi <= lo) continue;
+        const std::int64_t values = (hi - lo) * width;
+        if (static_cast<std::int64_t>(out.values.size()) + values > range.max_values) {
+          return ServiceError::InvalidField(
+              "/every", "the selection exceeds " + std::to_string(range.max_values) +
+                            " values; decimate with every= or narrow from=/to=");
+        }
+        const size_t at = out.values.size();
+        out.values.resize(at + static_cast<size_t>(values));
+        // memcpy, not a cast of the blob to double*: SQLite does not promise its alignment.
+        std::memcpy(out.values.data() + at,
+                    static_cast<const char*>(data.getBlob()) +
+                        static_cast<size_t>((lo - first) * width) * sizeof(double),
+                    static_cast<size_t>(values) * sizeof(double));
+        const size_t first_row = out.indices.size();
+        out.indices.resize(first_row + static_cast<size_t>(hi - lo));
+        std::iota(out.indices.begin() + static_cast<std::ptrdiff_t>(first_row), out.indices.end(),
+                  lo);
+        continue;
+      }
       chunk.resize(static_cast<size_t>(n * width));
       std::memcpy(chunk.data(), data.getBlob(), static_cast<size_t>(data.getBytes()));
-      out.width = range.columns.empty() ? width : static_cast<int>(range.columns.size());
       for (std::int64_t r = 0; r < n; ++r) {
         const std::int64_t index = first + r;
         if (index < range.begin_index || index >= range.end_index) continue;

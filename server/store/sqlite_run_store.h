@@ -28,6 +28,13 @@ struct SqliteStoreOptions {
   int busy_timeout_ms = 5000;
   int max_readers = 4;  // idle reader connections kept open (more are opened on demand)
   int migrate_to = 0;   // 0: latest schema; tests may stop at an older version
+  // Page size of a NEW file (an existing file keeps its own; SQLite ignores the pragma once a
+  // table exists). Sample chunks are ~64 KB blobs (500 rows x 16 doubles): with 4 KB pages one
+  // is a chain of 16 overflow pages, i.e. 16 WAL frames of two pwrite()s each and, at the
+  // checkpoint, 16 reads and 16 writes more. 16 KB pages cut those system calls ~4x (a 30 s run
+  // at 1 kHz: ingest CPU 23.5 -> 14.9 ms, BENCHMARKS.md, Store) at the price of writing a whole
+  // 16 KB page for a small change (a run's status). A power of two in 512..65536.
+  int page_size = 16384;
 };
 
 class SqliteRunStore final : public RunStore {
