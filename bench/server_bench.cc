@@ -46,10 +46,19 @@ RunRecord Run(const std::string& id) {
   return r;
 }
 
+// The store of a new file with page size state.range(0) (16384 is the default; 4096 was the
+// default before, and is what files created before it keep).
+std::unique_ptr<SqliteRunStore> OpenWithPageSize(const std::string& path,
+                                                 const benchmark::State& state) {
+  SqliteStoreOptions options;
+  options.page_size = static_cast<int>(state.range(0));
+  return SqliteRunStore::Open(path, options).value();
+}
+
 // One whole run: insert, 60 batches of 500 rows (one transaction each), final update.
 void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("ingest.db");
-  auto store = SqliteRunStore::Open(path).value();
+  auto store = OpenWithPageSize(path, state);
   const std::vector<double> all = Rows(kRows);
   std::int64_t n = 0;
   for (auto _ : state) {
@@ -72,11 +81,11 @@ void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
   store.reset();
   std::filesystem::remove_all(std::filesystem::path(path).parent_path());
 }
-BENCHMARK(BM_StoreIngest30sAt1kHz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StoreIngest30sAt1kHz)->Arg(16384)->Arg(4096)->Unit(benchmark::kMillisecond);
 
 void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("read.db");
-  auto store = SqliteRunStore::Open(path).value();
+  auto store = OpenWithPageSize(path, state);
   RunRecord r = Run("r_read");
   (void)store->Insert(r);
   const std::vector<double> all = Rows(kRows);
@@ -95,7 +104,7 @@ void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
   store.reset();
   std::filesystem::remove_all(std::filesystem::path(path).parent_path());
 }
-BENCHMARK(BM_StoreReadAll30sAt1kHz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StoreReadAll30sAt1kHz)->Arg(16384)->Arg(4096)->Unit(benchmark::kMillisecond);
 
 // The text of one live frames message (1/60 s of a 1 kHz run = 17 rows) and one batch message.
 void BM_FramesMessage(benchmark::State& state) {
