@@ -1,28 +1,39 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds with warnings as errors, runs the whole suite, then runs it
-# once more under ASan+UBSan. Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer pass)
+# Installs what is missing, builds with warnings as errors, runs the whole suite, then builds the
+# core, the codec and the server again under ASan+UBSan and runs their tests (and the README tour)
+# once more. Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer pass)
+#
+# Both builds are unity builds (CMAKE_UNITY_BUILD): on a 2-core CI machine they take about half
+# the time, because Boost.Beast/Asio and Eigen headers and their templates are compiled once per
+# batch of files instead of once per file. Day-to-day builds (scripts/run.sh, your own build
+# folders) are not unity builds, so a missing #include still shows there.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
-bash scripts/setup.sh
 jobs="$(nproc)"
+stage() { echo "== [$(date +%T), ${SECONDS} s] $* =="; }
 
-echo "== build (Release, -Werror) =="
-cmake -S . -B build/ci -DCMAKE_BUILD_TYPE=Release -DROLLOUT_WERROR=ON > build-ci-configure.log 2>&1 || { cat build-ci-configure.log; exit 1; }
+stage "set-up"
+bash scripts/setup.sh
+
+stage "build (Release, -Werror)"
+cmake -S . -B build/ci -DCMAKE_BUILD_TYPE=Release -DROLLOUT_WERROR=ON -DCMAKE_UNITY_BUILD=ON \
+      > build-ci-configure.log 2>&1 || { cat build-ci-configure.log; exit 1; }
 rm -f build-ci-configure.log
 cmake --build build/ci -j "$jobs"
-echo "== tests =="
+stage "tests"
 ctest --test-dir build/ci -j "$jobs" --output-on-failure
 
 if [ "${1:-}" != "--quick" ]; then
-  echo "== build (ASan+UBSan) =="
-  # The sanitizer pass covers the numerical core and the codec (the server's own ASan/TSan pass
-  # is a follow-up: see the service issue's notes).
-  cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DROLLOUT_WERROR=ON \
-        -DROLLOUT_SANITIZE=address,undefined -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_BUILD_SERVER=OFF \
-        -DROLLOUT_E2E=OFF > /dev/null
-  cmake --build build/asan -j "$jobs" --target rollout_core_tests rollout_api_tests
-  echo "== tests under ASan+UBSan =="
+  stage "build (ASan+UBSan)"
+  # -g1: line tables are all the sanitizers' stack traces need, at a fraction of full -g's cost.
+  cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DROLLOUT_WERROR=ON \
+        -DROLLOUT_SANITIZE=address,undefined -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_E2E=OFF \
+        -DCMAKE_UNITY_BUILD=ON > /dev/null
+  cmake --build build/asan -j "$jobs" \
+        --target rollout_core_tests rollout_api_tests rollout_server_tests rollout-server
+  stage "tests under ASan+UBSan"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build/asan -j "$jobs" --output-on-failure
+    ctest --test-dir build/asan -j "$jobs" --output-on-failure -E "^packaging:"
 fi
+stage "done"

@@ -9,6 +9,10 @@ target_include_directories(rollout_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_compile_definitions(rollout_catch_main PUBLIC
   ROLLOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ROLLOUT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# CI (scripts/test.sh) compiles these binaries as unity builds: several test files become one
+# translation unit, so two test files must not define helpers with the same name and signature
+# (anonymous namespaces do not separate them). Name helpers after what they build
+# (SyntheticRun, StoredBatch) or share them from tests/support.
 function(rollout_test_binary name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
   if(NOT sources)

@@ -17,7 +17,6 @@ using Catch::Matchers::WithinAbs;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 double AngleDiff(double a, double b) { return std::abs(UnwrapNear(a, b) - b); }
 
@@ -49,7 +48,7 @@ TEST_CASE("chart: definitions hold and the target is R0", "[ball_plate]") {
 
 TEST_CASE("chart: round trip chart -> R -> chart is exact to 1e-12", "[ball_plate]") {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u_dist(-1.5, 1.5), a_dist(-kPi + 1e-9, kPi);
+  std::uniform_real_distribution<double> u_dist(-1.5, 1.5), a_dist(-std::numbers::pi + 1e-9, std::numbers::pi);
   double worst = 0.0;
   for (int i = 0; i < 2000; ++i) {
     const Chart c{u_dist(rng), a_dist(rng), a_dist(rng)};
@@ -86,12 +85,12 @@ TEST_CASE("lemma 4: angle, branch and the changed chart", "[ball_plate]") {
   // Section 12 reference value (12 decimals).
   CHECK_THAT(Lemma4Angle(0.01, 0.2), WithinAbs(1.520502202683, 1e-12));
   // The |a| <= pi/2 branch.
-  CHECK(Lemma4Angle(-0.3, 0.5) <= kPi / 2);
-  CHECK(Lemma4Angle(-0.3, 0.5) > -kPi / 2);
+  CHECK(Lemma4Angle(-0.3, 0.5) <= std::numbers::pi / 2);
+  CHECK(Lemma4Angle(-0.3, 0.5) > -std::numbers::pi / 2);
   // Section 7 example: (u, v) = (0.05, 0.1) -> a = 63.38 deg, (u', v', psi') =
   // (0.1118, 0, 0.0025) (the note rounds to 4 digits).
   const double a = Lemma4Angle(0.05, 0.1);
-  CHECK_THAT(a * 180 / kPi, WithinAbs(63.38, 0.005));
+  CHECK_THAT(a * 180 / std::numbers::pi, WithinAbs(63.38, 0.005));
   const Eigen::VectorXd x =
       BallPlatePlant::MakeState({0, 0}, {0, 0}, 0.0, RFromChart({0.05, 0.1, 0.0}));
   const ControllerFrameCoordinates q = ToControllerFrame(x, a, 0.0, 0.0);

@@ -16,7 +16,6 @@ using rollout::test::unicycle::RunScenario;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kXi0 = 1 - 1e-4;
 
 // Arrival criterion of section 5.6: r0 (xi_sw/xi0)^(p/2) + 1e-9.
@@ -124,14 +123,14 @@ TEST_CASE("unicycle.straight in paper mode peaks early", "[unicycle]") {
 TEST_CASE("unicycle.circle_start: 12 starts, both headings", "[unicycle]") {
   struct Peak { double theta0, angle, v, t; };
   const std::vector<Peak> peaks = {
-      {kPi / 2, 30, -26.23, 0.438}, {kPi / 2, 60, -27.27, 0.461}, {kPi / 2, 90, -28.87, 0.485},
-      {kPi / 2, 120, -31.88, 0.504}, {kPi / 2, 150, -50.70, 0.422},
+      {std::numbers::pi / 2, 30, -26.23, 0.438}, {std::numbers::pi / 2, 60, -27.27, 0.461}, {std::numbers::pi / 2, 90, -28.87, 0.485},
+      {std::numbers::pi / 2, 120, -31.88, 0.504}, {std::numbers::pi / 2, 150, -50.70, 0.422},
       // mirror images 180 degrees apart: v of opposite sign
-      {kPi / 2, 210, 26.23, 0.438}, {kPi / 2, 240, 27.27, 0.461}, {kPi / 2, 270, 28.87, 0.485},
-      {kPi / 2, 300, 31.88, 0.504}, {kPi / 2, 330, 50.70, 0.422},
+      {std::numbers::pi / 2, 210, 26.23, 0.438}, {std::numbers::pi / 2, 240, 27.27, 0.461}, {std::numbers::pi / 2, 270, 28.87, 0.485},
+      {std::numbers::pi / 2, 300, 31.88, 0.504}, {std::numbers::pi / 2, 330, 50.70, 0.422},
       {0, 0, -24.81, -1}, {0, 30, -24.96, -1}, {0, 60, -25.83, -1}, {0, 120, 25.83, -1},
       {0, 150, 24.96, -1}, {0, 180, 24.81, -1}};
-  for (double theta0 : {kPi / 2, 0.0}) {
+  for (double theta0 : {std::numbers::pi / 2, 0.0}) {
     for (int k = 0; k < 12; ++k) {
       const double angle = 30.0 * k;
       CAPTURE(theta0, angle);
@@ -214,7 +213,7 @@ TEST_CASE("unicycle.tbg_shape: circle, alpha = 0, analytic v and the table", "[u
 TEST_CASE("unicycle.canudas_de_wit: exponential arc length, same circle", "[unicycle]") {
   const Run run = RunScenario("unicycle.canudas_de_wit");
   const double R = 5 * std::sqrt(2.0);
-  const double a_arc0 = R * kPi / 2;  // a quarter of the circle
+  const double a_arc0 = R * std::numbers::pi / 2;  // a quarter of the circle
   CHECK(a_arc0 == Approx(11.1072073).epsilon(1e-8));
   CHECK(run.column("a_arc").front() == Approx(a_arc0).epsilon(1e-12));
   CHECK(run.column("v").front() == Approx(-79.971893).epsilon(1e-7));

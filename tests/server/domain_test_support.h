@@ -12,27 +12,9 @@
 #include "rollout/api/run_request.h"
 #include "rollout/core/scenario.h"
 #include "server/store/sqlite_run_store.h"
+#include "temp_dir.h"
 
 namespace rollout::test {
-
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("rollout_domain_" + std::to_string(rd()) + "_" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 inline std::shared_ptr<server::SqliteRunStore> OpenStore(const std::string& path,
                                                          server::SqliteStoreOptions o = {}) {

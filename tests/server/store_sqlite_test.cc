@@ -52,7 +52,7 @@ std::vector<double> Rows(std::int64_t first, std::int64_t n) {
   return v;
 }
 
-SampleBatch Batch(const std::string& id, std::int64_t first, std::int64_t n,
+SampleBatch StoredBatch(const std::string& id, std::int64_t first, std::int64_t n,
                   std::vector<rollout::core::Event> events = {}) {
   SampleBatch b;
   b.run_id = id;
@@ -87,12 +87,12 @@ TEST_CASE("store: runs, samples and events round-trip exactly", "[store]") {
 
   rollout::core::Event e1{0.25, "reversal", "time-scale reversal", {{"tau", 0.5}, {"k", 2}}};
   rollout::core::Event e2{0.75, "disturbance", "live state reset", {{"x", 8}}};
-  REQUIRE(store->AppendBatch(Batch("r_1", 0, 500, {e1})).ok());
-  REQUIRE(store->AppendBatch(Batch("r_1", 500, 500, {e2})).ok());
-  REQUIRE(store->AppendBatch(Batch("r_1", 1000, 1)).ok());
+  REQUIRE(store->AppendBatch(StoredBatch("r_1", 0, 500, {e1})).ok());
+  REQUIRE(store->AppendBatch(StoredBatch("r_1", 500, 500, {e2})).ok());
+  REQUIRE(store->AppendBatch(StoredBatch("r_1", 1000, 1)).ok());
   // A batch that does not continue the run is refused and changes nothing.
-  CHECK_FALSE(store->AppendBatch(Batch("r_1", 2000, 10)).ok());
-  CHECK(store->AppendBatch(Batch("nope", 0, 10)).error().kind == ServiceError::Kind::kNotFound);
+  CHECK_FALSE(store->AppendBatch(StoredBatch("r_1", 2000, 10)).ok());
+  CHECK(store->AppendBatch(StoredBatch("nope", 0, 10)).error().kind == ServiceError::Kind::kNotFound);
 
   r.status = RunStatus::kSucceeded;
   r.t = 1.0;  // Update replaces t and progress; the sample and event counters stay the store's
@@ -282,7 +282,7 @@ TEST_CASE("store: an older schema is migrated in place at open", "[store]") {
     REQUIRE(store->schema_version() == 1);
     RunRecord r = MakeRun("r_old", 5);
     REQUIRE(store->Insert(r).ok());
-    REQUIRE(store->AppendBatch(Batch("r_old", 0, 20)).ok());
+    REQUIRE(store->AppendBatch(StoredBatch("r_old", 0, 20)).ok());
   }
   CHECK(CountRows(path, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'index' AND name LIKE "
                         "'runs_by_%'") == 0);
@@ -327,8 +327,8 @@ TEST_CASE("store: a crash mid-run leaves an interrupted run with its committed s
       r.status = RunStatus::kRunning;
       r.started_ms = 8;
       if (!(*store)->Update(r).ok()) _exit(12);
-      if (!(*store)->AppendBatch(Batch("r_crash", 0, 300)).ok()) _exit(13);
-      if (!(*store)->AppendBatch(Batch("r_crash", 300, 300)).ok()) _exit(14);
+      if (!(*store)->AppendBatch(StoredBatch("r_crash", 0, 300)).ok()) _exit(13);
+      if (!(*store)->AppendBatch(StoredBatch("r_crash", 300, 300)).ok()) _exit(14);
       auto* raw = new SQLite::Database(path, SQLite::OPEN_READWRITE);  // leaked on purpose
       raw->exec("BEGIN IMMEDIATE");
       raw->exec("INSERT INTO sample_chunks VALUES (1, 600, 1, 3, 0.6, 0.6, x'00')");
@@ -415,9 +415,9 @@ TEST_CASE("store: delete removes the run, its samples and its events", "[store]"
   REQUIRE(store->Insert(keep).ok());
   REQUIRE(store->Insert(gone).ok());
   rollout::core::Event e{0.1, "stop", "", {}};
-  REQUIRE(store->AppendBatch(Batch("r_keep", 0, 100, {e})).ok());
-  REQUIRE(store->AppendBatch(Batch("r_gone", 0, 100, {e})).ok());
-  REQUIRE(store->AppendBatch(Batch("r_gone", 100, 100)).ok());
+  REQUIRE(store->AppendBatch(StoredBatch("r_keep", 0, 100, {e})).ok());
+  REQUIRE(store->AppendBatch(StoredBatch("r_gone", 0, 100, {e})).ok());
+  REQUIRE(store->AppendBatch(StoredBatch("r_gone", 100, 100)).ok());
   REQUIRE(store->Delete("r_gone").ok());
   CHECK(store->Get("r_gone").error().kind == ServiceError::Kind::kNotFound);
   CHECK(store->ReadSamples("r_gone", {}).error().kind == ServiceError::Kind::kNotFound);

@@ -52,7 +52,7 @@ class Consumer {
   std::thread thread_;
 };
 
-RunRecord MakeRun(const std::string& id) {
+RunRecord SyntheticRun(const std::string& id) {
   RunRecord r;
   r.id = id;
   r.scenario = "test.synthetic";
@@ -120,7 +120,7 @@ TEST_CASE("stream: late joiners get the stored history, then live frames, no gap
   options.history_rows = 37;  // several history messages, not aligned with the batches
   options.subscriber_capacity = 100000;
   StreamHub hub(store, options);
-  RunRecord run = MakeRun("r_live");
+  RunRecord run = SyntheticRun("r_live");
   hub.OpenRun(run);
   REQUIRE(store->Insert(run).ok());
 
@@ -189,7 +189,7 @@ TEST_CASE("stream: a stalled subscriber is dropped, the others get everything", 
   StreamHubOptions options;
   options.subscriber_capacity = 100;
   StreamHub hub(store, options);
-  RunRecord run = MakeRun("r_s");
+  RunRecord run = SyntheticRun("r_s");
   hub.OpenRun(run);
   REQUIRE(store->Insert(run).ok());
   auto stalled = *hub.SubscribeRun("r_s");  // never popped

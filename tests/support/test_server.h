@@ -8,31 +8,12 @@
 #include <string>
 
 #include "server/app/server.h"
+#include "temp_dir.h"
 
 namespace rollout::testing {
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("rollout_test_" + std::to_string(rd()) + "_" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-  void Write(const std::string& relative, const std::string& content) const {
-    const auto p = path_ / relative;
-    std::filesystem::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << content;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+// Both test namespaces name the same TempDir (one definition: unity builds merge files).
+using rollout::test::TempDir;
 
 inline server::app::Config TestConfig(const TempDir& dir) {
   server::app::Config config;

@@ -15,7 +15,6 @@ struct CanudasMemory final : ControllerMemory {
   bool t_f_reached = false;
 };
 
-constexpr int kX = UnicyclePlant::kX, kY = UnicyclePlant::kY, kTheta = UnicyclePlant::kTheta;
 constexpr double kSeriesBelow = 1e-4;  // |phi/2| below which the series are used (section 5.4)
 // |theta_d| beyond which a step is a numerical failure: within 1e-6 rad of the negative x axis.
 constexpr double kAxisMargin = 1e-6;
@@ -72,15 +71,15 @@ std::unique_ptr<ControllerMemory> CanudasDeWitLaw::MakeMemory(const ConstVecRef&
 
 void CanudasDeWitLaw::CalcInput(double /*t*/, const ConstVecRef& x,
                                 const ControllerMemory& /*memory*/, VecRef u) const {
-  Law(x[kX], x[kY], x[kTheta], u[0], u[1]);
+  Law(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], u[0], u[1]);
 }
 
 void CanudasDeWitLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                   const ControllerMemory& /*memory*/, VecRef out) const {
-  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
-  out[0] = x[kX];
-  out[1] = x[kY];
-  out[2] = x[kTheta];
+  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
+  out[0] = x[UnicyclePlant::kX];
+  out[1] = x[UnicyclePlant::kY];
+  out[2] = x[UnicyclePlant::kTheta];
   out[3] = u[0];
   out[4] = u[1];
   out[5] = c.r;
@@ -102,20 +101,20 @@ double CanudasDeWitLaw::SwitchingFunction(double t, const ConstVecRef& /*x*/,
 void CanudasDeWitLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& memory,
                                std::vector<Event>& events) const {
   static_cast<CanudasMemory&>(memory).t_f_reached = true;
-  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   events.push_back({t, "t_f_reached", "comparison time",
-                    {{"x", x[kX]},
-                     {"y", x[kY]},
-                     {"theta", x[kTheta]},
+                    {{"x", x[UnicyclePlant::kX]},
+                     {"y", x[UnicyclePlant::kY]},
+                     {"theta", x[UnicyclePlant::kTheta]},
                      {"r", c.r},
-                     {"heading_error", std::abs(WrapAngle(x[kTheta]))},
+                     {"heading_error", std::abs(WrapAngle(x[UnicyclePlant::kTheta]))},
                      {"a_arc", c.r * ArcFactor(c.theta_d)}}});
 }
 
 std::string CanudasDeWitLaw::AfterStep(double /*t_prev*/, double t, const ConstVecRef& x,
                                        ControllerMemory& /*memory*/,
                                        std::vector<Event>& /*events*/) const {
-  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   if (c.r > 0.0 && std::abs(c.theta_d) > 2.0 * std::numbers::pi - kAxisMargin) {
     return "a_arc is singular on the negative x axis (theta_d = " + FormatNumber(c.theta_d) +
            " at t = " + FormatNumber(t) + " s, section 5.4)";

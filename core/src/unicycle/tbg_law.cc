@@ -22,7 +22,6 @@ struct TbgLawMemory final : ControllerMemory {
 const TbgLawMemory& Mem(const ControllerMemory& m) { return static_cast<const TbgLawMemory&>(m); }
 TbgLawMemory& Mem(ControllerMemory& m) { return static_cast<TbgLawMemory&>(m); }
 
-constexpr int kX = UnicyclePlant::kX, kY = UnicyclePlant::kY, kTheta = UnicyclePlant::kTheta;
 constexpr int kClock = UnicyclePlant::kClock;
 
 }  // namespace
@@ -63,13 +62,13 @@ void UnicycleTbgLaw::CalcInput(double /*t*/, const ConstVecRef& x, const Control
   // Only trial stages of the step that crosses the terminal-hold surface get beyond it; keep
   // them away from xi = 0, where a is infinite (section 2.4, pitfall 4).
   const double a = tbg_.TimeScale(tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
-  Law(x[kX], x[kY], x[kTheta], a, u[0], u[1]);
+  Law(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], a, u[0], u[1]);
 }
 
 void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                  const ControllerMemory& memory, VecRef out) const {
   const TbgLawMemory& m = Mem(memory);
-  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   if (m.stage == Stage::kLaw) {
     const TimeBaseGenerator::XiPair xi = tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
     out[0] = xi.xi;
@@ -82,9 +81,9 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
     out[2] = 0.0;
     out[3] = m.s_hold;
   }
-  out[4] = x[kX];
-  out[5] = x[kY];
-  out[6] = x[kTheta];
+  out[4] = x[UnicyclePlant::kX];
+  out[5] = x[UnicyclePlant::kY];
+  out[6] = x[UnicyclePlant::kTheta];
   out[7] = u[0];
   out[8] = u[1];
   out[9] = c.r;
@@ -111,7 +110,7 @@ double UnicycleTbgLaw::SwitchingFunction(double t, const ConstVecRef& x,
 void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& memory,
                               std::vector<Event>& events) const {
   TbgLawMemory& m = Mem(memory);
-  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   const double t_f = tbg_.params().t_f;
   // The hold normally comes first (t_sw < t_c <= t_f); reaching t_f still under the law (not
   // possible with an exact run) enters it too.
@@ -125,11 +124,11 @@ void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& 
   if (m.stage == Stage::kHold && t >= t_f) {
     m.stage = Stage::kAfterTf;
     events.push_back({t, "t_f_reached", "planned arrival time",
-                      {{"x", x[kX]},
-                       {"y", x[kY]},
-                       {"theta", x[kTheta]},
+                      {{"x", x[UnicyclePlant::kX]},
+                       {"y", x[UnicyclePlant::kY]},
+                       {"theta", x[UnicyclePlant::kTheta]},
                        {"r", c.r},
-                       {"heading_error", std::abs(WrapAngle(x[kTheta]))}}});
+                       {"heading_error", std::abs(WrapAngle(x[UnicyclePlant::kTheta]))}}});
   }
 }
 
@@ -137,7 +136,7 @@ std::string UnicycleTbgLaw::AfterStep(double /*t_prev*/, double t, const ConstVe
                                       ControllerMemory& memory,
                                       std::vector<Event>& /*events*/) const {
   if (Mem(memory).stage != Stage::kLaw) return {};
-  const Coordinates c = CalcCoordinates(x[kX], x[kY], x[kTheta]);
+  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   if (!(std::abs(c.b1) >= kFailureB1)) {
     return "b1 = " + FormatNumber(c.b1) + " at t = " + FormatNumber(t) +
            " s: heading perpendicular to the line of sight (section 5.2)";
