@@ -276,7 +276,14 @@ std::shared_ptr<ActiveRun> RunService::FindActive(const std::string& id) {
 }
 
 ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
-  std::shared_ptr<ActiveRun> run = FindActive(id);
+  std::shared_ptr<ActiveRun> run;
+  {
+    // Finalize stores the final record and forgets the active run under finish_mutex_: looking
+    // the run up under it means a run whose final status is already stored is never "active"
+    // here (cancelling a just-finished run is a 409, not a silent no-op).
+    std::lock_guard finish(finish_mutex_);
+    run = FindActive(id);
+  }
   if (!run) {
     auto stored = store_->Get(id);
     if (!stored.ok()) return stored.error();
@@ -299,6 +306,7 @@ ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
 ServiceResult<Done> RunService::Delete(const std::string& id) {
   // Decided on the stored status: once the final record is stored the worker writes nothing
   // more for this run, even if it has not yet let go of it.
+  std::lock_guard finish(finish_mutex_);
   auto stored = store_->Get(id);
   if (!stored.ok()) return stored.error();
   if (!IsFinished(stored->status)) {
@@ -456,6 +464,7 @@ void RunService::WorkerLoop() {
 
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
   (void)run;
+  std::lock_guard finish(finish_mutex_);
   auto stored = store_->Update(final_record);
   // Nothing can have cached a run that was not yet finished, but the final record is the last
   // change of a stored run besides Delete: invalidating here keeps the rule "every change of a

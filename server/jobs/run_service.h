@@ -157,6 +157,10 @@ class RunService {
   std::mutex active_mutex_;
   std::map<std::string, std::shared_ptr<ActiveRun>> active_;  // queued or running
   std::vector<std::thread> workers_;
+  // Held by Finalize from storing a run's final record to announcing its end, and by Delete:
+  // so a run cannot be deleted between the two, which made /api/stream say `deleted` before
+  // `succeeded` (the lifecycle test caught it now and then).
+  std::mutex finish_mutex_;
   std::mutex shutdown_mutex_;
   bool shut_down_ = false;
 };

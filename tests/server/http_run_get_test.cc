@@ -13,7 +13,7 @@ using namespace rollout::testing;
 
 namespace {
 
-struct HeadResponse {
+struct HeadReply {
   unsigned status = 0;
   std::map<std::string, std::string> headers;  // lower-case names
   std::size_t body_bytes = 0;                  // bytes after the header (must be 0)
@@ -22,7 +22,7 @@ struct HeadResponse {
 // One HEAD request on its own connection. The parser is told not to expect a body (a HEAD
 // response's Content-Length describes the GET body); the connection is then read to its end
 // (Connection: close) so any body bytes the server wrongly sent are counted.
-HeadResponse Head(unsigned short port, const std::string& target) {
+HeadReply HeadRequest(unsigned short port, const std::string& target) {
   asio::io_context ioc;
   beast::tcp_stream stream(ioc);
   stream.expires_after(std::chrono::seconds(10));
@@ -35,7 +35,7 @@ HeadResponse Head(unsigned short port, const std::string& target) {
   http::response_parser<http::empty_body> parser;
   parser.skip(true);
   http::read(stream, buffer, parser);
-  HeadResponse out;
+  HeadReply out;
   out.status = parser.get().result_int();
   for (const auto& f : parser.get()) {
     out.headers[ToLower(std::string(f.name_string()))] = std::string(f.value());
@@ -51,7 +51,7 @@ HeadResponse Head(unsigned short port, const std::string& target) {
   return out;
 }
 
-std::string SubmitAndFinish(HttpClient& client, const std::string& scenario) {
+std::string SubmitFinishedRun(HttpClient& client, const std::string& scenario) {
   nlohmann::json body = {{"scenario", scenario}};
   if (rollout::core::FindScenario(scenario)->info.FindParam("duration") != nullptr) {
     body["duration"] = 0.5;
@@ -67,7 +67,7 @@ std::string SubmitAndFinish(HttpClient& client, const std::string& scenario) {
   return id;
 }
 
-std::string AnyScenario() {
+std::string HeadTestScenario() {
   for (const char* id : {"unicycle.straight", "ball_plate.position"}) {
     if (rollout::core::FindScenario(id) != nullptr) return id;
   }
@@ -78,12 +78,12 @@ std::string AnyScenario() {
 
 TEST_CASE("GET run: repeated reads of a finished run are identical, DELETE makes it 404",
           "[http]") {
-  const std::string scenario = AnyScenario();
+  const std::string scenario = HeadTestScenario();
   if (scenario.empty()) return;
   TempDir dir;
   TestServer server(TestConfig(dir));
   HttpClient client(server.port());
-  const std::string id = SubmitAndFinish(client, scenario);
+  const std::string id = SubmitFinishedRun(client, scenario);
 
   auto first = client.Get("/api/runs/" + id);
   REQUIRE(first.status == 200);
@@ -108,12 +108,12 @@ TEST_CASE("GET run: repeated reads of a finished run are identical, DELETE makes
 }
 
 TEST_CASE("HEAD on the GET routes: same status and headers, no body", "[http]") {
-  const std::string scenario = AnyScenario();
+  const std::string scenario = HeadTestScenario();
   if (scenario.empty()) return;
   TempDir dir;
   TestServer server(TestConfig(dir));
   HttpClient client(server.port());
-  const std::string id = SubmitAndFinish(client, scenario);
+  const std::string id = SubmitFinishedRun(client, scenario);
 
   for (const std::string& target :
        {std::string("/api/health"), std::string("/api/scenarios"),
@@ -122,7 +122,7 @@ TEST_CASE("HEAD on the GET routes: same status and headers, no body", "[http]") 
         std::string("/api/runs/r_0000000000000_000000"), std::string("/api/no-such-thing")}) {
     INFO(target);
     auto get = client.Get(target);
-    HeadResponse head = Head(server.port(), target);
+    HeadReply head = HeadRequest(server.port(), target);
     CHECK(head.status == get.status);
     CHECK(head.body_bytes == 0);
     CHECK(head.headers["content-type"] == get.header("content-type"));

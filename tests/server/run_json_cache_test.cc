@@ -16,7 +16,7 @@ using rollout::test::OpenStore;
 using rollout::test::TempDir;
 using rollout::test::WaitFor;
 
-std::unique_ptr<RunService> MakeService(const std::shared_ptr<RunStore>& store,
+std::unique_ptr<RunService> CacheTestService(const std::shared_ptr<RunStore>& store,
                                         RunServiceOptions o = {}) {
   auto s = RunService::Create(store, o);
   if (!s.ok()) throw std::runtime_error(s.error().message);
@@ -24,13 +24,13 @@ std::unique_ptr<RunService> MakeService(const std::shared_ptr<RunStore>& store,
 }
 
 // The text GET /api/runs/{id} would send without any cache: the store's record, dumped.
-std::string FreshText(RunStore& store, const std::string& id) {
+std::string CacheFreshText(RunStore& store, const std::string& id) {
   auto r = store.Get(id);
   REQUIRE(r.ok());
   return r->ToJson().dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-std::string Finished(RunService& service, const rollout::api::RunRequest& request) {
+std::string CacheFinishedRun(RunService& service, const rollout::api::RunRequest& request) {
   auto run = service.Submit(request);
   REQUIRE(run.ok());
   const std::string id = run->id;
@@ -41,7 +41,7 @@ std::string Finished(RunService& service, const rollout::api::RunRequest& reques
   return id;
 }
 
-std::string StatusIn(const std::string& text) { return Json::parse(text).at("status"); }
+std::string CacheStatusIn(const std::string& text) { return Json::parse(text).at("status"); }
 
 }  // namespace
 
@@ -50,8 +50,8 @@ TEST_CASE("run json cache: a cached text equals a freshly built one", "[cache]")
   if (scenario.empty()) return;
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
-  auto service = MakeService(store);
-  const std::string id = Finished(*service, MakeRequest(scenario, 0.5));
+  auto service = CacheTestService(store);
+  const std::string id = CacheFinishedRun(*service, MakeRequest(scenario, 0.5));
   REQUIRE(service->run_json_cache().size() == 0);
 
   auto first = service->GetJson(id);
@@ -61,8 +61,8 @@ TEST_CASE("run json cache: a cached text equals a freshly built one", "[cache]")
   REQUIRE(second.ok());
   // The same shared text: the second read was a hit, not a rebuild.
   CHECK(second->get() == first->get());
-  CHECK(**second == FreshText(*store, id));
-  CHECK(StatusIn(**second) == "succeeded");
+  CHECK(**second == CacheFreshText(*store, id));
+  CHECK(CacheStatusIn(**second) == "succeeded");
   CHECK(Json::parse(**second).at("id") == id);
 }
 
@@ -71,8 +71,8 @@ TEST_CASE("run json cache: a delete makes the next read 404", "[cache]") {
   if (scenario.empty()) return;
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
-  auto service = MakeService(store);
-  const std::string id = Finished(*service, MakeRequest(scenario, 0.5));
+  auto service = CacheTestService(store);
+  const std::string id = CacheFinishedRun(*service, MakeRequest(scenario, 0.5));
   REQUIRE(service->GetJson(id).ok());
   REQUIRE(service->run_json_cache().size() == 1);
   REQUIRE(service->Delete(id).ok());
@@ -88,7 +88,7 @@ TEST_CASE("run json cache: the text follows the status and unfinished runs are n
   if (scenario.empty()) return;
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
-  auto service = MakeService(store);
+  auto service = CacheTestService(store);
   // A live run paced at 1/20 of real time lasts long enough to be read while it runs.
   auto request = MakeRequest(scenario, 5.0);
   request.mode = rollout::api::RunMode::kLive;
@@ -102,7 +102,7 @@ TEST_CASE("run json cache: the text follows the status and unfinished runs are n
   }));
   auto running = service->GetJson(id);
   REQUIRE(running.ok());
-  CHECK(StatusIn(**running) == "running");
+  CHECK(CacheStatusIn(**running) == "running");
   CHECK(service->run_json_cache().size() == 0);
   // A running run's text is rebuilt each time: its progress moves between two reads.
   REQUIRE(WaitFor([&] {
@@ -118,9 +118,9 @@ TEST_CASE("run json cache: the text follows the status and unfinished runs are n
   }));
   auto cancelled = service->GetJson(id);
   REQUIRE(cancelled.ok());
-  CHECK(StatusIn(**cancelled) == "cancelled");
+  CHECK(CacheStatusIn(**cancelled) == "cancelled");
   CHECK(**cancelled != **running);
-  CHECK(**cancelled == FreshText(*store, id));
+  CHECK(**cancelled == CacheFreshText(*store, id));
   CHECK(service->run_json_cache().size() == 1);
 }
 
@@ -131,10 +131,10 @@ TEST_CASE("run json cache: the bound evicts the least recently used", "[cache]")
   auto store = OpenStore(dir.file("runs.db"));
   RunServiceOptions options;
   options.run_cache_entries = 2;
-  auto service = MakeService(store, options);
-  const std::string a = Finished(*service, MakeRequest(scenario, 0.2));
-  const std::string b = Finished(*service, MakeRequest(scenario, 0.2));
-  const std::string c = Finished(*service, MakeRequest(scenario, 0.2));
+  auto service = CacheTestService(store, options);
+  const std::string a = CacheFinishedRun(*service, MakeRequest(scenario, 0.2));
+  const std::string b = CacheFinishedRun(*service, MakeRequest(scenario, 0.2));
+  const std::string c = CacheFinishedRun(*service, MakeRequest(scenario, 0.2));
   auto text_a = service->GetJson(a);
   REQUIRE(text_a.ok());
   REQUIRE(service->GetJson(b).ok());
@@ -147,7 +147,7 @@ TEST_CASE("run json cache: the bound evicts the least recently used", "[cache]")
   // An evicted run is simply rebuilt, and equal to its fresh text.
   auto text_b = service->GetJson(b);
   REQUIRE(text_b.ok());
-  CHECK(**text_b == FreshText(*store, b));
+  CHECK(**text_b == CacheFreshText(*store, b));
 }
 
 TEST_CASE("run json cache: a read that raced with a delete does not re-insert", "[cache]") {

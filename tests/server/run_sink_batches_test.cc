@@ -16,7 +16,7 @@ using rollout::test::OpenStore;
 using rollout::test::TempDir;
 using rollout::test::WaitFor;
 
-std::vector<std::int64_t> ChunkSizes(const std::string& db_path) {
+std::vector<std::int64_t> StoredChunkSizes(const std::string& db_path) {
   SQLite::Database db(db_path, SQLite::OPEN_READONLY);
   SQLite::Statement q(db, "SELECT n_rows FROM sample_chunks ORDER BY first_idx");
   std::vector<std::int64_t> sizes;
@@ -24,7 +24,7 @@ std::vector<std::int64_t> ChunkSizes(const std::string& db_path) {
   return sizes;
 }
 
-std::string RunToEnd(RunService& service, const rollout::api::RunRequest& request) {
+std::string SinkRunToEnd(RunService& service, const rollout::api::RunRequest& request) {
   auto run = service.Submit(request);
   REQUIRE(run.ok());
   const std::string id = run->id;
@@ -46,8 +46,8 @@ TEST_CASE("run sink: the first row is stored and published alone", "[sink]") {
   rollout::api::RunRequest request;
   request.scenario = "ball_plate.position";
   request.params["duration"] = 20.0;  // 2001 rows at the default 10 ms output
-  RunToEnd(*service, request);
-  const auto sizes = ChunkSizes(dir.file("runs.db"));
+  SinkRunToEnd(*service, request);
+  const auto sizes = StoredChunkSizes(dir.file("runs.db"));
   REQUIRE(sizes.size() >= 2);
   CHECK(sizes.front() == 1);
   std::int64_t total = 0;
@@ -68,8 +68,8 @@ TEST_CASE("run sink: a live run with 100 Hz rows publishes 60 batches per second
   request.params["duration"] = 2.0;  // rows every 10 ms for 2 s of wall time at speed 1
   request.mode = rollout::api::RunMode::kLive;
   request.speed = 1.0;
-  RunToEnd(*service, request);
-  const auto sizes = ChunkSizes(dir.file("runs.db"));
+  SinkRunToEnd(*service, request);
+  const auto sizes = StoredChunkSizes(dir.file("runs.db"));
   INFO("batches: " << sizes.size());
   // 2 s on a 60 Hz grid: 120 slots, plus the first row and the final flush. The old rule gave
   // 100 (every second row). A loaded machine can only miss slots (a late worker handles several

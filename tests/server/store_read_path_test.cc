@@ -14,9 +14,9 @@ namespace {
 using namespace rollout::server;
 using rollout::test::TempDir;
 
-constexpr int kWidth = 4;
+constexpr int kReadPathWidth = 4;
 
-RunRecord MakeRun(const std::string& id) {
+RunRecord ReadPathRun(const std::string& id) {
   RunRecord r;
   r.id = id;
   r.scenario = "test";
@@ -28,25 +28,25 @@ RunRecord MakeRun(const std::string& id) {
 
 // Rows [first, first + rows): t = index * 1e-3, then distinct values that show a misplaced
 // column or row.
-SampleBatch Batch(const std::string& id, std::int64_t first, std::int64_t rows) {
+SampleBatch ReadPathBatch(const std::string& id, std::int64_t first, std::int64_t rows) {
   SampleBatch b;
   b.run_id = id;
   b.first_index = first;
-  b.width = kWidth;
+  b.width = kReadPathWidth;
   for (std::int64_t i = first; i < first + rows; ++i) {
     b.values.push_back(static_cast<double>(i) * 1e-3);
-    for (int c = 1; c < kWidth; ++c) b.values.push_back(static_cast<double>(i) + 0.1 * c);
+    for (int c = 1; c < kReadPathWidth; ++c) b.values.push_back(static_cast<double>(i) + 0.1 * c);
   }
   b.t = static_cast<double>(first + rows - 1) * 1e-3;
   return b;
 }
 
-int PageSize(const std::string& path) {
+int FilePageSize(const std::string& path) {
   SQLite::Database db(path, SQLite::OPEN_READONLY);
   return db.execAndGet("PRAGMA page_size").getInt();
 }
 
-std::unique_ptr<SqliteRunStore> Open(const std::string& path, int page_size) {
+std::unique_ptr<SqliteRunStore> OpenWithPages(const std::string& path, int page_size) {
   SqliteStoreOptions o;
   o.page_size = page_size;
   auto s = SqliteRunStore::Open(path, o);
@@ -59,21 +59,21 @@ std::unique_ptr<SqliteRunStore> Open(const std::string& path, int page_size) {
 TEST_CASE("store: new files get the configured page size, old files keep theirs", "[store]") {
   TempDir dir;
   const std::string fresh = dir.file("fresh.db");
-  { auto store = Open(fresh, SqliteStoreOptions{}.page_size); }
-  CHECK(PageSize(fresh) == 16384);
+  { auto store = OpenWithPages(fresh, SqliteStoreOptions{}.page_size); }
+  CHECK(FilePageSize(fresh) == 16384);
 
   // A file created with 4 KB pages (as before the default changed) stays at 4 KB when it is
   // reopened with the new default, and its data is intact.
   const std::string old = dir.file("old.db");
   {
-    auto store = Open(old, 4096);
-    RunRecord r = MakeRun("r_old");
+    auto store = OpenWithPages(old, 4096);
+    RunRecord r = ReadPathRun("r_old");
     REQUIRE(store->Insert(r).ok());
-    REQUIRE(store->AppendBatch(Batch("r_old", 0, 300)).ok());
+    REQUIRE(store->AppendBatch(ReadPathBatch("r_old", 0, 300)).ok());
   }
   {
-    auto store = Open(old, 16384);
-    CHECK(PageSize(old) == 4096);
+    auto store = OpenWithPages(old, 16384);
+    CHECK(FilePageSize(old) == 4096);
     auto rows = store->ReadSamples("r_old", {});
     REQUIRE(rows.ok());
     CHECK(rows->rows() == 300);
@@ -91,13 +91,13 @@ TEST_CASE("store: new files get the configured page size, old files keep theirs"
 
 TEST_CASE("store: the block copy read equals the row-by-row read", "[store]") {
   TempDir dir;
-  auto store = Open(dir.file("runs.db"), 16384);
-  RunRecord r = MakeRun("r_1");
+  auto store = OpenWithPages(dir.file("runs.db"), 16384);
+  RunRecord r = ReadPathRun("r_1");
   REQUIRE(store->Insert(r).ok());
   // Uneven chunks, so index ranges start and end inside chunks.
   std::int64_t first = 0;
   for (std::int64_t n : {500, 7, 1, 333, 500, 159}) {
-    REQUIRE(store->AppendBatch(Batch("r_1", first, n)).ok());
+    REQUIRE(store->AppendBatch(ReadPathBatch("r_1", first, n)).ok());
     first += n;
   }
   const std::int64_t total = first;  // 1500
@@ -112,7 +112,7 @@ TEST_CASE("store: the block copy read equals the row-by-row read", "[store]") {
     block.begin_index = c.begin;
     block.end_index = c.end;
     SampleRange by_row = block;  // every column named: the row-by-row path
-    for (int col = 0; col < kWidth; ++col) by_row.columns.push_back(col);
+    for (int col = 0; col < kReadPathWidth; ++col) by_row.columns.push_back(col);
     auto a = store->ReadSamples("r_1", block);
     auto b = store->ReadSamples("r_1", by_row);
     REQUIRE(a.ok());
@@ -122,7 +122,7 @@ TEST_CASE("store: the block copy read equals the row-by-row read", "[store]") {
     CHECK(a->rows() == expected);
     CHECK(a->indices == b->indices);
     // (An empty selection that touches no chunk has width 0: nothing tells the store the width.)
-    if (expected > 0) CHECK(a->width == kWidth);
+    if (expected > 0) CHECK(a->width == kReadPathWidth);
     REQUIRE(a->values.size() == b->values.size());
     // Bit for bit: the stored doubles, not a re-formatting of them.
     CHECK(std::memcmp(a->values.data(), b->values.data(), a->values.size() * sizeof(double)) ==
@@ -135,7 +135,7 @@ TEST_CASE("store: the block copy read equals the row-by-row read", "[store]") {
 
   // The value bound holds on the block path too.
   SampleRange capped;
-  capped.max_values = 100 * kWidth;
+  capped.max_values = 100 * kReadPathWidth;
   auto refused = store->ReadSamples("r_1", capped);
   REQUIRE(!refused.ok());
   CHECK(refused.error().kind == ServiceError::Kind::kInvalid);
