@@ -30,6 +30,11 @@ function(rollout_target_defaults target)
     target_compile_options(${target} PRIVATE -fsanitize=${ROLLOUT_SANITIZE} -fno-omit-frame-pointer
                            -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=${ROLLOUT_SANITIZE})
+    # Asio's std::atomic_thread_fence cannot be instrumented by TSan; GCC says so once per use
+    # (-Wtsan), which -Werror would turn into a failed build. The races TSan does see are reported.
+    if(ROLLOUT_SANITIZE MATCHES "thread")
+      target_compile_options(${target} PRIVATE -Wno-tsan)
+    endif()
   endif()
 endfunction()
 
