@@ -529,7 +529,7 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
     // No time filter, no decimation, every column: the rows of a chunk inside the index range
     // are one contiguous block of its blob, copied at once. (The general path below copies the
     // blob, then tests and appends row by row: a whole 30 s x 1 kHz run took 3.6-26 ms that
-    // way, ~2-3.5 ms this way; BENCHMARKS.md, Store.)
+    // way, ~1.5-3 ms this way; BENCHMARKS.md, Store.)
     const bool whole_rows =
         !range.t_from && !range.t_to && range.every == 1 && range.columns.empty();
     std::vector<double> chunk;

@@ -31,8 +31,8 @@ struct SqliteStoreOptions {
   // Page size of a NEW file (an existing file keeps its own; SQLite ignores the pragma once a
   // table exists). Sample chunks are ~64 KB blobs (500 rows x 16 doubles): with 4 KB pages one
   // is a chain of 16 overflow pages, i.e. 16 WAL frames of two pwrite()s each and, at the
-  // checkpoint, 16 reads and 16 writes more. 16 KB pages cut those system calls ~4x (a 30 s run
-  // at 1 kHz: ingest CPU 23.5 -> 14.9 ms, BENCHMARKS.md, Store) at the price of writing a whole
+  // checkpoint, 16 reads and 16 writes more. 16 KB pages cut those system calls 3-4x (a 30 s
+  // run at 1 kHz: ingest CPU ~1.5x lower, BENCHMARKS.md, Store) at the price of writing a whole
   // 16 KB page for a small change (a run's status). A power of two in 512..65536.
   int page_size = 16384;
 };
