@@ -4,6 +4,8 @@
 // one chunk per batch.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include <SQLiteCpp/SQLiteCpp.h>
 
 #include "domain_test_support.h"
@@ -46,7 +48,8 @@ TEST_CASE("run sink: the first row is stored and published alone", "[sink]") {
   rollout::api::RunRequest request;
   request.scenario = "ball_plate.position";
   request.params["duration"] = 20.0;  // 2001 rows at the default 10 ms output
-  SinkRunToEnd(*service, request);
+  const std::string id = SinkRunToEnd(*service, request);
+  const RunRecord run = *service->Get(id);
   const auto sizes = StoredChunkSizes(dir.file("runs.db"));
   REQUIRE(sizes.size() >= 2);
   CHECK(sizes.front() == 1);
@@ -54,8 +57,11 @@ TEST_CASE("run sink: the first row is stored and published alone", "[sink]") {
   for (auto n : sizes) total += n;
   CHECK(total == 2001);
   // Only one extra transaction: the rest are full batches of batch_rows (500) but the last,
-  // unless the machine is so slow that the 100 ms grid cuts some.
-  CHECK(sizes.size() <= 1 + 5 + 4);
+  // plus at most one cut per 100 ms of the run's wall time (a Release build takes < 0.1 s here,
+  // a sanitizer build several seconds: the bound follows the run's own duration).
+  const double wall_s = static_cast<double>(run.finished_ms - run.started_ms) / 1000.0;
+  INFO("batches: " << sizes.size() << ", wall time " << wall_s << " s");
+  CHECK(sizes.size() <= 1 + 4 + 1 + static_cast<std::size_t>(std::ceil(wall_s / 0.1)));
 }
 
 TEST_CASE("run sink: a live run with 100 Hz rows publishes 60 batches per second", "[sink]") {

@@ -125,8 +125,9 @@ TEST_CASE("store: the block copy read equals the row-by-row read", "[store]") {
     if (expected > 0) CHECK(a->width == kReadPathWidth);
     REQUIRE(a->values.size() == b->values.size());
     // Bit for bit: the stored doubles, not a re-formatting of them.
-    CHECK(std::memcmp(a->values.data(), b->values.data(), a->values.size() * sizeof(double)) ==
-          0);
+    // (memcmp of an empty selection would be handed null pointers: undefined, UBSan says so.)
+    CHECK((a->values.empty() ||
+           std::memcmp(a->values.data(), b->values.data(), a->values.size() * sizeof(double)) == 0));
     if (expected > 0) {
       CHECK(a->indices.front() == c.begin);
       CHECK(a->values[1] == static_cast<double>(c.begin) + 0.1);
