@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "domain_test_support.h"
+#include "run_service_test_support.h"
 #include "recording_sink.h"
 #include "server/jobs/run_query.h"
 #include "server/jobs/run_service.h"
@@ -21,6 +22,7 @@ using rollout::test::FastScenario;
 using rollout::test::MakeRequest;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;
+using rollout::test::WaitFinished;
 using rollout::test::WaitFor;
 using Clock = std::chrono::steady_clock;
 
@@ -29,16 +31,6 @@ std::unique_ptr<RunService> MakeService(const std::shared_ptr<RunStore>& store,
   auto s = RunService::Create(store, o);
   if (!s.ok()) throw std::runtime_error(s.error().message);
   return std::move(*s);
-}
-
-RunRecord WaitFinished(RunService& service, const std::string& id, double timeout_s = 60) {
-  RunRecord last;
-  WaitFor([&] {
-    auto r = service.Get(id);
-    if (r.ok()) last = *r;
-    return r.ok() && IsFinished(r->status);
-  }, timeout_s);
-  return last;
 }
 
 bool WaitRunningAt(RunService& service, const std::string& id, double t) {

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "domain_test_support.h"
+#include "run_service_test_support.h"
 #include "server/jobs/run_json_cache.h"
 #include "server/jobs/run_service.h"
 
@@ -31,14 +32,7 @@ std::string CacheFreshText(RunStore& store, const std::string& id) {
 }
 
 std::string CacheFinishedRun(RunService& service, const rollout::api::RunRequest& request) {
-  auto run = service.Submit(request);
-  REQUIRE(run.ok());
-  const std::string id = run->id;
-  REQUIRE(WaitFor([&] {
-    auto r = service.Get(id);
-    return r.ok() && IsFinished(r->status);
-  }, 60));
-  return id;
+  return rollout::test::SubmitAndWaitFinished(service, request);
 }
 
 std::string CacheStatusIn(const std::string& text) { return Json::parse(text).at("status"); }

@@ -9,6 +9,7 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 
 #include "domain_test_support.h"
+#include "run_service_test_support.h"
 #include "server/jobs/run_service.h"
 
 namespace {
@@ -27,13 +28,7 @@ std::vector<std::int64_t> StoredChunkSizes(const std::string& db_path) {
 }
 
 std::string SinkRunToEnd(RunService& service, const rollout::api::RunRequest& request) {
-  auto run = service.Submit(request);
-  REQUIRE(run.ok());
-  const std::string id = run->id;
-  REQUIRE(WaitFor([&] {
-    auto r = service.Get(id);
-    return r.ok() && IsFinished(r->status);
-  }, 60));
+  const std::string id = rollout::test::SubmitAndWaitFinished(service, request);
   REQUIRE(service.Get(id)->status == RunStatus::kSucceeded);
   return id;
 }

@@ -1,0 +1,34 @@
+#pragma once
+// Waiting on a RunService in tests: shared by the jobs, cache and sink tests.
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "domain_test_support.h"
+#include "server/jobs/run_service.h"
+
+namespace rollout::test {
+
+// The run's last record seen within `timeout_s`: finished (IsFinished) unless the wait timed out.
+inline server::RunRecord WaitFinished(server::RunService& service, const std::string& id,
+                                      double timeout_s = 60) {
+  server::RunRecord last;
+  WaitFor([&] {
+    auto r = service.Get(id);
+    if (r.ok()) last = *r;
+    return r.ok() && server::IsFinished(r->status);
+  }, timeout_s);
+  return last;
+}
+
+// Submits `request` and waits for the run to finish; REQUIREs both.
+inline std::string SubmitAndWaitFinished(server::RunService& service,
+                                         const api::RunRequest& request) {
+  auto run = service.Submit(request);
+  REQUIRE(run.ok());
+  const std::string id = run->id;
+  REQUIRE(server::IsFinished(WaitFinished(service, id).status));
+  return id;
+}
+
+}  // namespace rollout::test
