@@ -13,7 +13,7 @@ RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
       build-essential cmake pkg-config git ca-certificates \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev \
-      libsqlite3-dev libsqlitecpp-dev sqlite3 \
+      libsqlite3-dev libsqlitecpp-dev sqlite3 zlib1g-dev \
       catch2 libspdlog-dev libcli11-dev libbenchmark-dev \
       chromium curl python3 python3-websockets \
       nodejs npm \
@@ -21,10 +21,12 @@ RUN apt-get update -qq \
 
 WORKDIR /src
 COPY . /src
-RUN rm -rf build web/node_modules tests/e2e/node_modules
+RUN rm -rf build web/node_modules tests/e2e/node_modules tests/interop/node_modules
 # The viewer's libraries (uPlot, three.js) are served from web/node_modules: without them the page
 # at / cannot load its modules.
 RUN cd web && npm ci --no-audit --no-fund --loglevel=error
+# The interop tests read the MCAP and Arrow exports with the ecosystem's npm readers.
+RUN cd tests/interop && npm ci --no-audit --no-fund --loglevel=error
 
 # Build (warnings are errors), then the C++ suite. The viewer's headless-browser tests need
 # network access for npm; they run in CI (scripts/test.sh), not here.

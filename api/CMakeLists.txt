@@ -1,7 +1,9 @@
-# rollout_api: the wire contract's C++ side (JSON codec of scenarios, params, summaries, runs).
+# rollout_api: the wire contract's C++ side (JSON codec of scenarios, params, summaries, runs;
+# the MCAP and Arrow IPC encoders of samples, which use zlib's crc32).
+find_package(ZLIB REQUIRED)
 file(GLOB ROLLOUT_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(rollout_api STATIC ${ROLLOUT_API_SOURCES})
 target_include_directories(rollout_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rollout_api PUBLIC rollout_core nlohmann_json::nlohmann_json)
+target_link_libraries(rollout_api PUBLIC rollout_core nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(rollout_api PUBLIC ROLLOUT_API_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 rollout_target_defaults(rollout_api)

@@ -8,7 +8,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PACKAGES=(
   build-essential cmake pkg-config git ca-certificates
   libeigen3-dev libboost1.81-dev nlohmann-json3-dev
-  libsqlite3-dev libsqlitecpp-dev sqlite3
+  libsqlite3-dev libsqlitecpp-dev sqlite3 zlib1g-dev
   catch2 libspdlog-dev libcli11-dev libbenchmark-dev
   chromium curl python3 python3-websockets
 )
@@ -32,4 +32,8 @@ fi
 # The viewer's libraries (plain ES modules served from web/node_modules).
 if [ -f "$here/web/package.json" ] && [ ! -d "$here/web/node_modules" ] ; then
   (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
+fi
+# The interop tests' readers from npm (@mcap/core, apache-arrow, @seriousme/openapi-schema-validator).
+if [ -f "$here/tests/interop/package.json" ] && [ ! -d "$here/tests/interop/node_modules" ] ; then
+  (cd "$here/tests/interop" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
 fi

@@ -49,6 +49,7 @@ if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
 endif()
 add_test(NAME "packaging: the Dockerfile installs every package of scripts/setup.sh"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/docker_packages.sh)
+add_subdirectory(interop)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
   add_subdirectory(e2e)
 endif()

@@ -1,15 +1,21 @@
 // rollout: run the built-in scenarios from the command line (API.md, Processes).
 //   rollout list
-//   rollout run SCENARIO [--set NAME=VALUE]... [--csv FILE] [--json]
+//   rollout run SCENARIO [--set NAME=VALUE]... [--csv FILE] [--mcap FILE] [--arrow FILE] [--json]
 #include <CLI/CLI.hpp>
 
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <optional>
+#include <tuple>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "rollout/api/arrow_stream_writer.h"
 #include "rollout/api/codec.h"
+#include "rollout/api/mcap_writer.h"
 #include "rollout/core/scenario.h"
 #include "rollout/core/simulate.h"
 
@@ -17,21 +23,47 @@ namespace {
 
 using rollout::core::ParamValue;
 
-// Streams samples to a CSV file as they come (header: channel names, first column t).
-class CsvSink : public rollout::core::Sink {
+struct OutputFiles {
+  std::ofstream csv, mcap, arrow;  // each open only if asked for
+};
+
+// Streams samples to the requested files as they come: CSV (header: channel names, first column
+// t), MCAP and Arrow IPC stream (rollout/api/mcap_writer.h, arrow_stream_writer.h; their bytes
+// are written out every 64 KiB so memory stays flat however long the run).
+class FileSink : public rollout::core::Sink {
  public:
-  explicit CsvSink(std::ostream* out) : out_(out) {}
+  FileSink(OutputFiles* files, std::vector<std::pair<std::string, std::string>> metadata,
+           std::string topic)
+      : files_(files), metadata_(std::move(metadata)), topic_(std::move(topic)) {}
   void OnStart(const rollout::core::RunLayout& layout) override {
-    if (out_) rollout::api::WriteCsvHeader(*out_, layout.channels);
+    if (files_->csv.is_open()) rollout::api::WriteCsvHeader(files_->csv, layout.channels);
+    if (files_->mcap.is_open()) {
+      rollout::api::McapOptions options;
+      options.topic = topic_;
+      options.metadata = metadata_;
+      mcap_.emplace(layout.channels, options);
+      mcap_->Begin(mcap_bytes_);
+    }
+    if (files_->arrow.is_open()) {
+      arrow_.emplace(layout.channels, rollout::api::ArrowOptions{metadata_, 65536});
+      arrow_->Begin(arrow_bytes_);
+    }
   }
   void OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) override {
-    if (out_) rollout::api::WriteCsvRow(*out_, row.data(), static_cast<size_t>(row.size()));
+    const auto n = static_cast<size_t>(row.size());
+    if (files_->csv.is_open()) rollout::api::WriteCsvRow(files_->csv, row.data(), n);
+    if (mcap_) mcap_->AddRows(row.data(), 1, mcap_bytes_);
+    if (arrow_) arrow_->AddRows(row.data(), 1, arrow_bytes_);
+    Drain(64 * 1024);
     ++rows;
   }
   void OnEvent(const rollout::core::Event& e) override { events.push_back(e); }
   void OnFinish(const rollout::core::SimStatus& s, const rollout::core::Summary& sum) override {
     status = s;
     summary = sum;
+    if (mcap_) mcap_->Finish(mcap_bytes_);
+    if (arrow_) arrow_->Finish(arrow_bytes_);
+    Drain(0);
   }
   long rows = 0;
   std::vector<rollout::core::Event> events;
@@ -39,7 +71,22 @@ class CsvSink : public rollout::core::Sink {
   rollout::core::Summary summary;
 
  private:
-  std::ostream* out_;
+  void Drain(size_t threshold) {
+    if (mcap_bytes_.size() > threshold) {
+      files_->mcap.write(mcap_bytes_.data(), static_cast<std::streamsize>(mcap_bytes_.size()));
+      mcap_bytes_.clear();
+    }
+    if (arrow_bytes_.size() > threshold) {
+      files_->arrow.write(arrow_bytes_.data(), static_cast<std::streamsize>(arrow_bytes_.size()));
+      arrow_bytes_.clear();
+    }
+  }
+  OutputFiles* files_;
+  std::vector<std::pair<std::string, std::string>> metadata_;
+  std::string topic_;
+  std::optional<rollout::api::McapWriter> mcap_;
+  std::optional<rollout::api::ArrowStreamWriter> arrow_;
+  std::string mcap_bytes_, arrow_bytes_;
 };
 
 int List() {
@@ -56,8 +103,12 @@ int Fail(const std::string& message) {
   return 2;
 }
 
-int Run(const std::string& id, const std::vector<std::string>& sets, const std::string& csv,
-        bool json) {
+struct RunOutputs {
+  std::string csv, mcap, arrow;
+  bool json = false;
+};
+
+int Run(const std::string& id, const std::vector<std::string>& sets, const RunOutputs& outputs) {
   const rollout::core::Scenario* scenario = rollout::core::FindScenario(id);
   if (scenario == nullptr) {
     return Fail("unknown scenario '" + id + "' (see `rollout list`)");
@@ -90,16 +141,30 @@ int Run(const std::string& id, const std::vector<std::string>& sets, const std::
     }
     return Fail(msg);
   }
-  std::ofstream file;
-  if (!csv.empty()) {
-    file.open(csv);
-    if (!file) return Fail("cannot write '" + csv + "'");
-    file.precision(17);
+  OutputFiles files;
+  for (auto [path, file, mode] :
+       {std::tuple{&outputs.csv, &files.csv, std::ios::out},
+        std::tuple{&outputs.mcap, &files.mcap, std::ios::out | std::ios::binary},
+        std::tuple{&outputs.arrow, &files.arrow, std::ios::out | std::ios::binary}}) {
+    if (path->empty()) continue;
+    file->open(*path, mode);
+    if (!*file) return Fail("cannot write '" + *path + "'");
   }
-  CsvSink sink(csv.empty() ? nullptr : &file);
+  const std::vector<std::pair<std::string, std::string>> metadata = {
+      {"rollout_version", ROLLOUT_VERSION},
+      {"scenario", id},
+      {"seed", std::to_string(model->seed)},
+      {"params", rollout::api::ToJson(resolved).dump(-1, ' ', false,
+                                                     rollout::api::Json::error_handler_t::replace)}};
+  FileSink sink(&files, metadata, "/rollout/" + id);
   rollout::core::CancelToken token;
   const auto status = rollout::core::Simulate(*model, sink, &token);
-  if (json) {
+  for (auto* file : {&files.csv, &files.mcap, &files.arrow}) {
+    if (!file->is_open()) continue;
+    file->close();
+    if (!*file) return Fail("writing an output file failed (disk full?)");
+  }
+  if (outputs.json) {
     rollout::api::Json events = rollout::api::Json::array();
     for (const auto& e : sink.events) events.push_back(rollout::api::ToJson(e));
     rollout::api::Json out = {{"scenario", id},
@@ -125,14 +190,18 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   auto* list = app.add_subcommand("list", "list the scenarios with their titles");
   auto* run = app.add_subcommand("run", "run one scenario");
-  std::string id, csv;
+  std::string id;
   std::vector<std::string> sets;
-  bool json = false;
+  RunOutputs outputs;
   run->add_option("scenario", id, "scenario id (see `rollout list`)")->required();
   run->add_option("--set", sets, "override a parameter: NAME=VALUE (repeatable)");
-  run->add_option("--csv", csv, "write every sample to this CSV file");
-  run->add_flag("--json", json, "print the run's summary as one JSON object on stdout");
+  run->add_option("--csv", outputs.csv, "write every sample to this CSV file");
+  run->add_option("--mcap", outputs.mcap,
+                  "write every sample to this MCAP file (one JSON message per row; Foxglove opens it)");
+  run->add_option("--arrow", outputs.arrow,
+                  "write every sample to this Arrow IPC stream file (pandas, polars, pyarrow)");
+  run->add_flag("--json", outputs.json, "print the run's summary as one JSON object on stdout");
   CLI11_PARSE(app, argc, argv);
   if (*list) return List();
-  return Run(id, sets, csv, json);
+  return Run(id, sets, outputs);
 }
