@@ -80,7 +80,8 @@ test('--token: submitting asks for the token in a keyboard dialog, a wrong one i
 });
 
 test('--token: a tab without the token asks when a live command is refused, reopens the stream and the command takes effect; delete then needs no prompt', async () => {
-  const created = await api('/api/runs', { method: 'POST', token: TOKEN, body: { scenario: SCENARIO, mode: 'live', speed: 0.25, label: 'token-tab' } });
+  const created = await api('/api/runs', { method: 'POST', token: TOKEN, body: { scenario: SCENARIO, mode: 'live', speed: 0.25, label: 'token-tab', params: { t_f: 5 } } });
+  // (t_f = 5 s: 24 s of wall time, so the run is still going when a loaded machine has opened the page)
   assert.equal(created.status, 202);
   const id = created.body.id;
   const { page, errors } = await openPage(`/#/runs/${encodeURIComponent(id)}`);

@@ -1,6 +1,7 @@
 // The viewer end to end: the real rollout-server (ROLLOUT_SERVER=path, started by run.sh) and
 // headless Chromium. Each test drives the UI the way a person would and checks what the page
-// shows against what the server stored.
+// shows against what the server stored. Each test makes the runs it needs (none reads what an
+// earlier test left), and a scenario a test names that the server lacks fails it.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { startServer, launchBrowser, newPage, screenshot, until } from './harness.mjs';
@@ -8,8 +9,6 @@ import { startServer, launchBrowser, newPage, screenshot, until } from './harnes
 let server;
 let browser;
 let scenarios = [];
-const finished = {};   // system -> run id of a finished batch run
-const allErrors = [];
 
 async function api(path, init) {
   const res = await fetch(server.base + path, init && init.body ? { ...init, headers: { 'Content-Type': 'application/json' } } : init);
@@ -35,7 +34,17 @@ function scenarioFor(system, preferred = []) {
     const s = scenarios.find((x) => x.id === id);
     if (s) return s;
   }
-  return scenarios.find((s) => s.system === system) || null;
+  const s = scenarios.find((x) => x.system === system);
+  assert.ok(s, `the server has a ${system} scenario (${preferred.join(', ')})`);
+  return s;
+}
+
+// A finished batch run of the scenario (submitted through the API, not the form).
+async function storedRun(scenario, params = undefined, label = 'e2e-stored') {
+  const run = await post({ scenario, label, ...(params ? { params } : {}) });
+  const done = await waitRun(run.id);
+  assert.equal(done.status, 'succeeded', `run ${run.id} of ${scenario}`);
+  return run.id;
 }
 
 async function openPage(path) {
@@ -46,7 +55,6 @@ async function openPage(path) {
 }
 
 async function closePage(p) {
-  allErrors.push(...p.errors);
   assert.deepEqual(p.errors, [], 'no console errors or uncaught exceptions');
   await p.page.close();
 }
@@ -124,9 +132,8 @@ after(async () => {
 });
 
 for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['arm', ['arm3.no_subtask']], ['unicycle', ['unicycle.straight']]]) {
-  test(`${system}: a run submitted from the form streams frames, animates, plots and ends with its summary`, async (t) => {
+  test(`${system}: a run submitted from the form streams frames, animates, plots and ends with its summary`, async () => {
     const sc = scenarioFor(system, preferred);
-    if (!sc) return t.skip(`the server has no ${system} scenario`);
     const p = await openPage(`/#/new?scenario=${encodeURIComponent(sc.id)}`);
     const { page } = p;
     await page.waitForSelector(`.param-row`);
@@ -177,15 +184,14 @@ for (const [system, preferred] of [['ball_plate', ['ball_plate.position']], ['ar
       await until(async () => !(await seen(page, '.ball-canvas')).equals(atEnd), { timeout: 3000, message: 'the 3-D ball moved with the slider' });
       await page.keyboard.press('End');
     }
-    finished[system] = id;
     await screenshot(page, `run-${system}`);
     await closePage(p);
   });
 }
 
-test('a validation error from the server appears next to the offending field', async (t) => {
+test('a validation error from the server appears next to the offending field', async () => {
   const sc = scenarios.find((s) => s.params.some((p) => (p.type === 'number') && p.min !== null && p.min !== undefined));
-  if (!sc) return t.skip('no scenario with a bounded number');
+  assert.ok(sc, 'a scenario with a bounded number parameter');
   const spec = sc.params.find((p) => p.type === 'number' && p.min !== null && p.min !== undefined);
   const p = await openPage(`/#/new?scenario=${encodeURIComponent(sc.id)}`);
   const { page } = p;
@@ -210,9 +216,8 @@ test('a validation error from the server appears next to the offending field', a
   await closePage(p);
 });
 
-test('live run: pause holds the simulation, resume continues, a disturbance sets x = 8 m', async (t) => {
+test('live run: pause holds the simulation, resume continues, a disturbance sets x = 8 m', async () => {
   const sc = scenarioFor('unicycle', ['unicycle.straight', 'unicycle.tbg_shape']);
-  if (!sc) return t.skip('no unicycle scenario');
   const p = await openPage(`/#/new?scenario=${encodeURIComponent(sc.id)}`);
   const { page } = p;
   await page.waitForSelector('.param-row');
@@ -255,13 +260,79 @@ test('live run: pause holds the simulation, resume continues, a disturbance sets
   const events = (await api(`/api/runs/${id}/events`)).body;
   const list = Array.isArray(events) ? events : events.events;
   assert.ok(list.some((e) => e.type === 'disturbance'), 'disturbance event stored');
-  finished.live = id;
   await closePage(p);
 });
 
-test('replay of a stored run moves the animation with the slider and plays', async (t) => {
-  const id = finished.ball_plate || finished.arm || finished.unicycle;
-  if (!id) return t.skip('no finished run');
+// What each plot last drew (data-t-last, the newest time in its data) and its x range.
+const plotState = (page) => page.$$eval('.plot', (list) => list.map((f) => ({ group: f.dataset.group, tLast: f.dataset.tLast, xMin: f.dataset.xMin, xMax: f.dataset.xMax, points: f.dataset.points })));
+
+test('a paused live run plots every row it received, to the time the values table shows', async () => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  const run = await post({ scenario: sc.id, mode: 'live', speed: 1, label: 'e2e-paused', params: { t_f: 10, output_dt: 0.02 } });
+  const p = await openPage(`/#/runs/${encodeURIComponent(run.id)}`);
+  const { page } = p;
+  await page.waitForSelector('.live-controls:not([hidden]) [data-action=pause]');
+  const count = async () => Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+  await until(async () => (await count()) > 20, { message: 'frames arrive' });
+  await page.click('[data-action=pause]');
+  await page.waitForSelector('[data-action=resume]');
+  // the frames in flight when the pause arrived have landed once the count holds for a while
+  let held = -1;
+  await until(async () => { const n = await count(); const same = n === held; held = n; return same; }, { interval: 500, message: 'sample count holds' });
+  const tLast = await page.getAttribute('.page[data-samples]', 'data-t-last');
+  assert.ok(Number(tLast) > 0, `paused at t = ${tLast}`);
+  // every plot reaches the last row (within one plot refresh and one redraw frame), and the values
+  // table shows that row's t
+  await until(async () => (await plotState(page)).every((s) => s.tLast === tLast), { timeout: 3000, message: `every plot drawn to t = ${tLast}: ${JSON.stringify(await plotState(page))}` });
+  const tCell = await page.textContent('.values-table tr[data-channel=t] td');
+  assert.equal(Number(tCell), Number(Number(tLast).toPrecision(6)), 'values table at the last row');
+  await screenshot(page, 'live-paused-plotted');
+  await page.click('[data-action=cancel]');
+  await waitRun(run.id, ['cancelled', 'succeeded']);
+  await closePage(p);
+});
+
+test('a plot zoomed during a live run keeps its range across refreshes; a double click follows the data again', async () => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  const run = await post({ scenario: sc.id, mode: 'live', speed: 1, label: 'e2e-zoom', params: { t_f: 30, output_dt: 0.01 } });
+  const p = await openPage(`/#/runs/${encodeURIComponent(run.id)}`);
+  const { page } = p;
+  await page.waitForSelector('.live-controls:not([hidden])');
+  const count = async () => Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+  await until(async () => (await count()) > 200, { message: 'a few hundred samples' });
+  const plot = page.locator('.plot').first();
+  const group = await plot.getAttribute('data-group');
+  await plot.scrollIntoViewIfNeeded();
+  const over = await plot.locator('.u-over').boundingBox();
+  // drag across the middle of the plotted part: uPlot zooms x to the selection
+  await page.mouse.move(over.x + over.width * 0.3, over.y + over.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(over.x + over.width * 0.5, over.y + over.height / 2, { steps: 5 });
+  await page.mouse.up();
+  const zoomed = (await plotState(page)).find((s) => s.group === group);
+  assert.ok(Number(zoomed.xMax) < Number(zoomed.tLast), `zoomed inside the data: ${JSON.stringify(zoomed)}`);
+  // several live refreshes later (new rows plotted), the range is the same
+  await until(async () => {
+    const s = (await plotState(page)).find((x) => x.group === group);
+    return Number(s.tLast) > Number(zoomed.tLast) + 1;
+  }, { timeout: 15000, message: 'the zoomed plot refreshed with a second of new rows' });
+  const after = (await plotState(page)).find((s) => s.group === group);
+  assert.equal(after.xMin, zoomed.xMin, 'x min kept');
+  assert.equal(after.xMax, zoomed.xMax, 'x max kept');
+  await screenshot(page, 'live-zoomed');
+  // a double click resets the zoom, and the plot follows the live data again
+  await plot.locator('.u-over').dblclick();
+  await until(async () => {
+    const s = (await plotState(page)).find((x) => x.group === group);
+    return Number(s.xMax) === Number(s.tLast) && Number(s.tLast) > Number(after.tLast);
+  }, { timeout: 15000, message: 'the unzoomed plot follows the data' });
+  await page.click('[data-action=cancel]');
+  await waitRun(run.id, ['cancelled', 'succeeded']);
+  await closePage(p);
+});
+
+test('replay of a stored run moves the animation with the slider and plays', async () => {
+  const id = await storedRun(scenarioFor('ball_plate', ['ball_plate.position']).id);
   const p = await openPage(`/#/runs/${encodeURIComponent(id)}`);
   const { page } = p;
   await page.waitForSelector('[data-testid=summary][data-ready=true]');
@@ -335,9 +406,8 @@ test('history filters by label and status, pages with a cursor, updates live, de
   await closePage(p);
 });
 
-test('compare overlays two runs on the same plots and paths (the TBG unicycle against Canudas de Wit)', async (t) => {
+test('compare overlays two runs on the same plots and paths (the TBG unicycle against Canudas de Wit)', async () => {
   const sc = scenarioFor('unicycle', ['unicycle.tbg_shape', 'unicycle.straight']);
-  if (!sc) return t.skip('no unicycle scenario');
   // the paper's comparison when the server has it, else the same law with half the t_f
   const cdw = scenarios.find((x) => x.id === 'unicycle.canudas_de_wit');
   const tf = sc.params.find((x) => x.name === 't_f');
@@ -379,9 +449,9 @@ test('compare overlays two runs on the same plots and paths (the TBG unicycle ag
   await closePage(p);
 });
 
-test('a 30 s run at 1 kHz: the page holds every sample, the CSV has every row, each plot draws at most two points per pixel column', async (t) => {
+test('a 30 s run at 1 kHz: the page holds every sample, the CSV has every row, each plot draws at most two points per pixel column', async () => {
   const sc = scenarioFor('unicycle', ['unicycle.straight']);
-  if (!sc || !sc.params.some((x) => x.name === 'output_dt')) return t.skip('no unicycle scenario with output_dt');
+  assert.ok(sc.params.some((x) => x.name === 'output_dt'), `${sc.id} has an output_dt parameter`);
   const run = await post({ scenario: sc.id, label: 'e2e-1khz', params: { duration: 30, output_dt: 0.001 } });
   await waitRun(run.id);
   const p = await openPage(`/#/runs/${encodeURIComponent(run.id)}`);
@@ -403,9 +473,10 @@ test('a 30 s run at 1 kHz: the page holds every sample, the CSV has every row, e
   await closePage(p);
 });
 
-test('phone-sized layout has no horizontal overflow on the run page', async (t) => {
-  const id = finished.arm || finished.unicycle || finished.ball_plate;
-  if (!id) return t.skip('no finished run');
+test('phone-sized layout has no horizontal overflow on the run page', async () => {
+  const uni = scenarioFor('unicycle', ['unicycle.straight']).id;
+  const id = await storedRun(scenarioFor('arm', ['arm3.no_subtask']).id);
+  const ids = [await storedRun(uni, undefined, 'e2e-phone-a'), await storedRun(uni, { t_f: 5 }, 'e2e-phone-b')];
   const { page, errors } = await newPage(browser.context);
   await page.setViewportSize({ width: 390, height: 844 });
   await page.goto(`${server.base}/#/runs/${encodeURIComponent(id)}`);
@@ -423,17 +494,10 @@ test('phone-sized layout has no horizontal overflow on the run page', async (t) 
   await page.waitForSelector('[data-testid=runs-table]');
   assert.ok(await wide() <= 1, 'history fits (the table scrolls inside its card)');
   await screenshot(page, 'phone-history');
-  const ids = [finished.unicycle, finished.live].filter(Boolean);
-  if (ids.length === 2) {
-    await page.goto(`${server.base}/#/compare?ids=${ids.join(',')}`);
-    await page.waitForSelector('.page[data-compared="2"]');
-    await page.waitForTimeout(200);
-    assert.ok(await wide() <= 1, 'compare fits');
-    await screenshot(page, 'phone-compare');
-  }
+  await page.goto(`${server.base}/#/compare?ids=${ids.join(',')}`);
+  await page.waitForSelector('.page[data-compared="2"]');
+  await page.waitForTimeout(200);
+  assert.ok(await wide() <= 1, 'compare fits');
+  await screenshot(page, 'phone-compare');
   await closePage({ page, errors });
-});
-
-test('no uncaught errors in any page', () => {
-  assert.deepEqual(allErrors, []);
 });

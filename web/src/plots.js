@@ -1,9 +1,10 @@
 // Time plots of any channels (uPlot), one per channel group, like the papers' figures: event
 // markers (reversal, coordinate change, disturbance, terminal hold, t_f), a replay cursor, and
-// several runs overlaid for comparison. Data are min/max-decimated to about two points per pixel
-// column; the stored samples are never thinned.
+// several runs overlaid for comparison. Data are min/max-decimated over fixed time buckets to at
+// most two points per pixel column, incrementally: a live refresh reads only the rows that arrived
+// since the last one (decimate.js, TimeBucketDecimator). The stored samples are never thinned.
 import uPlot from 'uplot';
-import { decimateMinMax } from './decimate.js';
+import { TimeBucketDecimator } from './decimate.js';
 import { eventStyle } from './channels.js';
 
 export const PALETTE = ['#1c7ed6', '#e8590c', '#2f9e44', '#ae3ec9', '#f59f00', '#0c8599', '#d6336c', '#5c940d', '#495057', '#3b5bdb'];
@@ -82,7 +83,20 @@ function yRange(u, min, max) {
   return uPlot.rangeNum(min, max, 0.1, true);
 }
 
-// A grid of plots. sources: [{store, label}] (one for a run, several to compare).
+// The finest bucket width for a source: its time span (to the expected end of a live run, tEnd,
+// when known) in maxBuckets - 1.5 buckets, so the last row's bucket number, floor(span / w) =
+// maxBuckets - 2 even after rounding, leaves one bucket spare and no merge is needed at the end.
+// null while there is no span yet (fewer than two distinct times): the rows are drawn as they are.
+function bucketWidth(store, tEnd, maxBuckets) {
+  if (store.length < 1) return null;
+  const t0 = store.t[0];
+  const end = Math.max(Number.isFinite(tEnd) ? tEnd : -Infinity, store.tEnd);
+  const span = end - t0;
+  return span > 0 ? span / (maxBuckets - 1.5) : null;
+}
+
+// A grid of plots. sources: [{store, label, tEnd?}] (one for a run, several to compare); tEnd is
+// the time a live run is expected to reach.
 export class PlotGrid {
   constructor(container, { height = 190 } = {}) {
     this.container = container;
@@ -206,31 +220,55 @@ export class PlotGrid {
         cursor: { drag: { x: true, y: false } },
         plugins: [markersPlugin(() => ({ events: this.events, cursorT: this.cursorT }))],
       };
-      const data = this.data(names, width);
-      box.dataset.points = String(data[0].length);  // drawn per series, after decimation
-      const u = new uPlot(opts, data, box);
-      this.plots.set(g.id, { u, names, box });
+      // the x range shown, for the zoom-keeping test (uPlot zooms on a drag, resets on a double click)
+      opts.hooks = { setScale: [(u, key) => { if (key === 'x') Object.assign(box.dataset, { xMin: String(u.scales.x.min), xMax: String(u.scales.x.max) }); }] };
+      const p = { names, box, decimators: this.sources.map(() => null), maxBuckets: Math.max(100, Math.round(width)) };
+      const data = this.data(p);
+      this.describe(p, data);
+      p.u = new uPlot(opts, data, box);
+      this.plots.set(g.id, p);
     }
   }
 
-  // uPlot data for one group: decimated per source, then joined on t for overlays.
-  data(names, width) {
-    const maxPts = Math.max(200, Math.round(width * 2));
-    const tables = this.sources.map((src) => {
-      const cols = [src.store.t, ...names.filter((n) => src.store.has(n)).map((n) => src.store.column(n))];
-      return decimateMinMax(cols, maxPts);
+  // uPlot data for one plot: decimated per source (each source's decimator reads only the rows
+  // added since the last call), then joined on t for overlays.
+  data(p) {
+    const tables = this.sources.map((src, si) => {
+      const cols = [src.store.t, ...p.names.filter((n) => src.store.has(n)).map((n) => src.store.column(n))];
+      if (!p.decimators[si]) {
+        const w = bucketWidth(src.store, src.tEnd, p.maxBuckets);
+        if (w === null) return cols.map((c) => Array.from(c, (v) => (Number.isFinite(v) ? v : null)));
+        p.decimators[si] = new TimeBucketDecimator(cols.length - 1, { width: w, maxBuckets: p.maxBuckets });
+      }
+      p.decimators[si].update(cols);
+      return p.decimators[si].output(cols);
     });
     if (tables.length === 1) return tables[0];
     return uPlot.join(tables);
   }
 
-  // New samples arrived (live): refresh every plot's data.
+  // What a test reads off a plot: points drawn per series and the last time plotted.
+  describe(p, data) {
+    const x = data[0];
+    p.range = x.length ? [x[0], x[x.length - 1]] : null;
+    p.box.dataset.points = String(x.length);
+    p.box.dataset.tLast = x.length ? String(x[x.length - 1]) : '';
+  }
+
+  // New samples arrived (live): refresh every plot's data. A plot the person zoomed into (its x
+  // range inside the data's) keeps that range; the y axis still fits the rows in it.
   refresh() {
-    const width = this.width();
     for (const p of this.plots.values()) {
-      const data = this.data(p.names, width);
-      p.box.dataset.points = String(data[0].length);
-      p.u.setData(data);
+      const { min, max } = p.u.scales.x;
+      const zoomed = p.range && min !== null && max !== null && (min > p.range[0] || max < p.range[1]);
+      const data = this.data(p);
+      this.describe(p, data);
+      if (zoomed) {
+        p.u.setData(data, false);
+        p.u.setScale('x', { min, max });
+      } else {
+        p.u.setData(data);
+      }
     }
   }
 
