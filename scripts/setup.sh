@@ -29,8 +29,9 @@ if [ "${#missing[@]}" -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The viewer's libraries (plain ES modules served from web/node_modules).
-if [ -f "$here/web/package.json" ] && [ ! -d "$here/web/node_modules" ] ; then
+# The viewer's libraries (plain ES modules served from web/node_modules), when any that
+# web/package.json lists is missing.
+if [ -f "$here/web/package.json" ] && ! (cd "$here/web" && npm ls --depth=0 >/dev/null 2>&1) ; then
   (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
 fi
 # The interop tests' readers from npm (@mcap/core, apache-arrow, @seriousme/openapi-schema-validator).

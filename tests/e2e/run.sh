@@ -12,7 +12,7 @@ npm_install() {
   (cd "$1" && { npm ci --no-audit --no-fund --loglevel=error || npm install --no-audit --no-fund --loglevel=error; })
 }
 [ -d "$here/node_modules/playwright-core" ] || npm_install "$here"
-[ -d "$root/web/node_modules/uplot" ] && [ -d "$root/web/node_modules/three" ] || npm_install "$root/web"
+[ -d "$root/web/node_modules/uplot" ] && [ -d "$root/web/node_modules/three" ] && [ -d "$root/web/node_modules/apache-arrow" ] || npm_install "$root/web"
 
 export ROLLOUT_SERVER="$server"
 export ROLLOUT_E2E_ARTIFACTS="${ROLLOUT_E2E_ARTIFACTS:-$root/build/e2e-artifacts}"

@@ -331,6 +331,38 @@ test('a plot zoomed during a live run keeps its range across refreshes; a double
   await closePage(p);
 });
 
+test('the browser reads a stored run from Arrow IPC bytes through apache-arrow as plain ES modules (no bundler)', async () => {
+  // the stored samples as the server's Arrow writer lays them out: one non-nullable float64 field
+  // per channel with unit and description metadata, written here by apache-arrow in node
+  const A = await import('../../web/node_modules/apache-arrow/Arrow.node.mjs');
+  const id = await storedRun(scenarioFor('unicycle', ['unicycle.straight']).id);
+  const doc = (await api(`/api/runs/${id}/samples?format=json`)).body;
+  const schema = new A.Schema(doc.channels.map((c) => new A.Field(c.name, new A.Float64(), false, new Map([['unit', c.unit || ''], ['description', c.description || '']]))));
+  const n = doc.rows.length;
+  const cols = doc.channels.map((_, k) => Float64Array.from(doc.rows, (r) => (r[k] === null ? NaN : r[k])));
+  const children = schema.fields.map((f, k) => A.makeData({ type: f.type, length: n, nullCount: 0, data: cols[k] }));
+  const batch = new A.RecordBatch(schema, A.makeData({ type: new A.Struct(schema.fields), length: n, nullCount: 0, children }));
+  const bytes = A.tableToIPC(new A.Table(schema, [batch]), 'stream');
+  const p = await openPage('/#/history');
+  const { page } = p;
+  await page.waitForSelector('[data-testid=runs-table]');
+  const got = await page.evaluate(async (b64) => {
+    const bin = Uint8Array.from(atob(b64), (ch) => ch.charCodeAt(0));
+    const { parseArrowSamples } = await import('/src/samples_load.js');
+    const store = await parseArrowSamples(bin);
+    return { length: store.length, channels: store.channels, sums: store.channels.map((_, k) => Array.from(store.column(k)).reduce((a, v) => a + v, 0)), last: store.channels.map((_, k) => store.column(k)[store.length - 1]) };
+  }, Buffer.from(bytes).toString('base64'));
+  assert.equal(got.length, n);
+  assert.deepEqual(got.channels.map((c) => [c.name, c.unit]), doc.channels.map((c) => [c.name, c.unit || '']));
+  assert.deepEqual(got.last, cols.map((c) => c[n - 1]));
+  assert.deepEqual(got.sums, cols.map((c) => c.reduce((a, v) => a + v, 0)));
+  // every module came from the server's web/node_modules: no request left 127.0.0.1
+  const scripts = await page.evaluate(() => performance.getEntriesByType('resource').map((e) => e.name).filter((u) => /apache-arrow|flatbuffers|tslib/.test(u)));
+  assert.ok(scripts.length > 10, `apache-arrow's modules loaded one by one: ${scripts.length}`);
+  assert.ok(scripts.every((u) => u.startsWith(server.base + '/node_modules/')), scripts.find((u) => !u.startsWith(server.base)));
+  await closePage(p);
+});
+
 test('replay of a stored run moves the animation with the slider and plays', async () => {
   const id = await storedRun(scenarioFor('ball_plate', ['ball_plate.position']).id);
   const p = await openPage(`/#/runs/${encodeURIComponent(id)}`);

@@ -2,6 +2,11 @@
 // problem+json errors (RFC 9457). No DOM; `fetch` is the platform's.
 import { SeriesStore } from './series.js';
 import { authHeaders, getToken, requestToken } from './token.js';
+import { ARROW_MEDIA_TYPE, parseArrowSamples } from './samples_load.js';
+
+// The form the viewer reads a stored run's samples in for its plots and replay (samples_load.js):
+// 'arrow' (the Arrow IPC stream) or 'json'.
+export const STORED_SAMPLES_FORMAT = 'json';
 
 export class ApiError extends Error {
   constructor(status, problem, fallback) {
@@ -106,20 +111,20 @@ export function isFinished(status) {
 
 // A 401 (the server runs with --token) asks for the token and repeats the request with it; a
 // refused token asks again, until the person declines (then the 401 is the caller's error).
-async function request(method, path, body) {
+async function request(method, path, body, { accept = 'application/json', read = readBody } = {}) {
   for (let attempt = 0; ; attempt++) {
     const sent = getToken();
-    const res = await send(method, path, body, sent);
+    const res = await send(method, path, body, sent, accept);
     if (res.status === 401 && attempt < 5) {
       const token = await requestToken({ rejected: !!sent });
       if (token) continue;
     }
-    return readBody(res);
+    return read(res);
   }
 }
 
-function send(method, path, body, token) {
-  const init = { method, headers: { Accept: 'application/json, application/problem+json', ...authHeaders(method, token) } };
+function send(method, path, body, token, accept) {
+  const init = { method, headers: { Accept: `${accept}, application/problem+json`, ...authHeaders(method, token) } };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -141,6 +146,17 @@ async function readBody(res) {
   return doc;
 }
 
+// A samples response in the form it says it has (Content-Type): Arrow bytes or JSON.
+async function readSamples(res) {
+  const type = res.headers.get('Content-Type') || '';
+  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return parseArrowSamples(await res.arrayBuffer());
+  return parseSamples(await readBody(res));
+}
+
+function samplesPath(id, format) {
+  return `/api/runs/${encodeURIComponent(id)}/samples?format=${format}`;
+}
+
 export const api = {
   health: () => request('GET', '/api/health'),
   scenarios: async () => {
@@ -151,7 +167,11 @@ export const api = {
   submitRun: (req) => request('POST', '/api/runs', req),
   listRuns: async (filters) => parseRunList(await request('GET', `/api/runs${buildQuery(filters)}`)),
   run: (id) => request('GET', `/api/runs/${encodeURIComponent(id)}`),
-  samples: async (id) => parseSamples(await request('GET', `/api/runs/${encodeURIComponent(id)}/samples?format=json`)),
+  samples: async (id) => parseSamples(await request('GET', samplesPath(id, 'json'))),
+  // A stored run's samples for plotting (STORED_SAMPLES_FORMAT), as a SeriesStore.
+  // The viewer benchmark compares the forms in one sitting by setting __rolloutSamplesFormat.
+  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT) => request('GET', samplesPath(id, format), undefined,
+    { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples }),
   events: async (id) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`)),
   cancelRun: (id) => request('POST', `/api/runs/${encodeURIComponent(id)}/cancel`),
   deleteRun: (id) => request('DELETE', `/api/runs/${encodeURIComponent(id)}`),

@@ -31,7 +31,7 @@ export class ComparePage {
 
   async load() {
     const runs = await Promise.all(this.ids.map((id) => api.run(id)));
-    const stores = await Promise.all(this.ids.map((id) => api.samples(id)));
+    const stores = await Promise.all(this.ids.map((id) => api.storedSamples(id)));
     const events = await Promise.all(this.ids.map((id) => api.events(id).catch(() => [])));
     this.runs = runs;
     const sources = runs.map((r, k) => ({ store: stores[k], label: r.label || r.id, color: PALETTE[k % PALETTE.length], run: r }));

@@ -64,7 +64,7 @@ export class RunPage {
   }
 
   async loadStored() {
-    const [store, events] = await Promise.all([api.samples(this.id), api.events(this.id).catch(() => [])]);
+    const [store, events] = await Promise.all([api.storedSamples(this.id), api.events(this.id).catch(() => [])]);
     if (this.destroyed) return;
     this.setupData(store);
     this.setEvents(events);

@@ -28,6 +28,22 @@ export class SeriesStore {
     return s;
   }
 
+  // Adopts Float64Arrays of equal length as the columns, without a copy (a decoded binary
+  // response: NaN already stands for a non-finite value). A later append copies them into growable
+  // arrays as it does for any store.
+  static fromFloat64Columns(channels, columns) {
+    const s = new SeriesStore(channels);
+    const n = columns.length ? columns[0].length : 0;
+    if (columns.length !== s.channels.length) throw new Error(`samples: ${columns.length} columns for ${s.channels.length} channels`);
+    columns.forEach((col, c) => {
+      if (!(col instanceof Float64Array) || col.length !== n) throw new Error(`samples: column ${s.channels[c].name} is not ${n} float64 values`);
+    });
+    s.data = columns;
+    s.length = n;
+    s.capacity = n;
+    return s;
+  }
+
   reserve(n) {
     if (n <= this.capacity) return;
     let cap = Math.max(1024, this.capacity);
