@@ -268,7 +268,7 @@ const plotState = (page) => page.$$eval('.plot', (list) => list.map((f) => ({ gr
 
 test('a paused live run plots every row it received, to the time the values table shows', async () => {
   const sc = scenarioFor('unicycle', ['unicycle.straight']);
-  const run = await post({ scenario: sc.id, mode: 'live', speed: 1, label: 'e2e-paused', params: { t_f: 10, output_dt: 0.02 } });
+  const run = await post({ scenario: sc.id, mode: 'live', speed: 1, label: 'e2e-paused', params: { t_f: 10, output_dt: 0.04 } });
   const p = await openPage(`/#/runs/${encodeURIComponent(run.id)}`);
   const { page } = p;
   await page.waitForSelector('.live-controls:not([hidden]) [data-action=pause]');
@@ -284,6 +284,9 @@ test('a paused live run plots every row it received, to the time the values tabl
   // every plot reaches the last row (within one plot refresh and one redraw frame), and the values
   // table shows that row's t
   await until(async () => (await plotState(page)).every((s) => s.tLast === tLast), { timeout: 3000, message: `every plot drawn to t = ${tLast}: ${JSON.stringify(await plotState(page))}` });
+  // at most 301 rows, fewer than a plot's buckets (one per pixel column): each row is its own point
+  const n = await count();
+  assert.deepEqual((await plotState(page)).map((s) => Number(s.points)).filter((k) => k !== n), [], `every plot draws all ${n} rows`);
   const tCell = await page.textContent('.values-table tr[data-channel=t] td');
   assert.equal(Number(tCell), Number(Number(tLast).toPrecision(6)), 'values table at the last row');
   await screenshot(page, 'live-paused-plotted');
@@ -294,16 +297,20 @@ test('a paused live run plots every row it received, to the time the values tabl
 
 test('a plot zoomed during a live run keeps its range across refreshes; a double click follows the data again', async () => {
   const sc = scenarioFor('unicycle', ['unicycle.straight']);
-  const run = await post({ scenario: sc.id, mode: 'live', speed: 1, label: 'e2e-zoom', params: { t_f: 30, output_dt: 0.01 } });
+  const run = await post({ scenario: sc.id, mode: 'live', speed: 1, label: 'e2e-zoom', params: { t_f: 30, output_dt: 0.002 } });
   const p = await openPage(`/#/runs/${encodeURIComponent(run.id)}`);
   const { page } = p;
   await page.waitForSelector('.live-controls:not([hidden])');
   const count = async () => Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
-  await until(async () => (await count()) > 200, { message: 'a few hundred samples' });
+  await until(async () => (await count()) > 2000, { message: 'two thousand samples' });
   const plot = page.locator('.plot').first();
   const group = await plot.getAttribute('data-group');
   await plot.scrollIntoViewIfNeeded();
   const over = await plot.locator('.u-over').boundingBox();
+  // a few seconds into a 36 s run the plot is still drawn at full resolution: at least one bucket
+  // (two points) per two pixel columns of what has arrived, not buckets sized for the whole run
+  const early = (await plotState(page)).find((s) => s.group === group);
+  assert.ok(Number(early.points) >= over.width, `points ${early.points} for ${over.width} px`);
   // drag across the middle of the plotted part: uPlot zooms x to the selection
   await page.mouse.move(over.x + over.width * 0.3, over.y + over.height / 2);
   await page.mouse.down();

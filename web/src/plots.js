@@ -83,20 +83,26 @@ function yRange(u, min, max) {
   return uPlot.rangeNum(min, max, 0.1, true);
 }
 
-// The finest bucket width for a source: its time span (to the expected end of a live run, tEnd,
-// when known) in maxBuckets - 1.5 buckets, so the last row's bucket number, floor(span / w) =
-// maxBuckets - 2 even after rounding, leaves one bucket spare and no merge is needed at the end.
-// null while there is no span yet (fewer than two distinct times): the rows are drawn as they are.
-function bucketWidth(store, tEnd, maxBuckets) {
+// The finest bucket width for a source. A stored run: its time span in maxBuckets - 1.5 buckets,
+// so the last row's bucket number, floor(span / w) = maxBuckets - 2 even after rounding, leaves
+// one bucket spare and no merge is needed. A growing (live) run: its sample spacing dt, so the
+// first rows are drawn one per bucket and the buckets double as the run goes on, keeping between
+// maxBuckets / 2 and maxBuckets of them over what has arrived (never a coarse start sized for the
+// whole run). null while there is no width yet: the rows are drawn as they are.
+function bucketWidth(store, dt, maxBuckets) {
   if (store.length < 1) return null;
-  const t0 = store.t[0];
-  const end = Math.max(Number.isFinite(tEnd) ? tEnd : -Infinity, store.tEnd);
-  const span = end - t0;
+  if (dt !== undefined && dt !== null) {
+    if (dt > 0 && Number.isFinite(dt)) return dt;
+    const n = store.length;
+    const spacing = n > 1 ? (store.t[n - 1] - store.t[0]) / (n - 1) : 0;
+    return spacing > 0 ? spacing : null;
+  }
+  const span = store.tEnd - store.t[0];
   return span > 0 ? span / (maxBuckets - 1.5) : null;
 }
 
-// A grid of plots. sources: [{store, label, tEnd?}] (one for a run, several to compare); tEnd is
-// the time a live run is expected to reach.
+// A grid of plots. sources: [{store, label, dt?}] (one for a run, several to compare); dt, the
+// sample spacing of a live run (0 when unknown), marks a source whose rows are still arriving.
 export class PlotGrid {
   constructor(container, { height = 190 } = {}) {
     this.container = container;
@@ -236,7 +242,7 @@ export class PlotGrid {
     const tables = this.sources.map((src, si) => {
       const cols = [src.store.t, ...p.names.filter((n) => src.store.has(n)).map((n) => src.store.column(n))];
       if (!p.decimators[si]) {
-        const w = bucketWidth(src.store, src.tEnd, p.maxBuckets);
+        const w = bucketWidth(src.store, src.dt, p.maxBuckets);
         if (w === null) return cols.map((c) => Array.from(c, (v) => (Number.isFinite(v) ? v : null)));
         p.decimators[si] = new TimeBucketDecimator(cols.length - 1, { width: w, maxBuckets: p.maxBuckets });
       }

@@ -76,12 +76,12 @@ export class RunPage {
     measure('rollout:open-stored', this.openedAt);
   }
 
-  // tEnd: the time a live run is expected to reach.
-  setupData(store, tEnd) {
+  // live: {dt} while the run's rows are still arriving (dt: the sample spacing).
+  setupData(store, live = null) {
     this.store = store;
     const system = systemOf(this.run);
     this.system.setData(system, this.run, store);
-    this.plots.setData(system, store, this.id, tEnd);
+    this.plots.setData(system, store, this.id, live);
     this.showCount();
   }
 
@@ -126,7 +126,7 @@ export class RunPage {
     switch (kind) {
       case 'meta':
         this.run = { ...this.run, ...st.run };
-        this.setupData(st.store, st.tEnd);
+        this.setupData(st.store, { dt: st.outputDt });
         this.controls.show(this.run, st.settable);
         this.renderHead();
         break;

@@ -16,10 +16,10 @@ export class PlotsPanel {
     this.lastRefresh = 0;
   }
 
-  // tEnd: the time a live run is expected to reach (the plots' time buckets are sized for it).
-  setData(system, store, label, tEnd) {
+  // live: {dt} for a run whose rows are still arriving (dt its sample spacing, 0 if unknown).
+  setData(system, store, label, live = null) {
     this.grid.setGroups(groupChannels(system, store.channels));
-    this.grid.setSources([{ store, label, tEnd }]);
+    this.grid.setSources([{ store, label, dt: live ? live.dt || 0 : undefined }]);
     this.stale = false;
   }
 
