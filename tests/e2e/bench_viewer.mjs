@@ -1,8 +1,9 @@
 // Viewer benchmark (not a test; BENCHMARKS.md, "Viewer"): a 30 s run at 1 kHz (30 001 samples)
 // in headless Chromium against the real server.
-//   node tests/e2e/bench_viewer.mjs PATH/TO/rollout-server [scenario]
+//   node tests/e2e/bench_viewer.mjs PATH/TO/rollout-server [scenario] [formats]
 // Prints, for the stored run: time to open it (route -> data fetched, plotted, drawn, two
-// animation frames later), the cost of one slider move (seek: animation + values + plot cursors),
+// animation frames later) with each samples form in `formats` (default "json,arrow": the JSON
+// document and the Arrow IPC stream, opened alternately, five times each), the cost of one slider move (seek: animation + values + plot cursors),
 // and the frame intervals while the replay plays at 1x; for a live run of the same length at
 // 10x: the per-frame cost of live updates (new frames appended, animation redrawn, and every
 // 250 ms the plots re-decimated), and the frame intervals meanwhile. Costs are the viewer's own
@@ -12,6 +13,7 @@ import { startServer, launchBrowser, until } from './harness.mjs';
 
 const binary = path.resolve(process.argv[2] || process.env.ROLLOUT_SERVER);
 const scenario = process.argv[3] || 'unicycle.straight';
+const formats = (process.argv[4] || 'json,arrow').split(',');
 const PARAMS = { duration: 30, output_dt: 0.001 };
 
 function stats(xs) {
@@ -44,6 +46,15 @@ function frameIntervals(page, ms) {
   }), ms);
 }
 
+async function arrowFromJson(doc) {
+  const A = await import('../../web/node_modules/apache-arrow/Arrow.node.mjs');
+  const schema = new A.Schema(doc.channels.map((c) => new A.Field(c.name, new A.Float64(), false, new Map([['unit', c.unit || ''], ['description', c.description || '']]))));
+  const n = doc.rows.length;
+  const children = doc.channels.map((_, k) => A.makeData({ type: new A.Float64(), length: n, nullCount: 0, data: Float64Array.from(doc.rows, (r) => (r[k] === null ? NaN : r[k])) }));
+  const batch = new A.RecordBatch(schema, A.makeData({ type: new A.Struct(schema.fields), length: n, nullCount: 0, children }));
+  return A.tableToIPC(new A.Table(schema, [batch]), 'stream');
+}
+
 const measures = (page, name) => page.evaluate((n) => performance.getEntriesByName(n).map((e) => e.duration), name);
 
 const server = await startServer(binary);
@@ -64,11 +75,29 @@ try {
     });
   })();
 
-  // open the stored run, five times (the first includes module and texture warm-up)
-  const open = [];
-  const openApp = [];
-  for (let k = 0; k < 5; k++) {
-    await page.evaluate(() => { location.hash = '#/new'; });
+  // open the stored run, five times per form, alternating (the first includes module and
+  // texture warm-up)
+  const open = Object.fromEntries(formats.map((f) => [f, []]));
+  const openApp = Object.fromEntries(formats.map((f) => [f, []]));
+  const bytes = {};
+  const openParts = {};
+  let arrowSource = 'server';
+  for (const f of formats) {
+    const res = await fetch(`${server.base}/api/runs/${id}/samples?format=${f}`);
+    bytes[f] = res.ok ? (await res.arrayBuffer()).byteLength : `HTTP ${res.status}`;
+    if (f === 'arrow' && !res.ok) {
+      // A server without the Arrow route: the same bytes its writer would send (one non-nullable
+      // float64 field per channel, unit/description metadata), written by apache-arrow here and
+      // handed to the page by Playwright's request interception (through the DevTools protocol,
+      // no faster than the socket).
+      const body = await arrowFromJson(await (await fetch(`${server.base}/api/runs/${id}/samples?format=json`)).json());
+      bytes[f] = body.byteLength;
+      arrowSource = 'intercepted (written by apache-arrow in node from the JSON samples)';
+      await page.route(/\/samples\?format=arrow$/, (route) => route.fulfill({ status: 200, contentType: 'application/vnd.apache.arrow.stream', body: Buffer.from(body) }));
+    }
+  }
+  for (let k = 0; k < 5; k++) for (const format of formats) {
+    await page.evaluate((f) => { globalThis.__rolloutSamplesFormat = f; location.hash = '#/new'; }, format);
     await page.waitForSelector('.param-row');
     await page.evaluate(() => performance.clearMeasures());
     const ms = await page.evaluate((rid) => new Promise((resolve) => {
@@ -83,8 +112,9 @@ try {
       };
       poll();
     }), id);
-    open.push(ms);
-    openApp.push(...(await measures(page, 'rollout:open-stored')));
+    open[format].push(ms);
+    openApp[format].push(...(await measures(page, 'rollout:open-stored')));
+    for (const m of ['rollout:open-fetch+decode', 'rollout:open-setup']) ((openParts[format] ||= {})[m] ||= []).push(...(await measures(page, m)));
   }
   // how many points each plot draws per series (decimated) against the samples it holds
   const plotPoints = await page.evaluate(() => [...document.querySelectorAll('.plot')].map((p) => Number(p.dataset.points)));
@@ -137,8 +167,8 @@ try {
   });
 
   console.log(JSON.stringify({
-    scenario, params: PARAMS, stored_rows: rows, live_rows_on_page: liveRows, webgl_renderer: gpu, points_per_plot: plotPoints,
-    open_stored_ms: { wall_to_drawn: stats(open), app_synchronous: stats(openApp) },
+    scenario, params: PARAMS, stored_rows: rows, samples_bytes: bytes, arrow_source: formats.includes('arrow') ? arrowSource : undefined, live_rows_on_page: liveRows, webgl_renderer: gpu, points_per_plot: plotPoints,
+    open_stored_ms: Object.fromEntries(formats.map((f) => [f, { wall_to_drawn: stats(open[f]), app_synchronous: stats(openApp[f]), parts: Object.fromEntries(Object.entries(openParts[f] || {}).map(([m, v]) => [m, stats(v)])), runs: open[f].map((v) => Math.round(v)) }])),
     slider_move_ms: { seek_cost: stats(seek), frame_interval: stats(seekFrames) },
     replay_1x_frame_interval_ms: stats(playFrames),
     live_10x_ms: { frame_cost: stats(live), frame_cost_with_plot_refresh: stats(livePlots), frame_interval: stats(liveFrames), breakdown: liveBreakdown },

@@ -6,6 +6,7 @@
 import uPlot from 'uplot';
 import { TimeBucketDecimator } from './decimate.js';
 import { eventStyle } from './channels.js';
+import { measure } from './perf.js';
 
 export const PALETTE = ['#1c7ed6', '#e8590c', '#2f9e44', '#ae3ec9', '#f59f00', '#0c8599', '#d6336c', '#5c940d', '#495057', '#3b5bdb'];
 const DASHES = [[], [6, 3], [2, 3], [10, 3, 2, 3]];
@@ -267,7 +268,9 @@ export class PlotGrid {
     for (const p of this.plots.values()) {
       const { min, max } = p.u.scales.x;
       const zoomed = p.range && min !== null && max !== null && (min > p.range[0] || max < p.range[1]);
+      const t0 = performance.now();
       const data = this.data(p);
+      measure('rollout:plot-decimate', t0);
       this.describe(p, data);
       if (zoomed) {
         p.u.setData(data, false);

@@ -64,9 +64,13 @@ export class RunPage {
   }
 
   async loadStored() {
+    const tFetch = performance.now();
     const [store, events] = await Promise.all([api.storedSamples(this.id), api.events(this.id).catch(() => [])]);
     if (this.destroyed) return;
+    measure('rollout:open-fetch+decode', tFetch);
+    const tSetup = performance.now();
     this.setupData(store);
+    measure('rollout:open-setup', tSetup);
     this.setEvents(events);
     this.summary.render(this.run.summary, this.run.error, this.run.end);
     this.timeline.setLive(false);
