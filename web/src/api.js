@@ -5,7 +5,9 @@ import { authHeaders, getToken, requestToken } from './token.js';
 import { ARROW_MEDIA_TYPE, parseArrowSamples } from './samples_load.js';
 
 // The form the viewer reads a stored run's samples in for its plots and replay (samples_load.js):
-// 'arrow' (the Arrow IPC stream) or 'json'.
+// 'arrow' (the Arrow IPC stream: about 1 % of the JSON's decoding CPU and under half its bytes,
+// BENCHMARKS.md, Viewer) once the server it ships with answers format=arrow; 'json' until then,
+// since asking a server without that route would be an error response on every open.
 export const STORED_SAMPLES_FORMAT = 'json';
 
 export class ApiError extends Error {
