@@ -13,6 +13,19 @@ set(ROLLOUT_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,und
 option(ROLLOUT_BUILD_SERVER "Build the HTTP/WebSocket service" ON)
 option(ROLLOUT_BUILD_TESTS "Build the tests" ON)
 option(ROLLOUT_BUILD_BENCH "Build the benchmarks" ON)
+# libFuzzer targets in fuzz/ (scripts/fuzz.sh): clang only. Everything is compiled with
+# -fsanitize=fuzzer-no-link so that libFuzzer gets coverage from the libraries it drives, and with
+# ROLLOUT_SANITIZE (address,undefined unless set).
+option(ROLLOUT_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(ROLLOUT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROLLOUT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT ROLLOUT_SANITIZE)
+    set(ROLLOUT_SANITIZE "address,undefined")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # One place for every target's warnings and sanitizer flags (STYLE.md, Build).
 function(rollout_target_defaults target)
@@ -48,6 +61,9 @@ add_compile_definitions(ROLLOUT_VERSION="${PROJECT_VERSION}")
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(server)
+if(ROLLOUT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(ROLLOUT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
