@@ -3,12 +3,15 @@
 #include <sqlite3.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <numeric>
 #include <system_error>
+#include <thread>
 #include <utility>
 
 namespace rollout::server {
@@ -68,6 +71,12 @@ const std::vector<const char*>& Migrations() {
         CREATE INDEX runs_by_label    ON runs(label, seq);
         CREATE INDEX runs_by_created  ON runs(created_ms);
       )sql",
+      // 3: a CRC-32 of every sample chunk's blob, checked on read; older chunks get theirs now
+      // (rollout_crc32 is registered on the writer connection, ChunkCrc below).
+      R"sql(
+        ALTER TABLE sample_chunks ADD COLUMN crc INTEGER;
+        UPDATE sample_chunks SET crc = rollout_crc32(data);
+      )sql",
   };
   return m;
 }
@@ -81,9 +90,33 @@ Json ParseOr(const std::string& text, Json fallback) {
   return j.is_discarded() ? fallback : j;
 }
 
+// CRC-32 (zlib's crc32, the ISO 3309 / ITU-T V.42 polynomial) of a chunk blob.
+std::int64_t ChunkCrc(const void* data, std::size_t bytes) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  const auto* p = static_cast<const Bytef*>(data);
+  // zlib takes uInt lengths: feed a (theoretical) blob over 4 GiB in pieces.
+  while (bytes > 0) {
+    const uInt n = static_cast<uInt>(std::min<std::size_t>(bytes, 1u << 30));
+    crc = crc32(crc, p, n);
+    p += n;
+    bytes -= n;
+  }
+  return static_cast<std::int64_t>(crc);
+}
+
+// SQL function rollout_crc32(blob) for migration 3's backfill.
+void Crc32Sql(sqlite3_context* ctx, int, sqlite3_value** argv) {
+  const void* data = sqlite3_value_blob(argv[0]);
+  const int bytes = sqlite3_value_bytes(argv[0]);
+  const bool empty = bytes <= 0 || data == nullptr;
+  sqlite3_result_int64(ctx, ChunkCrc(data, empty ? 0 : static_cast<std::size_t>(bytes)));
+}
+
+// SQLite's reason first ("database or disk is full (store: append samples to run r_...)"):
+// a run that fails on it reports "storage failed: <reason> (...)".
 ServiceError FromSqlite(const SQLite::Exception& e, const std::string& what) {
   const int code = e.getErrorCode() & 0xff;
-  std::string msg = what + ": " + e.what();
+  std::string msg = std::string(e.what()) + " (" + what + ")";
   switch (code) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
@@ -96,18 +129,6 @@ ServiceError FromSqlite(const SQLite::Exception& e, const std::string& what) {
       return ServiceError::Unavailable(std::move(msg));
     default:
       return ServiceError::Internal(std::move(msg));
-  }
-}
-
-// Runs `f`, turning the exceptions of SQLiteCpp and nlohmann into ServiceErrors.
-template <class F>
-auto Guard(const std::string& what, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const SQLite::Exception& e) {
-    return FromSqlite(e, what);
-  } catch (const std::exception& e) {
-    return ServiceError::Internal(what + ": " + e.what());
   }
 }
 
@@ -181,6 +202,68 @@ ServiceError UnknownRun(const std::string& id) {
 
 }  // namespace
 
+// Runs `f`, turning the exceptions of SQLiteCpp and nlohmann into ServiceErrors; a corrupt-file
+// error is also remembered for Health().
+template <class F>
+auto SqliteRunStore::Guarded(const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const SQLite::Exception& e) {
+    ServiceError err = FromSqlite(e, what);
+    const int code = e.getErrorCode() & 0xff;
+    if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB) NoteDamage(err.message);
+    if (code == SQLITE_FULL) return ExplainFull(std::move(err));
+    return err;
+  } catch (const std::exception& e) {
+    return ServiceError::Internal(what + ": " + e.what());
+  }
+}
+
+ServiceError SqliteRunStore::ExplainFull(ServiceError error) {
+  std::int64_t pages = 0;
+  try {
+    std::lock_guard lock(writer_mutex_);
+    pages = writer_->execAndGet("PRAGMA page_count").getInt64();
+  } catch (const SQLite::Exception&) {
+    return error;
+  }
+  // SQLite says "database or disk is full" for both. The limit it is when less than 1 MiB (a
+  // few sample chunks) was left under it; otherwise the disk ran out first.
+  if ((limit_pages_ - pages) * page_bytes_ >= (std::int64_t{1} << 20)) return error;
+  const auto reason = error.message.find(" (");
+  error.message = "database size limit of " + std::to_string(options_.max_db_bytes) +
+                  " bytes reached" +
+                  (reason == std::string::npos ? std::string() : error.message.substr(reason));
+  return error;
+}
+
+template <class F>
+void SqliteRunStore::WithReserve(F&& f) {
+  std::lock_guard lock(writer_mutex_);
+  SQLite::Database& db = *writer_;
+  const std::int64_t raised = limit_pages_ + kFinalRecordReserveBytes / page_bytes_;
+  db.exec("PRAGMA max_page_count = " + std::to_string(raised));
+  try {
+    f(db);
+  } catch (...) {
+    db.exec("PRAGMA max_page_count = " + std::to_string(limit_pages_));
+    throw;
+  }
+  db.exec("PRAGMA max_page_count = " + std::to_string(limit_pages_));
+}
+
+void SqliteRunStore::NoteDamage(const std::string& problem) {
+  std::lock_guard lock(health_mutex_);
+  if (!health_.damaged) health_.problem = problem;
+  health_.damaged = true;
+  ++health_.damaged_reads;
+}
+
+StoreHealth SqliteRunStore::Health() {
+  std::lock_guard lock(health_mutex_);
+  return health_;
+}
+
 // A reader connection borrowed from the pool for one call.
 class SqliteRunStore::ReaderLease {
  public:
@@ -200,14 +283,62 @@ class SqliteRunStore::ReaderLease {
 SqliteRunStore::SqliteRunStore(std::string path, SqliteStoreOptions options)
     : path_(std::move(path)), options_(options) {}
 
-SqliteRunStore::~SqliteRunStore() = default;
+SqliteRunStore::~SqliteRunStore() {
+  if (checkpoint_thread_.joinable()) {
+    {
+      std::lock_guard lock(wake_mutex_);
+      stop_checkpoints_ = true;
+    }
+    wake_.notify_all();
+    checkpoint_thread_.join();
+  }
+}
+
+// SQLite calls this on the writer's thread after each commit, with the frames now in the WAL.
+int SqliteRunStore::OnWalCommit(void* store, sqlite3*, const char*, int wal_frames) {
+  auto* self = static_cast<SqliteRunStore*>(store);
+  bool wake = false;
+  {
+    std::lock_guard lock(self->wake_mutex_);
+    ++self->commits_;
+    self->wal_frames_ = wal_frames;
+    wake = wal_frames >= self->options_.checkpoint_wal_pages;
+  }
+  if (wake) self->wake_.notify_one();
+  return SQLITE_OK;
+}
+
+void SqliteRunStore::CheckpointLoop() {
+  std::int64_t checkpointed_commits = 0;
+  std::unique_lock lock(wake_mutex_);
+  while (!stop_checkpoints_) {
+    wake_.wait_for(lock, std::chrono::milliseconds(options_.checkpoint_period_ms), [&] {
+      return stop_checkpoints_ || (commits_ != checkpointed_commits &&
+                                   wal_frames_ >= options_.checkpoint_wal_pages);
+    });
+    if (stop_checkpoints_) break;
+    if (commits_ == checkpointed_commits) continue;
+    checkpointed_commits = commits_;
+    lock.unlock();
+    // A failure (a full disk, an I/O error) leaves the frames in the WAL, where readers still
+    // find them; the next round tries again. Nothing to report here: the writes that need the
+    // space fail on their own and say why.
+    (void)Checkpoint();
+    lock.lock();
+  }
+}
 
 int SqliteRunStore::LatestSchemaVersion() { return static_cast<int>(Migrations().size()); }
 
 std::unique_ptr<SQLite::Database> SqliteRunStore::OpenConnection(bool writer) const {
   auto db = std::make_unique<SQLite::Database>(
       path_, SQLite::OPEN_READWRITE | (writer ? SQLite::OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX,
-      options_.busy_timeout_ms);
+      options_.busy_timeout_ms, options_.vfs);
+  if (writer) {
+    sqlite3_create_function_v2(db->getHandle(), "rollout_crc32", 1,
+                               SQLITE_UTF8 | SQLITE_DETERMINISTIC, nullptr, &Crc32Sql, nullptr,
+                               nullptr, nullptr);
+  }
   db->exec("PRAGMA foreign_keys = ON");
   db->exec("PRAGMA synchronous = NORMAL");
   return db;
@@ -218,6 +349,10 @@ ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::s
   if (options.page_size < 512 || options.page_size > 65536 ||
       (options.page_size & (options.page_size - 1)) != 0) {
     return ServiceError::Invalid("page_size must be a power of two in 512..65536");
+  }
+  if (options.max_db_bytes < (std::int64_t{1} << 20)) {
+    return ServiceError::Invalid("max_db_bytes must be at least 1 MiB (1048576), got " +
+                                 std::to_string(options.max_db_bytes));
   }
   if (path.empty() || path == ":memory:" || path.rfind("file:", 0) == 0) {
     return ServiceError::Invalid("database path must be a file path, got '" + path + "'");
@@ -231,7 +366,14 @@ ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::s
                                        "': " + ec.message());
     }
   }
+  std::optional<DatabaseLock> lock;
+  if (options.exclusive) {
+    auto taken = DatabaseLock::Acquire(path);
+    if (!taken.ok()) return taken.error();
+    lock.emplace(std::move(taken).value());
+  }
   std::unique_ptr<SqliteRunStore> store(new SqliteRunStore(path, options));
+  store->lock_ = std::move(lock);
   try {
     store->writer_ = store->OpenConnection(/*writer=*/true);
     SQLite::Database& db = *store->writer_;
@@ -266,8 +408,20 @@ ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::s
       tx.commit();
     }
     store->schema_version_ = std::max(version, target);
+    store->page_bytes_ = db.execAndGet("PRAGMA page_size").getInt64();
+    store->limit_pages_ = options.max_db_bytes / store->page_bytes_;
+    store->limit_pages_ =
+        db.execAndGet("PRAGMA max_page_count = " + std::to_string(store->limit_pages_)).getInt64();
+    if (options.background_checkpoints) {
+      // Off SQLite's own hook (the autocheckpoint at commit), onto ours (after it: the pragma
+      // replaces the connection's WAL hook).
+      db.exec("PRAGMA wal_autocheckpoint = 0");
+      sqlite3_wal_hook(db.getHandle(), &SqliteRunStore::OnWalCommit, store.get());
+      store->checkpoint_thread_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
+    }
   } catch (const SQLite::Exception& e) {
     ServiceError err = FromSqlite(e, "cannot open database '" + path + "'");
+    err.message = "cannot open database '" + path + "': " + e.what();
     if (err.kind == ServiceError::Kind::kInternal) err.kind = ServiceError::Kind::kUnavailable;
     return err;
   }
@@ -294,7 +448,7 @@ void SqliteRunStore::ReleaseReader(std::unique_ptr<SQLite::Database> db) {
 }
 
 ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
-  return Guard("store: insert run " + run.id, [&]() -> ServiceResult<Done> {
+  return Guarded("store: insert run " + run.id, [&]() -> ServiceResult<Done> {
     std::lock_guard lock(writer_mutex_);
     SQLite::Database& db = *writer_;
     {
@@ -334,29 +488,48 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
 }
 
 ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
-  return Guard("store: update run " + run.id, [&]() -> ServiceResult<Done> {
-    std::lock_guard lock(writer_mutex_);
-    SQLite::Statement q(*writer_,
-                        "UPDATE runs SET status = ?, speed = ?, started_ms = ?, finished_ms = ?, "
-                        "t = ?, progress = ?, summary = ?, error = ?, end_status = ? "
-                        "WHERE id = ?");
-    q.bind(1, ToString(run.status));
-    q.bind(2, run.speed);
-    q.bind(3, run.started_ms);
-    q.bind(4, run.finished_ms);
-    q.bind(5, run.t);
-    q.bind(6, run.progress);
-    BindNullable(q, 7, run.summary);
-    BindNullable(q, 8, run.error);
-    BindNullable(q, 9, run.end);
-    q.bind(10, run.id);
-    if (q.exec() == 0) return UnknownRun(run.id);
+  // A run's final record is what its users see; after a failed batch (a full disk, an I/O
+  // error) it is also the next write, so a transient failure gets two more tries. On a full
+  // disk the retry usually fits: SQLite rolled the failed batch back and reuses its WAL space.
+  ServiceResult<Done> result = UpdateOnce(run);
+  for (int attempt = 1; attempt < 3 && !result.ok() &&
+                        result.error().kind == ServiceError::Kind::kUnavailable;
+       ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20 * attempt));
+    result = UpdateOnce(run);
+  }
+  return result;
+}
+
+ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
+  return Guarded("store: update run " + run.id, [&]() -> ServiceResult<Done> {
+    int changed = 0;
+    // A run's status change is small and must be storable at the size limit (a run stopped by
+    // it is stored `failed`): it may use the reserve.
+    WithReserve([&](SQLite::Database& db) {
+      SQLite::Statement q(db,
+                          "UPDATE runs SET status = ?, speed = ?, started_ms = ?, "
+                          "finished_ms = ?, t = ?, progress = ?, summary = ?, error = ?, "
+                          "end_status = ? WHERE id = ?");
+      q.bind(1, ToString(run.status));
+      q.bind(2, run.speed);
+      q.bind(3, run.started_ms);
+      q.bind(4, run.finished_ms);
+      q.bind(5, run.t);
+      q.bind(6, run.progress);
+      BindNullable(q, 7, run.summary);
+      BindNullable(q, 8, run.error);
+      BindNullable(q, 9, run.end);
+      q.bind(10, run.id);
+      changed = q.exec();
+    });
+    if (changed == 0) return UnknownRun(run.id);
     return Done{};
   });
 }
 
 ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
-  return Guard("store: get run " + id, [&]() -> ServiceResult<RunRecord> {
+  return Guarded("store: get run " + id, [&]() -> ServiceResult<RunRecord> {
     ReaderLease lease = AcquireReader();
     SQLite::Statement q(lease.db(),
                         std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
@@ -371,7 +544,7 @@ ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
   if (f.summary_key && !ValidSummaryKey(*f.summary_key)) {
     return ServiceError::InvalidField("/summary_key", "must match [A-Za-z0-9_]{1,64}");
   }
-  return Guard("store: list runs", [&]() -> ServiceResult<RunPage> {
+  return Guarded("store: list runs", [&]() -> ServiceResult<RunPage> {
     std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE 1";
     if (f.scenario) sql += " AND scenario = :scenario";
     if (f.system) sql += " AND system = :system";
@@ -419,20 +592,24 @@ ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
 }
 
 ServiceResult<Done> SqliteRunStore::Delete(const std::string& id) {
-  return Guard("store: delete run " + id, [&]() -> ServiceResult<Done> {
-    std::lock_guard lock(writer_mutex_);
-    SQLite::Database& db = *writer_;
-    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
-    const auto counters = FindCounters(db, id);
-    if (!counters) return UnknownRun(id);
-    for (const char* sql : {"DELETE FROM sample_chunks WHERE run_seq = ?",
-                            "DELETE FROM events WHERE run_seq = ?",
-                            "DELETE FROM runs WHERE seq = ?"}) {
-      SQLite::Statement q(db, sql);
-      q.bind(1, counters->seq);
-      q.exec();
-    }
-    tx.commit();
+  return Guarded("store: delete run " + id, [&]() -> ServiceResult<Done> {
+    bool found = false;
+    // Deleting frees space, so it must work at the size limit (freelist pages may be new).
+    WithReserve([&](SQLite::Database& db) {
+      SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+      const auto counters = FindCounters(db, id);
+      if (!counters) return;
+      found = true;
+      for (const char* sql : {"DELETE FROM sample_chunks WHERE run_seq = ?",
+                              "DELETE FROM events WHERE run_seq = ?",
+                              "DELETE FROM runs WHERE seq = ?"}) {
+        SQLite::Statement q(db, sql);
+        q.bind(1, counters->seq);
+        q.exec();
+      }
+      tx.commit();
+    });
+    if (!found) return UnknownRun(id);
     return Done{};
   });
 }
@@ -442,7 +619,7 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
   if (b.width <= 0 || static_cast<std::int64_t>(b.values.size()) != rows * b.width) {
     return ServiceError::Internal("store: malformed sample batch for run " + b.run_id);
   }
-  return Guard("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
+  return Guarded("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
     std::lock_guard lock(writer_mutex_);
     SQLite::Database& db = *writer_;
     SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
@@ -455,16 +632,21 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
                                     std::to_string(b.first_index));
     }
     if (rows > 0) {
-      SQLite::Statement q(db,
-                          "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, "
-                          "t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
+      // Schema 3 added the checksum; a store opened at an older version (tests) writes without.
+      SQLite::Statement q(db, schema_version_ >= 3
+                                  ? "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
+                                    "width, t_first, t_last, data, crc) VALUES (?,?,?,?,?,?,?,?)"
+                                  : "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
+                                    "width, t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
       q.bind(1, counters->seq);
       q.bind(2, b.first_index);
       q.bind(3, rows);
       q.bind(4, b.width);
       q.bind(5, b.values.front());
       q.bind(6, b.values[static_cast<size_t>((rows - 1) * b.width)]);
-      q.bindNoCopy(7, b.values.data(), static_cast<int>(b.values.size() * sizeof(double)));
+      const std::size_t bytes = b.values.size() * sizeof(double);
+      q.bindNoCopy(7, b.values.data(), static_cast<int>(bytes));
+      if (schema_version_ >= 3) q.bind(8, ChunkCrc(b.values.data(), bytes));
       q.exec();
     }
     if (!b.events.empty()) {
@@ -502,7 +684,7 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
 ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
                                                       const SampleRange& range) {
   if (range.every < 1) return ServiceError::InvalidField("/every", "must be an integer >= 1");
-  return Guard("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
+  return Guarded("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
     ReaderLease lease = AcquireReader();
     SQLite::Database& db = lease.db();
     std::int64_t seq = 0;
@@ -513,7 +695,9 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
       seq = q.getColumn(0).getInt64();
     }
     std::string sql =
-        "SELECT first_idx, n_rows, width, data FROM sample_chunks WHERE run_seq = :seq "
+        std::string("SELECT first_idx, n_rows, width, data, ") +
+        (schema_version_ >= 3 ? "crc" : "NULL") +
+        " FROM sample_chunks WHERE run_seq = :seq "
         "AND first_idx < :end AND first_idx + n_rows > :begin";
     if (range.t_from) sql += " AND t_last >= :from";
     if (range.t_to) sql += " AND t_first <= :to";
@@ -540,7 +724,26 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
       const SQLite::Column data = q.getColumn(3);
       if (width <= 0 || n <= 0 ||
           static_cast<std::int64_t>(data.getBytes()) != n * width * static_cast<std::int64_t>(sizeof(double))) {
-        return ServiceError::Internal("store: corrupt sample chunk of run " + id);
+        const std::string problem = "sample chunk " + std::to_string(first) + " of run " + id +
+                                    " has the wrong size (" + std::to_string(data.getBytes()) +
+                                    " bytes for " + std::to_string(n) + " rows of " +
+                                    std::to_string(width) + " values)";
+        NoteDamage(problem);
+        return ServiceError::Internal(problem);
+      }
+      // The checksum (schema 3) before any byte is used: a damaged chunk is an error, never
+      // numbers. The chunk is named by its first row index.
+      if (schema_version_ >= 3) {
+        const SQLite::Column crc = q.getColumn(4);
+        if (crc.isNull() ||
+            crc.getInt64() != ChunkCrc(data.getBlob(), static_cast<std::size_t>(data.getBytes()))) {
+          const std::string problem =
+              "sample chunk " + std::to_string(first) + " of run " + id +
+              " failed its checksum (rows " + std::to_string(first) + ".." +
+              std::to_string(first + n - 1) + "; the database file is damaged)";
+          NoteDamage(problem);
+          return ServiceError::Internal(problem);
+        }
       }
       for (int c : range.columns) {
         if (c < 0 || c >= width) {
@@ -603,7 +806,7 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
 ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::string& id,
                                                                    std::int64_t begin,
                                                                    std::int64_t end) {
-  return Guard("store: read events of run " + id,
+  return Guarded("store: read events of run " + id,
                [&]() -> ServiceResult<std::vector<core::Event>> {
                  ReaderLease lease = AcquireReader();
                  SQLite::Database& db = lease.db();
@@ -642,30 +845,44 @@ ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::st
 }
 
 ServiceResult<std::vector<RunRecord>> SqliteRunStore::Recover(std::int64_t now_ms) {
-  return Guard("store: recovery", [&]() -> ServiceResult<std::vector<RunRecord>> {
-    std::lock_guard lock(writer_mutex_);
-    SQLite::Database& db = *writer_;
-    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
-    SQLite::Statement u(db,
-                        "UPDATE runs SET status = 'interrupted', finished_ms = ?, error = ? "
-                        "WHERE status = 'running'");
-    u.bind(1, now_ms);
-    u.bind(2, Dump({{"code", "interrupted"},
-                    {"message",
-                     "the server stopped while the run was running; its samples up to the "
-                     "last stored batch are kept"}}));
-    u.exec();
-    SQLite::Statement q(db, std::string("SELECT ") + kRunColumns +
-                                " FROM runs WHERE status = 'queued' ORDER BY seq");
+  return Guarded("store: recovery", [&]() -> ServiceResult<std::vector<RunRecord>> {
     std::vector<RunRecord> queued;
-    while (q.executeStep()) queued.push_back(ReadRun(q));
-    tx.commit();
+    // Status changes only: allowed into the reserve like Update.
+    WithReserve([&](SQLite::Database& db) {
+      SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
+      SQLite::Statement u(db,
+                          "UPDATE runs SET status = 'interrupted', finished_ms = ?, error = ? "
+                          "WHERE status = 'running'");
+      u.bind(1, now_ms);
+      u.bind(2, Dump({{"code", "interrupted"},
+                      {"message",
+                       "the server stopped while the run was running; its samples up to the "
+                       "last stored batch are kept"}}));
+      u.exec();
+      SQLite::Statement q(db, std::string("SELECT ") + kRunColumns +
+                                  " FROM runs WHERE status = 'queued' ORDER BY seq");
+      while (q.executeStep()) queued.push_back(ReadRun(q));
+      tx.commit();
+    });
     return queued;
   });
 }
 
+ServiceResult<std::int64_t> SqliteRunStore::Checkpoint() {
+  return Guarded("store: checkpoint", [&]() -> ServiceResult<std::int64_t> {
+    std::lock_guard lock(checkpoint_mutex_);
+    if (!checkpointer_) checkpointer_ = OpenConnection(/*writer=*/false);
+    int wal_frames = 0;
+    int copied = 0;
+    const int rc = sqlite3_wal_checkpoint_v2(checkpointer_->getHandle(), nullptr,
+                                             SQLITE_CHECKPOINT_PASSIVE, &wal_frames, &copied);
+    if (rc != SQLITE_OK) throw SQLite::Exception(checkpointer_->getHandle(), rc);
+    return static_cast<std::int64_t>(wal_frames - copied);
+  });
+}
+
 ServiceResult<std::string> SqliteRunStore::IntegrityCheck() {
-  return Guard("store: integrity check", [&]() -> ServiceResult<std::string> {
+  return Guarded("store: integrity check", [&]() -> ServiceResult<std::string> {
     ReaderLease lease = AcquireReader();
     return lease.db().execAndGet("PRAGMA integrity_check").getString();
   });
