@@ -546,6 +546,9 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
   }
   if (!exception.empty() && !sink.finished()) sink.OnFinish(status, {});
 
+  // Read before Mutate: store_error() takes the run's mutex, which Mutate holds while `f` runs.
+  const bool store_failed = run->store_failed();
+  const std::string store_error = store_failed ? run->store_error().message : std::string();
   RunRecord final_record = run->Mutate([&](RunRecord& r) {
     r.finished_ms = NowUnixMs();
     r.t = sink.t();
@@ -557,9 +560,9 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
     if (!exception.empty()) {
       r.status = RunStatus::kFailed;
       r.error = ErrorJson("internal", "the simulation threw: " + exception);
-    } else if (run->store_failed()) {
+    } else if (store_failed) {
       r.status = RunStatus::kFailed;
-      r.error = ErrorJson("store", run->store_error().message);
+      r.error = ErrorJson("store", "storage failed: " + store_error);
     } else if (status.reason == core::EndReason::kCancelled) {
       if (run->shutting_down() && !run->cancelled()) {
         r.status = RunStatus::kInterrupted;
