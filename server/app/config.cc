@@ -15,6 +15,7 @@ std::string Config::Validate() const {
   if (queue_capacity < 1) return "--queue-capacity must be >= 1";
   if (subscriber_queue < 2) return "--subscriber-queue must be >= 2";
   if (max_subscribers_per_run < 1) return "--max-subscribers must be >= 1";
+  if (max_db_bytes < (std::int64_t{1} << 20)) return "--max-db-bytes must be >= 1048576 (1 MiB)";
   if (limits.max_body_bytes < 1024) return "--max-body must be >= 1024 bytes";
   if (limits.ws_max_message_bytes < 128) return "--ws-max-message must be >= 128 bytes";
   return {};
@@ -59,6 +60,9 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
   cli.add_option("--max-subscribers", config.max_subscribers_per_run,
                  "WebSocket subscribers per run at most (then 503)")
       ->envname("ROLLOUT_MAX_SUBSCRIBERS")->capture_default_str();
+  cli.add_option("--max-db-bytes", config.max_db_bytes,
+                 "database size limit [bytes]; runs that would grow it further fail")
+      ->envname("ROLLOUT_MAX_DB_BYTES")->capture_default_str();
   cli.add_option("--max-body", config.limits.max_body_bytes, "request body limit [bytes]")
       ->envname("ROLLOUT_MAX_BODY")->capture_default_str();
   cli.add_option("--ws-max-message", config.limits.ws_max_message_bytes,

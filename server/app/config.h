@@ -2,6 +2,7 @@
 // rollout-server's options: one struct with documented defaults and one validator (STYLE.md 4).
 // Sources, later ones winning: defaults, environment variables ROLLOUT_<NAME>, command line.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct Config {
   std::size_t queue_capacity = 256;     // --queue-capacity: waiting runs (then 429)
   std::size_t subscriber_queue = 1024;  // --subscriber-queue: messages per WS subscriber
   std::size_t max_subscribers_per_run = 64;  // --max-subscribers: per run (then 503)
+  // --max-db-bytes, ROLLOUT_MAX_DB_BYTES: the database's size bound (SqliteStoreOptions);
+  // writes past it fail and the run ends `failed`. >= 1 MiB; default 10 GiB.
+  std::int64_t max_db_bytes = std::int64_t{10} << 30;
   net::HttpLimits limits;               // body 1 MiB (--max-body), WS message 64 KiB, ...
 
   // Empty if valid, else the first problem ("--port must be in 0..65535").

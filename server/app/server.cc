@@ -27,7 +27,11 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   if (std::string problem = config.Validate(); !problem.empty()) {
     return ServiceError::Invalid(problem);
   }
-  auto store = SqliteRunStore::Open(config.db);
+  SqliteStoreOptions store_options;
+  // One server per database file (database_lock.h): refused before recovery touches it.
+  store_options.exclusive = true;
+  store_options.max_db_bytes = config.max_db_bytes;
+  auto store = SqliteRunStore::Open(config.db, store_options);
   if (!store.ok()) return store.error();
   RunServiceOptions options;
   options.workers = config.workers;

@@ -2,6 +2,7 @@
 #include <mutex>
 
 #include "server/handlers/handlers.h"
+#include "server/store/sqlite_run_store.h"
 
 #ifndef ROLLOUT_VERSION
 #define ROLLOUT_VERSION "0.0.0"
@@ -35,6 +36,16 @@ message_generator Health(const Deps& deps, const RequestContext& ctx) {
   if (deps.service != nullptr) {
     body["queued"] = deps.service->queued();
     body["running"] = deps.service->running();
+    // What the store's reads found (no I/O here; only the SQLite store keeps this record). A
+    // damaged database still serves its other runs, so the answer stays 200, "degraded".
+    const auto* sqlite = dynamic_cast<SqliteRunStore*>(&deps.service->store());
+    const StoreHealth db = sqlite != nullptr ? sqlite->Health() : StoreHealth{};
+    body["database"] = {{"status", db.damaged ? "damaged" : "ok"},
+                        {"damaged_reads", db.damaged_reads}};
+    if (db.damaged) {
+      body["status"] = "degraded";
+      body["database"]["problem"] = db.problem;
+    }
   }
   return net::JsonResponse(ctx.request, status::ok, body);
 }
