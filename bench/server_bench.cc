@@ -47,11 +47,14 @@ RunRecord Run(const std::string& id) {
 }
 
 // The store of a new file with page size state.range(0) (16384 is the default; 4096 was the
-// default before, and is what files created before it keep).
+// default before, and is what files created before it keep) and, if given, background
+// checkpoints state.range(1) (1, the default: a store thread checkpoints; 0: SQLite's
+// autocheckpoint on the committing thread, as before).
 std::unique_ptr<SqliteRunStore> OpenWithPageSize(const std::string& path,
                                                  const benchmark::State& state) {
   SqliteStoreOptions options;
   options.page_size = static_cast<int>(state.range(0));
+  if (state.range_size() > 1) options.background_checkpoints = state.range(1) != 0;
   return SqliteRunStore::Open(path, options).value();
 }
 
@@ -81,7 +84,14 @@ void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
   store.reset();
   std::filesystem::remove_all(std::filesystem::path(path).parent_path());
 }
-BENCHMARK(BM_StoreIngest30sAt1kHz)->Arg(16384)->Arg(4096)->Unit(benchmark::kMillisecond);
+// Args: page size, background checkpoints. CPU time is the committing (benchmark) thread's,
+// i.e. what a simulation worker pays; the process_time variant adds the checkpoint thread.
+BENCHMARK(BM_StoreIngest30sAt1kHz)
+    ->Args({16384, 1})->Args({16384, 0})->Args({4096, 1})->Args({4096, 0})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StoreIngest30sAt1kHz)
+    ->Args({16384, 1})->Args({16384, 0})->MeasureProcessCPUTime()->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("read.db");
