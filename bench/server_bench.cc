@@ -47,21 +47,22 @@ RunRecord Run(const std::string& id) {
 }
 
 // The store of a new file with page size state.range(0) (16384 is the default; 4096 was the
-// default before, and is what files created before it keep) and, if given, background
-// checkpoints state.range(1) (1, the default: a store thread checkpoints; 0: SQLite's
-// autocheckpoint on the committing thread, as before).
+// default before, and is what files created before it keep) and `background` checkpoints (true,
+// the default: a store thread checkpoints; false: SQLite's autocheckpoint on the committing
+// thread, as before).
 std::unique_ptr<SqliteRunStore> OpenWithPageSize(const std::string& path,
-                                                 const benchmark::State& state) {
+                                                 const benchmark::State& state,
+                                                 bool background = true) {
   SqliteStoreOptions options;
   options.page_size = static_cast<int>(state.range(0));
-  if (state.range_size() > 1) options.background_checkpoints = state.range(1) != 0;
+  options.background_checkpoints = background;
   return SqliteRunStore::Open(path, options).value();
 }
 
 // One whole run: insert, 60 batches of 500 rows (one transaction each), final update.
 void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("ingest.db");
-  auto store = OpenWithPageSize(path, state);
+  auto store = OpenWithPageSize(path, state, state.range(1) != 0);
   const std::vector<double> all = Rows(kRows);
   std::int64_t n = 0;
   for (auto _ : state) {

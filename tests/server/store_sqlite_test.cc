@@ -331,7 +331,8 @@ TEST_CASE("store: a crash mid-run leaves an interrupted run with its committed s
       if (!(*store)->AppendBatch(StoredBatch("r_crash", 300, 300)).ok()) _exit(14);
       auto* raw = new SQLite::Database(path, SQLite::OPEN_READWRITE);  // leaked on purpose
       raw->exec("BEGIN IMMEDIATE");
-      raw->exec("INSERT INTO sample_chunks VALUES (1, 600, 1, 3, 0.6, 0.6, x'00')");
+      raw->exec("INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, t_first, "
+                "t_last, data) VALUES (1, 600, 1, 3, 0.6, 0.6, x'00')");
       raw->exec("UPDATE runs SET num_samples = 601");
       (*store).release();  // never closed
     } catch (...) {
