@@ -38,7 +38,7 @@ message_generator Health(const Deps& deps, const RequestContext& ctx) {
     body["running"] = deps.service->running();
     // What the store's reads found (no I/O here; only the SQLite store keeps this record). A
     // damaged database still serves its other runs, so the answer stays 200, "degraded".
-    const auto* sqlite = dynamic_cast<SqliteRunStore*>(&deps.service->store());
+    auto* sqlite = dynamic_cast<SqliteRunStore*>(&deps.service->store());
     const StoreHealth db = sqlite != nullptr ? sqlite->Health() : StoreHealth{};
     body["database"] = {{"status", db.damaged ? "damaged" : "ok"},
                         {"damaged_reads", db.damaged_reads}};
