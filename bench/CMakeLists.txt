@@ -1,6 +1,10 @@
 add_executable(rollout_bench core_bench.cc)
 target_link_libraries(rollout_bench PRIVATE rollout_core benchmark::benchmark)
 rollout_target_defaults(rollout_bench)
+# Fixed run count per scenario, for instruction counts (callgrind) and quick CPU-time checks.
+add_executable(rollout_core_profile core_profile.cc)
+target_link_libraries(rollout_core_profile PRIVATE rollout_core)
+rollout_target_defaults(rollout_core_profile)
 
 # Server load drivers (bench/minimal_http_server.cc is the wrk baseline; see its header).
 if(TARGET rollout_server_lib)

@@ -33,6 +33,9 @@ function(rollout_test_binary name dir)
 endfunction()
 
 rollout_test_binary(rollout_core_tests core rollout_core)
+# tests/core/core_allocation_test.cc counts heap blocks: the core's own malloc calls (Eigen's
+# dynamic storage) reach its counting wrappers through the linker.
+target_link_options(rollout_core_tests PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 rollout_test_binary(rollout_api_tests api rollout_api rollout_core)
 if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
   rollout_test_binary(rollout_server_tests server rollout_server_lib)

@@ -10,8 +10,7 @@ double NoiseSource::Uniform() {
   return 2.0 * u - 1.0;
 }
 
-double NoiseSource::Gaussian(double sigma) {
-  if (sigma == 0.0) return 0.0;
+double NoiseSource::Draw(double sigma) {
   if (has_spare_) {
     has_spare_ = false;
     return sigma * spare_;

@@ -10,6 +10,7 @@
 
 #include "rollout/core/arm/arm_summarizer.h"
 #include "rollout/core/arm/tbg_arm_plant.h"
+#include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
 
 namespace rollout::core::arm {
@@ -91,10 +92,13 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
 
   // Operational-space quantities (eq. 25 and below), by factorizations.
   JointMatrix M(n, n);
-  JointVector hg(n);
+  JointVector& hg = terms.hg;
+  hg.resize(n);
   arm_.CalcDynamics(kin, qdot, M, hg);
-  const Eigen::LDLT<JointMatrix> M_ldlt(M);
-  const JointByTask Minv_Jt = M_ldlt.solve(J.transpose());
+  SmallCholesky& M_chol = terms.M_chol;
+  M_chol.Compute(M);
+  JointByTask Minv_Jt = J.transpose();
+  M_chol.SolveInPlace(Minv_Jt);
   const Eigen::Matrix2d Lambda_inv = J * Minv_Jt;  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
   const Eigen::LLT<Eigen::Matrix2d> Lambda_llt(Lambda_inv);
@@ -136,8 +140,10 @@ double TbgArmController::CalcCondition(const ConstVecRef& q, double phi_prev) co
   JointMatrix M(n, n);
   JointVector hg(n);
   arm_.CalcDynamics(kin, zero, M, hg);
-  const Eigen::LDLT<JointMatrix> M_ldlt(M);
-  const JointByTask Minv_Jt = M_ldlt.solve(task.J.transpose());
+  SmallCholesky M_chol;
+  M_chol.Compute(M);
+  JointByTask Minv_Jt = task.J.transpose();
+  M_chol.SolveInPlace(Minv_Jt);
   const Eigen::Matrix2d Lambda_inv = task.J * Minv_Jt;
   return Condition2(Lambda_inv);
 }
@@ -246,6 +252,73 @@ void TbgArmController::CalcInput(double /*t*/, const ConstVecRef& x,
     return;
   }
   u = terms.tau;
+}
+
+namespace {
+
+bool SameTbg(const TbgParams& a, const TbgParams& b) {
+  return a.t_f == b.t_f && a.beta1 == b.beta1 && a.beta2 == b.beta2 && a.eps == b.eps &&
+         a.gamma_mode == b.gamma_mode;
+}
+
+bool SameArm(const PlanarArm& a, const PlanarArm& b) {
+  return a.g0() == b.g0() && a.links().l == b.links().l && a.links().m == b.links().m &&
+         a.links().lc == b.links().lc && a.links().I == b.links().I;
+}
+
+}  // namespace
+
+SpecializedRun TbgArmController::specialized_run(const Plant& plant) const {
+  const auto* arm_plant = dynamic_cast<const TbgArmPlant*>(&plant);
+  if (arm_plant == nullptr || !SameArm(arm_plant->arm(), arm_) ||
+      !SameTbg(arm_plant->tbg().params(), tbg_.params())) {
+    return nullptr;
+  }
+  switch (arm_.num_links()) {
+    case 3: return &TbgArmController::RunSpecialized<3>;
+    case 4: return &TbgArmController::RunSpecialized<4>;
+    default: return nullptr;
+  }
+}
+
+template <int N>
+SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& sink,
+                                           RunControl* control) {
+  const auto& law = static_cast<const TbgArmController&>(*model.law);
+  const auto& plant = static_cast<const TbgArmPlant&>(*model.plant);
+  constexpr int kStates = 2 * N + 2;
+  using State = std::array<double, kStates>;
+  // CalcInput and TbgArmPlant::CalcDerivatives, sharing what both compute from the same state
+  // with the same arm and TBG: xi from the clock, M(q), h + g and the Cholesky factor of M.
+  auto closed_loop = [&](const State& s, State& ds, double t, const ControllerMemory& memory) {
+    const auto& mem = static_cast<const TbgArmMemory&>(memory);
+    const Eigen::Map<const Eigen::VectorXd> x(s.data(), kStates);
+    Eigen::Map<Eigen::VectorXd> xdot(ds.data(), kStates);
+    TbgArmTerms terms;
+    if (mem.phase == TbgArmMemory::Phase::kTbg) {
+      const JointVector q = x.head(N);
+      const JointVector qdot = x.segment(N, N);
+      const TimeBaseGenerator::XiPair xi = plant.XiOf(x);
+      TimeBaseGenerator::XiPair xi_law = xi;  // XiForLaw
+      xi_law.xi = std::max(xi_law.xi, 1e-3 * law.settings_.xi_sw);
+      if (law.CalcTbgLaw(q, qdot, xi_law, mem.phi_prev, terms)) {
+        JointVector qddot = terms.tau;
+        qddot -= terms.hg;
+        terms.M_chol.SolveInPlace(qddot);
+        xdot.head(N) = qdot;
+        xdot.segment(N, N) = qddot;
+        const TimeBaseGenerator::Clock rate = plant.tbg().ClockRate(xi);
+        xdot[2 * N] = rate.z1;
+        xdot[2 * N + 1] = rate.z2;
+        return;
+      }
+    }
+    // The hold law and a failed law (NaN torques) take the plant's own path.
+    JointVector tau(N);
+    law.TbgArmController::CalcInput(t, x, memory, tau);
+    plant.TbgArmPlant::CalcDerivatives(t, x, tau, xdot);
+  };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
 }
 
 double TbgArmController::SwitchingFunction(double t, const ConstVecRef& x,

@@ -1,6 +1,5 @@
 #include "rollout/core/arm/tbg_arm_plant.h"
 
-#include <Eigen/Cholesky>
 #include <cassert>
 #include <cmath>
 #include <utility>
@@ -46,10 +45,11 @@ void TbgArmPlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const Cons
   JointMatrix M(n, n);
   JointVector hg(n);
   arm_.CalcDynamics(q, qdot, M, hg);
-  JointVector rhs = u.head(n);
-  rhs -= hg;
-  const Eigen::LDLT<JointMatrix> ldlt(M);
-  const JointVector qddot = ldlt.solve(rhs);
+  JointVector qddot = u.head(n);
+  qddot -= hg;
+  SmallCholesky chol;
+  chol.Compute(M);
+  chol.SolveInPlace(qddot);
   xdot.head(n) = qdot;
   xdot.segment(n, n) = qddot;
   const TimeBaseGenerator::Clock rate = tbg_.ClockRate(XiOf(x));

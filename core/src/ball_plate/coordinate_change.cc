@@ -39,23 +39,28 @@ double Lemma4Angle(double u, double v) {
 
 ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref,
                                              double psi_ref) {
-  // One sincos for the three rotations by A (this runs every control period).
-  const double c = std::cos(A), s = std::sin(A);
+  return ToControllerFrame(x, std::cos(A), std::sin(A), v_ref, psi_ref, true);
+}
+
+ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double c, double s,
+                                             double v_ref, double psi_ref, bool with_chart) {
+  // One (cos A, sin A) for the three rotations by A.
   Eigen::Matrix2d rot;
   rot << c, -s, s, c;
-  Eigen::Matrix3d rz, rx;
-  rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-  rx << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
   const Eigen::Vector2d b_c = rot * BallOf(x);
   const Eigen::Vector2d p_c = rot * PlateOf(x);
-  const Eigen::Matrix3d R_c = rz * AttitudeOf(x) * rx;
-  const Chart chart = ChartFromR(R_c);
   ControllerFrameCoordinates q;
   q.xb = b_c.x();
   q.yb = b_c.y();
   q.xp = p_c.x();
   q.yp = p_c.y();
   q.phi = x[kPhi];
+  if (!with_chart) return q;
+  Eigen::Matrix3d rz, rx;
+  rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  rx << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
+  const Eigen::Matrix3d R_c = rz * AttitudeOf(x) * rx;
+  const Chart chart = ChartFromR(R_c);
   q.u = chart.u;
   q.v = UnwrapNear(chart.v, v_ref);
   q.psi = UnwrapNear(chart.psi, psi_ref);

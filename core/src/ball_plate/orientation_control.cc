@@ -42,9 +42,11 @@ Chart OrientationController::EstimateContactPoint(const XiVector& xi, double eta
 }
 
 void OrientationController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/, double u0,
-                                               const MuVector& mu, double A, VecRef u) const {
+                                               const MuVector& mu,
+                                               const Eigen::Matrix2d& rot_minus_A,
+                                               VecRef u) const {
   // w_c = (u0 mu, u0), w = Rot(-A) w_c, p_dot = 2 w, phi_dot = 0.
-  const Eigen::Vector2d w = Rot(-A) * Eigen::Vector2d(u0 * mu[0], u0);
+  const Eigen::Vector2d w = rot_minus_A * Eigen::Vector2d(u0 * mu[0], u0);
   u[kXpDot] = 2.0 * w.x();
   u[kYpDot] = 2.0 * w.y();
   u[kPhiDot] = 0.0;

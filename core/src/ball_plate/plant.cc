@@ -3,6 +3,8 @@
 
 #include <Eigen/SVD>
 
+#include "rollout/core/rk4.h"
+
 namespace rollout::core::ball_plate {
 namespace {
 
@@ -31,8 +33,12 @@ Eigen::Vector2d BallVelocity(const Eigen::Vector2d& b, const Eigen::Vector2d& p,
   return {0.5 * (p_dot.x() - phi_dot * r.y()), 0.5 * (p_dot.y() + phi_dot * r.x())};
 }
 
-void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
-                                     VecRef xdot) const {
+namespace {
+
+// The body of CalcDerivatives, for any vector types: CalcDerivatives runs it on Eigen::Ref,
+// AdvanceRk4 inlined on fixed-size vectors (the same operations, so the same bits).
+template <class X, class U, class XDot>
+inline void BallPlateDerivatives(double rho, const X& x, const U& u, XDot& xdot) {
   const double w1 = 0.5 * (u[kXpDot] - u[kPhiDot] * (x[kYb] - x[kYp]));
   const double w2 = 0.5 * (u[kYpDot] + u[kPhiDot] * (x[kXb] - x[kXp]));
   xdot[kXb] = w1;
@@ -44,7 +50,7 @@ void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const C
   //   row0 = -omega_z row1 + omega_y row2 = omega_y row2
   //   row1 =  omega_z row0 - omega_x row2 = -omega_x row2
   //   row2 = -omega_y row0 + omega_x row1
-  const double ox = -w2 / rho_, oy = w1 / rho_;
+  const double ox = -w2 / rho, oy = w1 / rho;
   const Eigen::Map<const RowMajor3d> R(x.data() + kR00);
   Eigen::Map<RowMajor3d> Rdot(xdot.data() + kR00);
   Rdot.row(0) = oy * R.row(2);
@@ -52,8 +58,9 @@ void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const C
   Rdot.row(2) = ox * R.row(1) - oy * R.row(0);
 }
 
-void BallPlatePlant::Project(VecRef x) const {
-  Eigen::Map<RowMajor3d> R(x.data() + kR00);
+// The body of Project on the attitude's 9 numbers (row-major), shared with AdvanceRk4.
+inline void ProjectAttitude(double* r) {
+  Eigen::Map<RowMajor3d> R(r);
   const Eigen::Matrix3d defect = R.transpose() * R - Eigen::Matrix3d::Identity();
   if (defect.cwiseAbs().maxCoeff() < kNewtonSchulzDefect) {
     const Eigen::Matrix3d polar = R * (Eigen::Matrix3d::Identity() - 0.5 * defect);
@@ -65,6 +72,33 @@ void BallPlatePlant::Project(VecRef x) const {
   const Eigen::Matrix3d polar = svd.matrixU() * svd.matrixV().transpose();
   R = polar;
 }
+
+}  // namespace
+
+void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
+                                     VecRef xdot) const {
+  BallPlateDerivatives(rho_, x, u, xdot);
+}
+
+void BallPlatePlant::AdvanceRk4(double t, double h, int substeps, const ConstVecRef& u, VecRef x,
+                                Rk4Workspace& /*work*/) const {
+  using State = Eigen::Matrix<double, kNumBallPlateStates, 1>;
+  using Input = Eigen::Matrix<double, kNumBallPlateInputs, 1>;
+  State xs = x;
+  State k1, k2, k3, k4, tmp;
+  const Input uu = u;
+  // No virtual dispatch; the derivatives inlined on fixed-size vectors.
+  auto f = [&](const State& s, State& sdot, double /*ts*/) {
+    BallPlateDerivatives(rho_, s, uu, sdot);
+  };
+  for (int i = 0; i < substeps; ++i) {
+    Rk4Step(f, t + i * h, h, xs, k1, k2, k3, k4, tmp);
+    ProjectAttitude(xs.data() + kR00);
+  }
+  x = xs;
+}
+
+void BallPlatePlant::Project(VecRef x) const { ProjectAttitude(x.data() + kR00); }
 
 Status BallPlatePlant::SetNamed(VecRef x, const std::string& name, double value) const {
   if (name == "u" || name == "v" || name == "psi") {

@@ -36,9 +36,10 @@ SupervisorErrors PositionController::CalcErrors(const XiVector& xi, double /*eta
 }
 
 void PositionController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/, double u0,
-                                            const MuVector& mu, double A, VecRef u) const {
+                                            const MuVector& mu,
+                                            const Eigen::Matrix2d& rot_minus_A, VecRef u) const {
   // phi_dot = u0, p_dot = u0 mu (in the controller frame, mapped back with Rot(-A)).
-  const Eigen::Vector2d p_dot = Rot(-A) * (u0 * Eigen::Vector2d(mu[0], mu[1]));
+  const Eigen::Vector2d p_dot = rot_minus_A * (u0 * Eigen::Vector2d(mu[0], mu[1]));
   u[kXpDot] = p_dot.x();
   u[kYpDot] = p_dot.y();
   u[kPhiDot] = u0;

@@ -49,7 +49,9 @@ Chart SimultaneousController::EstimateContactPoint(const XiVector& xi, double et
 }
 
 void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0,
-                                                const MuVector& mu, double A, VecRef u) const {
+                                                const MuVector& mu,
+                                                const Eigen::Matrix2d& rot_minus_A,
+                                                VecRef u) const {
   // Section 6.3: c_c_dot = u0 ((0, l) + mu); the plate centre compensates the exact chord of the
   // offset's rotation over one period, [Rot(phi + u0 Ts) - Rot(phi)] (-l, 0) / Ts.
   const double Ts = config().Ts;
@@ -58,7 +60,7 @@ void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates
   const Eigen::Vector2d chord(-l_ * (std::cos(phi1) - std::cos(q.phi)),
                               -l_ * (std::sin(phi1) - std::sin(q.phi)));
   const Eigen::Vector2d p_c_dot = c_dot - chord / Ts;
-  const Eigen::Vector2d p_dot = Rot(-A) * p_c_dot;
+  const Eigen::Vector2d p_dot = rot_minus_A * p_c_dot;
   u[kXpDot] = p_dot.x();
   u[kYpDot] = p_dot.y();
   u[kPhiDot] = u0;

@@ -68,7 +68,15 @@ std::unique_ptr<ControllerMemory> TimeStateController::MakeMemory(const ConstVec
   m->v_c_ref = c.v;  // A = 0 at the start: the controller frame is the original one
   m->psi_c_ref = c.psi;
   m->values.xi = XiVector::Zero(xi_size());
+  SetCoordinateAngle(0.0, *m);
   return m;
+}
+
+void TimeStateController::SetCoordinateAngle(double A, TimeStateMemory& m) {
+  m.A = A;
+  m.cos_A = std::cos(A);
+  m.sin_A = std::sin(A);
+  m.rot_minus_A = Rot(-A);
 }
 
 std::unique_ptr<Summarizer> TimeStateController::MakeSummarizer() const {
@@ -81,9 +89,13 @@ Chart TimeStateController::EstimateContactPoint(const XiVector& /*xi*/, double /
 
 ControllerFrameCoordinates TimeStateController::Measure(const ConstVecRef& x, NoiseSource& noise,
                                                         TimeStateMemory& m) const {
-  const ControllerFrameCoordinates truth = ToControllerFrame(x, m.A, m.v_c_ref, m.psi_c_ref);
-  m.v_c_ref = truth.v;
-  m.psi_c_ref = truth.psi;
+  const bool chart = uses_attitude();
+  const ControllerFrameCoordinates truth =
+      ToControllerFrame(x, m.cos_A, m.sin_A, m.v_c_ref, m.psi_c_ref, chart);
+  if (chart) {
+    m.v_c_ref = truth.v;
+    m.psi_c_ref = truth.psi;
+  }
   // Section 9: independent zero-mean Gaussian noise on each of the 8 coordinates, in this order.
   const double s = config_.noise_std;
   ControllerFrameCoordinates& q = m.measured;
@@ -199,7 +211,7 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
   }
 
   if (changed) {
-    m.A += change_angle;
+    SetCoordinateAngle(m.A + change_angle, m);
     m.v_c_ref = 0.0;  // v' = 0 after the change; psi moves by O(u v) and keeps its branch
   }
   const ControllerFrameCoordinates truth = Measure(x, noise, m);
@@ -249,7 +261,7 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
   } else {
     mu.noalias() = -Kb_ * m.values.xi;
   }
-  CalcPhysicalInputs(m.measured, m.u0, mu, m.A, u);
+  CalcPhysicalInputs(m.measured, m.u0, mu, m.rot_minus_A, u);
 
   if (m.phase == Phase::kBackward && steps_per_phase_ - m.steps_in_phase <= fit_window_) {
     Accumulate(m);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
@@ -56,6 +57,27 @@ void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w
   const double r2 = x * x + y * y;
   const double b2v = r2 > 0.0 ? 2.0 * c.n * v / r2 : 0.0;
   w = -b2v - k2_ * c.alpha;
+}
+
+SpecializedRun CanudasDeWitLaw::specialized_run(const Plant& plant) const {
+  const auto* unicycle = dynamic_cast<const UnicyclePlant*>(&plant);
+  if (unicycle == nullptr || unicycle->tbg()) return nullptr;
+  return &CanudasDeWitLaw::RunSpecialized;
+}
+
+SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& sink,
+                                          RunControl* control) {
+  const auto& law = static_cast<const CanudasDeWitLaw&>(*model.law);
+  using State = std::array<double, 3>;
+  // CalcInput and UnicyclePlant::CalcDerivatives without a TBG.
+  auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory&) {
+    double v = 0.0, omega = 0.0;
+    law.Law(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], v, omega);
+    ds[UnicyclePlant::kX] = v * std::cos(s[UnicyclePlant::kTheta]);
+    ds[UnicyclePlant::kY] = v * std::sin(s[UnicyclePlant::kTheta]);
+    ds[UnicyclePlant::kTheta] = omega;
+  };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
 }
 
 std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
@@ -63,6 +64,45 @@ void UnicycleTbgLaw::CalcInput(double /*t*/, const ConstVecRef& x, const Control
   // them away from xi = 0, where a is infinite (section 2.4, pitfall 4).
   const double a = tbg_.TimeScale(tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
   Law(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], a, u[0], u[1]);
+}
+
+bool SameTbgParams(const TbgParams& a, const TbgParams& b) {
+  return a.t_f == b.t_f && a.beta1 == b.beta1 && a.beta2 == b.beta2 && a.eps == b.eps &&
+         a.gamma_mode == b.gamma_mode;
+}
+
+SpecializedRun UnicycleTbgLaw::specialized_run(const Plant& plant) const {
+  const auto* unicycle = dynamic_cast<const UnicyclePlant*>(&plant);
+  if (unicycle == nullptr || !unicycle->tbg() ||
+      !SameTbgParams(unicycle->tbg()->params(), tbg_.params())) {
+    return nullptr;
+  }
+  return &UnicycleTbgLaw::RunSpecialized;
+}
+
+SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sink,
+                                         RunControl* control) {
+  const auto& law = static_cast<const UnicycleTbgLaw&>(*model.law);
+  const TimeBaseGenerator& tbg = law.tbg_;
+  const double w_floor = 0.5 * law.w_sw_;
+  using State = std::array<double, 4>;
+  // CalcInput and UnicyclePlant::CalcDerivatives, with XiFromSmoothClock evaluated once when both
+  // read the same clock value (the law's floor only acts on trial stages past the hold).
+  auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory& memory) {
+    const double w = s[kClock];
+    const TimeBaseGenerator::XiPair xi = tbg.XiFromSmoothClock(w);
+    double v = 0.0, omega = 0.0;
+    if (Mem(memory).stage == Stage::kLaw) {
+      const double w_law = std::max(w, w_floor);
+      const double a = tbg.TimeScale(w_law == w ? xi : tbg.XiFromSmoothClock(w_law), law.p_);
+      Law(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], a, v, omega);
+    }
+    ds[UnicyclePlant::kX] = v * std::cos(s[UnicyclePlant::kTheta]);
+    ds[UnicyclePlant::kY] = v * std::sin(s[UnicyclePlant::kTheta]);
+    ds[UnicyclePlant::kTheta] = omega;
+    ds[kClock] = tbg.SmoothClockRate(xi);
+  };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
 }
 
 void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,

@@ -19,6 +19,15 @@
 
 namespace rollout::core {
 
+struct SimStatus;
+struct SimulationModel;
+class Sink;
+class RunControl;
+
+// A whole run specialised on concrete plant and law types (continuous_run.h): the type erasure
+// happens once per run instead of at every right-hand side.
+using SpecializedRun = SimStatus (*)(const SimulationModel& model, Sink& sink, RunControl* control);
+
 struct ControllerMemory {
   virtual ~ControllerMemory() = default;
 };
@@ -87,6 +96,11 @@ class FeedbackLaw : public Controller {
                                 std::vector<Event>& /*events*/) const {
     return {};
   }
+  // The run specialised on this law's concrete type and its plant's (a fixed-size state, the
+  // right-hand side inlined; continuous_run.h), or nullptr for the generic loop. Simulate asks
+  // once per run with the model's plant; return nullptr if it is not the type specialised for.
+  // The specialised run must give the same results as the generic one.
+  virtual SpecializedRun specialized_run(const Plant& /*plant*/) const { return nullptr; }
 };
 
 }  // namespace rollout::core

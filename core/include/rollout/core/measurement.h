@@ -13,9 +13,10 @@ class NoiseSource {
   // A zero-mean Gaussian sample with standard deviation `sigma` (Marsaglia polar method, so the
   // sequence depends only on the 64-bit Mersenne Twister, not on the standard library's
   // distribution implementation). sigma == 0 returns 0 without consuming randomness.
-  double Gaussian(double sigma);
+  double Gaussian(double sigma) { return sigma == 0.0 ? 0.0 : Draw(sigma); }
 
  private:
+  double Draw(double sigma);  // Gaussian for sigma != 0
   double Uniform();  // in (-1, 1)
   std::mt19937_64 engine_;
   bool has_spare_ = false;

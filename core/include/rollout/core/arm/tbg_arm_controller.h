@@ -54,6 +54,8 @@ struct TbgArmTerms {
   double condition = 0.0;                          // cond(J M^-1 J^T)
   JointVector grad_Q;                              // dQ/dq
   JointVector r, tau_star, tau;                    // eqs. 48, 49, 29
+  JointVector hg;                                  // h + g of the controller's arm
+  SmallCholesky M_chol;                            // M = L L^T
 };
 
 struct TbgArmMemory final : ControllerMemory {
@@ -112,8 +114,14 @@ class TbgArmController final : public FeedbackLaw {
   // Tracks phi_prev; reports a numerical failure when cond(J M^-1 J^T) > max_condition.
   std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
                         std::vector<Event>& events) const override;
+  // With a TbgArmPlant of the same arm and TBG (3 or 4 links): the run on a fixed-size state whose
+  // right-hand side computes xi, M, h + g and M's factorisation once for the law and the plant
+  // (the same values, so the same bits as the generic loop).
+  SpecializedRun specialized_run(const Plant& plant) const override;
 
  private:
+  template <int N>
+  static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
   // xi from the plant's clock state (tbg_arm_plant.h); XiForLaw keeps a trial stage that looks
   // past the switch away from xi = 0, where a is infinite (section 2.4, pitfall 4).
   TimeBaseGenerator::XiPair XiOf(const ConstVecRef& x) const;

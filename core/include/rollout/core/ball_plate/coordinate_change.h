@@ -33,5 +33,9 @@ struct ControllerFrameCoordinates {
 // unwrapped to the branch nearest v_ref and psi_ref (continuity along a run).
 ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref,
                                              double psi_ref);
+// The same with cos A and sin A given (the controller keeps them between coordinate changes).
+// with_chart = false leaves u, v, psi at 0 (for controllers that do not use the attitude).
+ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double cos_A, double sin_A,
+                                             double v_ref, double psi_ref, bool with_chart);
 
 }  // namespace rollout::core::ball_plate

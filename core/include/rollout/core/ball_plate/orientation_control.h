@@ -32,7 +32,7 @@ class OrientationController final : public TimeStateController {
   // At tau = 0 (yb_c = 0): u = xi_0, v = eta / rho_n (section 7).
   Chart EstimateContactPoint(const XiVector& xi, double eta) const override;
   void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0, const MuVector& mu,
-                          double A, VecRef u) const override;
+                          const Eigen::Matrix2d& rot_minus_A, VecRef u) const override;
 };
 
 }  // namespace rollout::core::ball_plate

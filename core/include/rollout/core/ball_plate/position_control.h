@@ -25,10 +25,11 @@ class PositionController final : public TimeStateController {
 
  private:
   bool has_neglected_variable() const override { return false; }
+  bool uses_attitude() const override { return false; }
   void FormStateControl(const ControllerFrameCoordinates& q, StateControlValues& s) const override;
   SupervisorErrors CalcErrors(const XiVector& xi, double eta) const override;
   void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0, const MuVector& mu,
-                          double A, VecRef u) const override;
+                          const Eigen::Matrix2d& rot_minus_A, VecRef u) const override;
 };
 
 }  // namespace rollout::core::ball_plate

@@ -36,7 +36,7 @@ class SimultaneousController final : public TimeStateController {
   // At tau = 0: u = xi_4, v = (eta - xi_1) / rho_n (section 7).
   Chart EstimateContactPoint(const XiVector& xi, double eta) const override;
   void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0, const MuVector& mu,
-                          double A, VecRef u) const override;
+                          const Eigen::Matrix2d& rot_minus_A, VecRef u) const override;
   std::vector<ChannelInfo> extra_channels() const override;
   void CalcExtraOutputs(const ConstVecRef& x, const TimeStateMemory& m,
                         VecRef out) const override;

@@ -73,6 +73,9 @@ struct TimeStateMemory final : ControllerMemory {
   double tau_ref = 0.0;       // feed-forward time scale at this instant
   double u0 = 0.0;            // time-control input d(tau)/dt of the phase
   double A = 0.0;             // cumulative coordinate-change angle [rad]
+  // cos A, sin A and Rot(-A), used every period and recomputed only when A changes.
+  double cos_A = 1.0, sin_A = 0.0;
+  Eigen::Matrix2d rot_minus_A = Eigen::Matrix2d::Identity();
   int cycle = 0;              // completed cycles
   int last_change = 0;        // cycle of the last coordinate change
   // Least-squares line through (tau_ref, value) for xi_0..xi_{n-1} and eta (section 8.2).
@@ -122,9 +125,14 @@ class TimeStateController : public SampledController {
   virtual SupervisorErrors CalcErrors(const XiVector& xi, double eta) const = 0;
   // Contact point (u, v) in the current chart estimated at tau = 0 (section 7, last paragraph).
   virtual Chart EstimateContactPoint(const XiVector& xi, double eta) const;
-  // Physical inputs (xp_dot, yp_dot, phi_dot) in the ground frame.
+  // Physical inputs (xp_dot, yp_dot, phi_dot) in the ground frame; rot_minus_A = Rot(-A).
   virtual void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0,
-                                  const MuVector& mu, double A, VecRef u) const = 0;
+                                  const MuVector& mu, const Eigen::Matrix2d& rot_minus_A,
+                                  VecRef u) const = 0;
+  // Whether the state-control part reads the chart (u, v, psi) of the measurement. Position
+  // control does not: its measurement skips the chart's asin and two atan2 (the noise draws stay
+  // the same, in the same order).
+  virtual bool uses_attitude() const { return true; }
   // Whether tau jumps at a coordinate change (orientation control: tau = yb_c is rotated).
   virtual bool time_scale_jumps_at_change() const { return false; }
   // Unit of tau ("rad" for tau = phi, "m" for tau = yb_c).
@@ -139,6 +147,7 @@ class TimeStateController : public SampledController {
   ControllerFrameCoordinates Measure(const ConstVecRef& x, NoiseSource& noise,
                                      TimeStateMemory& m) const;
   void StartForwardPhase(double tau_start, TimeStateMemory& m) const;
+  static void SetCoordinateAngle(double A, TimeStateMemory& m);
   void Accumulate(TimeStateMemory& m) const;
   StateControlValues Estimate(const TimeStateMemory& m) const;
 

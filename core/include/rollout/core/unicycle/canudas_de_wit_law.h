@@ -51,11 +51,16 @@ class CanudasDeWitLaw final : public FeedbackLaw {
                 std::vector<Event>& events) const override;
   std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
                         std::vector<Event>& events) const override;
+  // With a UnicyclePlant without TBG: the run on a fixed-size state with the law and the plant
+  // inlined into one right-hand side.
+  SpecializedRun specialized_run(const Plant& plant) const override;
 
   // The law at one state (section 5.4 reference values).
   void Law(double x, double y, double theta, double& v, double& w) const;
 
  private:
+  static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
+
   double k1_, k2_, t_f_;
 };
 

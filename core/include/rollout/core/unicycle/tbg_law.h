@@ -46,11 +46,16 @@ class UnicycleTbgLaw final : public FeedbackLaw {
                 std::vector<Event>& events) const override;
   std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
                         std::vector<Event>& events) const override;
+  // With a UnicyclePlant of the same TBG: the run on a fixed-size state whose right-hand side
+  // reads xi from the clock once for the law and the plant (the same formulas, the same bits).
+  SpecializedRun specialized_run(const Plant& plant) const override;
 
   // Eq. (72) at one state, for a given time scale a (exposed for the tests of section 5.4).
   static void Law(double x, double y, double theta, double a, double& v, double& w);
 
  private:
+  static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
+
   TimeBaseGenerator tbg_;
   double p_;
   double xi_sw_;
