@@ -1,49 +1,81 @@
-# rollout: build, test and run the service on Debian 12 (bookworm).
-#   docker build -t rollout .
+# rollout: the service on Debian 12 (bookworm), in two stages.
+#   docker build -t rollout .          (or: scripts/image-check.sh, which builds it with Buildah)
 #   docker run --rm -p 8080:8080 -v rollout-data:/data rollout
-# The image builds with -Werror, runs the C++ test suite (the build fails if a test fails), then
-# runs rollout-server on 0.0.0.0:8080 as the unprivileged user `rollout`, with the SQLite
-# database on the volume /data.
-FROM debian:12
+# Stage `build` has the compilers and -dev packages and builds only what the image ships: the
+# server, the CLI and the viewer's npm libraries. Stage `runtime` (the image) holds those, the web
+# root, the API document and the Debian runtime packages of the shared libraries the two programs
+# link, and runs rollout-server on 0.0.0.0:8080 as the unprivileged user `rollout`, with the
+# SQLite database on the volume /data. The C++ tests run in CI (scripts/test.sh), and
+# scripts/image-check.sh runs the README tour against the server inside the built image.
 
+FROM debian:12 AS build
 ARG DEBIAN_FRONTEND=noninteractive
-# The same apt package list as scripts/setup.sh (keep the two in step). Node.js and npm come
-# from Debian here: the base image has neither.
+# A CA bundle for npm, for registries reached through a TLS-inspecting proxy (a path mounted into
+# the build, e.g. buildah bud -v /etc/ssl/certs/ca-certificates.crt:/run/build-ca.crt:ro
+# --build-arg npm_config_cafile=/run/build-ca.crt). npm reads it from the environment; unset, npm
+# uses its own CA list.
+ARG npm_config_cafile
+# What building the server and the CLI needs: the build part of scripts/setup.sh's list
+# (tests/packaging/docker_packages.sh checks the two against each other). Node.js and npm come from
+# Debian here: the base image has neither.
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
-      build-essential cmake pkg-config git ca-certificates \
+      build-essential cmake pkg-config ca-certificates \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev \
-      libsqlite3-dev libsqlitecpp-dev sqlite3 zlib1g-dev \
-      catch2 libspdlog-dev libcli11-dev libbenchmark-dev \
-      chromium curl python3 python3-websockets \
+      libsqlite3-dev libsqlitecpp-dev zlib1g-dev \
+      libspdlog-dev libcli11-dev \
       nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /src
-COPY . /src
-RUN rm -rf build web/node_modules tests/e2e/node_modules tests/interop/node_modules
 # The viewer's libraries (uPlot, three.js) are served from web/node_modules: without them the page
-# at / cannot load its modules.
-RUN cd web && npm ci --no-audit --no-fund --loglevel=error
-# The interop tests read the MCAP and Arrow exports with the ecosystem's npm readers.
-RUN cd tests/interop && npm ci --no-audit --no-fund --loglevel=error
+# at / cannot load its modules. Only the package files first, so this layer survives code changes.
+COPY web/package.json web/package-lock.json /src/web/
+RUN cd web && npm ci --omit=dev --no-audit --no-fund --loglevel=error
 
-# Build (warnings are errors), then the C++ suite. The viewer's headless-browser tests need
-# network access for npm; they run in CI (scripts/test.sh), not here.
-RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DROLLOUT_WERROR=ON -DROLLOUT_E2E=OFF \
- && cmake --build build -j "$(nproc)" \
- && ctest --test-dir build -j "$(nproc)" --output-on-failure -E "^e2e"
+COPY CMakeLists.txt /src/
+COPY core /src/core
+COPY api /src/api
+COPY server /src/server
+COPY web /src/web-src
+# Warnings are errors and a unity build, as in CI. Tests and benchmarks are not configured (they
+# run in CI).
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DROLLOUT_WERROR=ON -DCMAKE_UNITY_BUILD=ON \
+          -DROLLOUT_BUILD_TESTS=OFF -DROLLOUT_BUILD_BENCH=OFF \
+ && cmake --build build -j "$(nproc)" --target rollout-server rollout \
+ && strip build/server/rollout-server build/server/rollout \
+ && mkdir -p /out/bin /out/share \
+ && cp build/server/rollout-server build/server/rollout /out/bin/ \
+ && cp -r web-src /out/share/web && rm -rf /out/share/web/node_modules \
+ && cp -r web/node_modules /out/share/web/node_modules \
+ && cp api/openapi.json /out/share/openapi.json
 
-RUN useradd --system --create-home --home-dir /home/rollout --shell /usr/sbin/nologin rollout \
+FROM debian:12 AS runtime
+ARG DEBIAN_FRONTEND=noninteractive
+# The runtime packages of the shared libraries rollout-server and rollout link (SQLiteCpp, Eigen,
+# Boost, nlohmann-json and CLI11 are static or header-only; libstdc++ and libc are in the base).
+# libfmt9 is linked directly, not only through spdlog; zlib1g (in the base too) is linked by the
+# api library for the MCAP/Arrow checksums.
+# tests/packaging/docker_packages.sh checks this list against the built binaries' ldd.
+RUN apt-get update -qq \
+ && apt-get install -y -qq --no-install-recommends \
+      libsqlite3-0 libspdlog1.10 libfmt9 zlib1g \
+ && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log \
+ && useradd --system --create-home --home-dir /home/rollout --shell /usr/sbin/nologin rollout \
  && mkdir -p /data \
  && chown rollout:rollout /data
+
+COPY --from=build /out/bin/ /usr/local/bin/
+COPY --from=build /out/share/ /usr/local/share/rollout/
+
 VOLUME ["/data"]
 USER rollout
+WORKDIR /home/rollout
 EXPOSE 8080
 ENV ROLLOUT_HOST=0.0.0.0 \
     ROLLOUT_PORT=8080 \
     ROLLOUT_DB=/data/rollout.db \
-    ROLLOUT_WEB=/src/web \
-    ROLLOUT_OPENAPI=/src/api/openapi.json
+    ROLLOUT_WEB=/usr/local/share/rollout/web \
+    ROLLOUT_OPENAPI=/usr/local/share/rollout/openapi.json
 HEALTHCHECK --interval=30s --timeout=3s CMD ["bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/8080"]
-ENTRYPOINT ["/src/build/server/rollout-server"]
+ENTRYPOINT ["/usr/local/bin/rollout-server"]

@@ -1,15 +1,73 @@
 #!/usr/bin/env bash
-# The Dockerfile must install every apt package scripts/setup.sh installs (the two lists are kept
-# in step by hand; no docker engine runs in CI, so this is the check that they are).
+# The two-stage Dockerfile against scripts/setup.sh and against the real binaries (no container
+# engine runs in the C++ suite; scripts/image-check.sh builds the image itself):
+#  - the build stage installs every package of setup.sh's BUILD_PACKAGES (the list the shipped
+#    programs need to build), and the viewer's npm libraries;
+#  - the runtime stage (the last one, the image) installs no -dev package and no compiler, copies
+#    from the build stage, and runs as a user other than root;
+#  - given the built rollout-server (and rollout), every shared library they link belongs to a
+#    Debian package that the runtime stage installs or that every Debian base has (libc6, and
+#    libstdc++6 and libgcc-s1, which apt depends on), so the image cannot lack a library the
+#    build linked.
+# Usage: docker_packages.sh [PATH/TO/rollout-server [PATH/TO/rollout]]
 set -euo pipefail
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-packages="$(sed -n '/^PACKAGES=(/,/^)/p' "$src/scripts/setup.sh" | grep -v '^PACKAGES=(\|^)' | tr -s ' \n' '\n' | grep -v '^$')"
-[ "$(echo "$packages" | wc -l)" -ge 10 ] || { echo "could not read the package list of setup.sh"; exit 1; }
-installed="$(sed -n '/apt-get install/,/rm -rf \/var\/lib\/apt/p' "$src/Dockerfile" | tr -s ' \\\n' '\n')"
-missing=0
-for p in $packages; do
-  echo "$installed" | grep -qx -- "$p" || { echo "Dockerfile does not install $p"; missing=1; }
+dockerfile="$src/Dockerfile"
+fail=0
+bad() { echo "FAIL: $*"; fail=1; }
+
+list_of() {  # NAME: the words of NAME=( ... ) in setup.sh
+  sed -n "/^$1=(/,/)/p" "$src/scripts/setup.sh" | sed "s/^$1=(//; s/)//; s/#.*//" | tr -s ' \n' '\n' |
+    grep -v '^$' || true
+}
+build_packages="$(list_of BUILD_PACKAGES)"
+[ "$(echo "$build_packages" | wc -l)" -ge 8 ] || { echo "could not read BUILD_PACKAGES of setup.sh"; exit 1; }
+
+# The stages: the lines from one FROM up to the next.
+stage() {  # N (1-based) -> the stage's text
+  awk -v n="$1" '/^FROM /{i++} i==n' "$dockerfile"
+}
+stages="$(grep -c '^FROM ' "$dockerfile")"
+[ "$stages" -ge 2 ] || bad "the Dockerfile has $stages stage(s); the image must not carry the build tools"
+build_stage="$(stage 1)"
+runtime_stage="$(stage "$stages")"
+echo "$build_stage" | head -1 | grep -q ' AS build$' || bad "the first stage is not 'AS build'"
+apt_words() { sed -n '/apt-get install/,/rm -rf \/var\/lib\/apt/p' | tr -s ' \\\n' '\n'; }
+build_installs="$(echo "$build_stage" | apt_words)"
+runtime_installs="$(echo "$runtime_stage" | apt_words | grep -v '^-' | grep -v '^apt-get$\|^install$\|^&&$\|^rm$\|^/' || true)"
+
+for p in $build_packages; do
+  echo "$build_installs" | grep -qx -- "$p" || bad "the build stage does not install $p (BUILD_PACKAGES of setup.sh)"
 done
-grep -q 'npm ci' "$src/Dockerfile" || { echo "Dockerfile does not install the viewer's npm libraries"; missing=1; }
-[ "$missing" -eq 0 ] && echo "ok: the Dockerfile installs all $(echo "$packages" | wc -l) packages of setup.sh"
-exit "$missing"
+echo "$build_stage" | grep -q 'npm ci' || bad "the build stage does not install the viewer's npm libraries"
+for p in $runtime_installs; do
+  case "$p" in
+    *-dev|build-essential|cmake|gcc*|g++*|clang*|make|nodejs|npm) bad "the runtime stage installs $p";;
+  esac
+done
+echo "$runtime_stage" | grep -q '^COPY --from=build ' || bad "the runtime stage copies nothing from the build stage"
+user="$(echo "$runtime_stage" | sed -n 's/^USER  *//p' | tail -1)"
+[ -n "$user" ] && [ "$user" != root ] && [ "$user" != 0 ] || bad "the image runs as root (USER '$user')"
+echo "$runtime_stage" | grep -q '^ENTRYPOINT \["/usr/local/bin/rollout-server"\]' ||
+  bad "the image does not start rollout-server"
+
+# The linked libraries' packages, from the real binaries.
+checked=0
+for binary in "$@"; do
+  [ -x "$binary" ] || { bad "$binary is not built (build rollout and rollout-server first)"; continue; }
+  for lib in $(ldd "$binary" | awk '/=>/ {print $3}'); do
+    pkg="$(dpkg -S "$(readlink -f "$lib")" 2>/dev/null || dpkg -S "$lib" 2>/dev/null || true)"
+    pkg="${pkg%%:*}"
+    [ -n "$pkg" ] || { bad "$(basename "$binary") links $lib, which no Debian package owns"; continue; }
+    case "$pkg" in libc6|libstdc++6|libgcc-s1) checked=$((checked + 1)); continue;; esac
+    if ! echo "$runtime_installs" | grep -qx -- "$pkg"; then
+      bad "$(basename "$binary") links $lib (package $pkg), which the runtime stage does not install"
+    fi
+    checked=$((checked + 1))
+  done
+done
+
+[ "$fail" -eq 0 ] && echo "ok: the build stage installs all $(echo "$build_packages" | wc -l) build" \
+  "packages of setup.sh; the runtime stage installs $(echo "$runtime_installs" | wc -w) runtime" \
+  "packages and runs as $user; $checked linked libraries of $# binaries are covered"
+exit "$fail"
