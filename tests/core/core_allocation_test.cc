@@ -143,7 +143,7 @@ TEST_CASE("a run allocates the same number of heap blocks whatever its number of
     CHECK(long_run.samples > short_run.samples + 50);
     CHECK(long_run.blocks == short_run.blocks);
     // Set-up only: layout, names, memory, summarizer, the integrator's work vectors, the events
-    // and the summary (measured 150-430 blocks).
+    // and the summary (measured 85-216 blocks).
     CHECK(short_run.blocks < 600);
   }
 }
