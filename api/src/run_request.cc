@@ -6,8 +6,11 @@
 namespace rollout::api {
 namespace {
 
-constexpr double kMaxSpeed = 1000.0;   // live pacing: simulated s per wall s, (0, 1000]
-constexpr size_t kMaxLabelLength = 200;
+// Live pacing, simulated s per wall s. The lower bound keeps the wall time of one simulated
+// step finite in the pacing clock (a 1 ms step at 1e-12 is 1e9 s, beyond a nanosecond
+// std::chrono duration's range): at 1e-6 a 1 ms step is 1000 s of wall time.
+constexpr double kMinSpeed = 1e-6;
+constexpr double kMaxSpeed = 1000.0;
 
 const std::set<std::string>& KnownFields() {
   static const std::set<std::string> fields = {"scenario", "params", "mode",    "speed",
@@ -37,6 +40,13 @@ void MergeTopLevel(const std::string& name, double value, const core::ScenarioIn
 }
 
 }  // namespace
+
+std::size_t CodePointCount(std::string_view utf8) {
+  // Every code point has exactly one byte that is not a continuation byte (10xxxxxx).
+  std::size_t n = 0;
+  for (char c : utf8) n += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  return n;
+}
 
 std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldError>& errors) {
   const size_t errors_before = errors.size();
@@ -80,8 +90,8 @@ std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldErr
       errors.push_back({"/speed", "must be a number"});
     } else {
       const double speed = it->get<double>();
-      if (!(speed > 0.0 && speed <= kMaxSpeed)) {
-        errors.push_back({"/speed", "must be in (0, 1000]"});
+      if (!(speed >= kMinSpeed && speed <= kMaxSpeed)) {
+        errors.push_back({"/speed", "must be in [1e-06, 1000]"});
       } else {
         request.speed = speed;
       }
@@ -91,8 +101,9 @@ std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldErr
   if (auto it = body.find("label"); it != body.end()) {
     if (!it->is_string()) {
       errors.push_back({"/label", "must be a string"});
-    } else if (it->get_ref<const std::string&>().size() > kMaxLabelLength) {
-      errors.push_back({"/label", "must be at most 200 characters"});
+    } else if (CodePointCount(it->get_ref<const std::string&>()) > kMaxLabelLength) {
+      errors.push_back({"/label", "must be at most " + std::to_string(kMaxLabelLength) +
+                                      " characters (Unicode code points)"});
     } else {
       request.label = it->get<std::string>();
     }
@@ -120,8 +131,12 @@ std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldErr
   }
 
   if (scenario != nullptr) {
-    const Json params = body.contains("params") ? body.at("params") : Json();
-    request.params = ParamsFromJson(params, scenario->info, errors);
+    // By reference: a request tree is never copied (ParseJson bounds its depth, and a copy
+    // would recurse once per level).
+    static const Json kNoParams;
+    const auto params = body.find("params");
+    request.params =
+        ParamsFromJson(params == body.end() ? kNoParams : *params, scenario->info, errors);
     if (duration_value) {
       MergeTopLevel("duration", *duration_value, scenario->info, request, errors);
       request.duration = duration_value;
@@ -136,8 +151,8 @@ std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldErr
         request.seed = static_cast<std::uint64_t>(*v);
       }
     }
-  } else if (body.contains("params") && !body.at("params").is_object() &&
-             !body.at("params").is_null()) {
+  } else if (auto params = body.find("params");
+             params != body.end() && !params->is_object() && !params->is_null()) {
     errors.push_back({"/params", "must be an object"});
   }
 

@@ -1,4 +1,5 @@
 // The REST endpoints of runs (API.md, REST): parse, call one RunService function, format.
+#include "rollout/api/json_parse.h"
 #include "rollout/api/run_request.h"
 #include "server/handlers/handlers.h"
 #include "server/handlers/service_problem.h"
@@ -41,21 +42,11 @@ message_generator SubmitRun(RunService& service, const RequestContext& ctx) {
     return Fail(ctx, MakeProblem(ProblemKind::kUnsupportedMedia,
                                  "the body must be application/json"));
   }
-  api::Json body;
-  try {
-    body = api::Json::parse(ctx.request.body());
-  } catch (const api::Json::parse_error& e) {
-    return Fail(ctx, MakeProblem(ProblemKind::kMalformed,
-                                 "the body is not valid JSON (at byte " + std::to_string(e.byte) +
-                                     ")",
-                                 {{"", "malformed JSON"}}));
-  } catch (const api::Json::exception& e) {  // e.g. a number too large for a double
-    return Fail(ctx, MakeProblem(ProblemKind::kMalformed,
-                                 std::string("the body is not usable JSON: ") + e.what(),
-                                 {{"", "malformed JSON"}}));
-  }
+  api::JsonParseError parse_error;
+  const std::optional<api::Json> body = api::ParseJson(ctx.request.body(), parse_error);
+  if (!body) return Fail(ctx, net::JsonProblem(parse_error));
   std::vector<api::FieldError> errors;
-  auto request = api::ParseRunRequest(body, errors);
+  auto request = api::ParseRunRequest(*body, errors);
   if (!request) {
     std::string detail = "invalid run request";
     if (!errors.empty()) detail += ": " + errors.front().pointer + " " + errors.front().message;

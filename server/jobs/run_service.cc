@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "rollout/api/json_parse.h"
 #include "rollout/core/scenario.h"
 #include "server/jobs/active_run.h"
 #include "server/jobs/run_sink.h"
@@ -137,8 +138,9 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
     return ServiceError::InvalidField("/speed", "must be in (0, " +
                                                     api::FormatDouble(options_.max_speed) + "]");
   }
-  if (request.label.size() > 200) {
-    return ServiceError::InvalidField("/label", "must be at most 200 characters");
+  if (api::CodePointCount(request.label) > api::kMaxLabelLength) {
+    return ServiceError::InvalidField("/label",
+                                      "must be at most 200 characters (Unicode code points)");
   }
   core::ParamSet resolved;
   auto model = core::BuildScenario(request.scenario, request.params, &resolved);
@@ -157,7 +159,8 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
   r.scenario = scenario->info.id;
   r.system = scenario->info.system;
   r.params = api::ToJson(resolved);
-  r.seed = model->seed;
+  // A scenario without a seed parameter keeps the request's seed as the run's (run_request.cc).
+  r.seed = request.seed.value_or(model->seed);
   r.mode = request.mode;
   r.speed = request.speed;
   r.status = RunStatus::kQueued;
@@ -404,8 +407,11 @@ ServiceResult<LiveState> RunService::HandleClientMessage(const std::string& id,
   if (text.size() > 64 * 1024) {
     return ServiceError::InvalidField("", "control messages are at most 64 KiB");
   }
-  const Json msg = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (msg.is_discarded() || !msg.is_object()) {
+  api::JsonParseError parse_error;  // depth-limited, duplicate keys refused (json_parse.h)
+  const std::optional<Json> parsed = api::ParseJson(text, parse_error);
+  if (!parsed) return ServiceError::InvalidField(parse_error.pointer, parse_error.message);
+  const Json& msg = *parsed;
+  if (!msg.is_object()) {
     return ServiceError::InvalidField("", "must be a JSON object with a \"type\"");
   }
   auto type_it = msg.find("type");

@@ -12,10 +12,12 @@ http::status StatusOf(ProblemKind kind) {
     case ProblemKind::kConflict: return http::status::conflict;
     case ProblemKind::kPayloadTooLarge: return http::status::payload_too_large;
     case ProblemKind::kUnsupportedMedia: return http::status::unsupported_media_type;
+    case ProblemKind::kMisdirected: return http::status::misdirected_request;
     case ProblemKind::kInvalid: return http::status::unprocessable_entity;
     case ProblemKind::kUpgradeRequired: return http::status::upgrade_required;
     case ProblemKind::kHeadersTooLarge: return http::status::request_header_fields_too_large;
     case ProblemKind::kQueueFull: return http::status::too_many_requests;
+    case ProblemKind::kNotImplemented: return http::status::not_implemented;
     case ProblemKind::kUnavailable: return http::status::service_unavailable;
     case ProblemKind::kInternal: return http::status::internal_server_error;
   }
@@ -32,10 +34,12 @@ const char* TitleOf(ProblemKind kind) {
     case ProblemKind::kConflict: return "Conflict with the resource's state";
     case ProblemKind::kPayloadTooLarge: return "Request body too large";
     case ProblemKind::kUnsupportedMedia: return "Unsupported media type";
+    case ProblemKind::kMisdirected: return "Host not served here";
     case ProblemKind::kInvalid: return "Invalid request";
     case ProblemKind::kUpgradeRequired: return "WebSocket upgrade required";
     case ProblemKind::kHeadersTooLarge: return "Request headers too large";
     case ProblemKind::kQueueFull: return "Run queue is full";
+    case ProblemKind::kNotImplemented: return "Not implemented";
     case ProblemKind::kUnavailable: return "Service unavailable";
     case ProblemKind::kInternal: return "Internal error";
   }
@@ -52,10 +56,12 @@ const char* SlugOf(ProblemKind kind) {
     case ProblemKind::kConflict: return "conflict";
     case ProblemKind::kPayloadTooLarge: return "payload-too-large";
     case ProblemKind::kUnsupportedMedia: return "unsupported-media-type";
+    case ProblemKind::kMisdirected: return "misdirected";
     case ProblemKind::kInvalid: return "invalid";
     case ProblemKind::kUpgradeRequired: return "upgrade-required";
     case ProblemKind::kHeadersTooLarge: return "headers-too-large";
     case ProblemKind::kQueueFull: return "queue-full";
+    case ProblemKind::kNotImplemented: return "not-implemented";
     case ProblemKind::kUnavailable: return "unavailable";
     case ProblemKind::kInternal: return "internal";
   }
@@ -70,6 +76,25 @@ api::Json Problem::ToJson() const {
           {"status", static_cast<unsigned>(StatusOf(kind))},
           {"detail", detail},
           {"errors", errs}};
+}
+
+Problem JsonProblem(const api::JsonParseError& error) {
+  using Kind = api::JsonParseError::Kind;
+  switch (error.kind) {
+    case Kind::kTooDeep:
+      return MakeProblem(ProblemKind::kMalformed, "the body is refused: " + error.message,
+                         {{error.pointer, error.message}});
+    case Kind::kDuplicateKey:
+      return MakeProblem(ProblemKind::kMalformed,
+                         "the body is refused: " + error.message + " at " + error.pointer,
+                         {{error.pointer, error.message}});
+    case Kind::kSyntax:
+      break;
+  }
+  return MakeProblem(ProblemKind::kMalformed,
+                     "the body is not valid JSON (at byte " + std::to_string(error.byte) +
+                         "): " + error.message,
+                     {{"", "malformed JSON"}});
 }
 
 StringResponse ProblemResponse(const Problem& problem, unsigned version, bool keep_alive) {

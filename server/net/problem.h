@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rollout/api/codec.h"
+#include "rollout/api/json_parse.h"
 #include "server/net/beast.h"
 
 namespace rollout::server::net {
@@ -14,16 +15,18 @@ namespace rollout::server::net {
 enum class ProblemKind {
   kMalformed,          // 400: not parseable (JSON syntax, bad request target, bad HTTP)
   kUnauthorized,       // 401: a state-changing request without the bearer token
-  kForbidden,          // 403: WebSocket from a foreign Origin
+  kForbidden,          // 403: a WebSocket or state-changing request from a foreign Origin
   kNotFound,           // 404
   kMethodNotAllowed,   // 405 (with Allow)
   kConflict,           // 409: e.g. cancel a finished run
   kPayloadTooLarge,    // 413: body over the limit
   kUnsupportedMedia,   // 415: a body that is not application/json
+  kMisdirected,        // 421: a Host header not in the allow-list (DNS rebinding)
   kInvalid,            // 422: a valid document with invalid content (pointers in `errors`)
   kUpgradeRequired,    // 426: a plain GET on a WebSocket endpoint
   kHeadersTooLarge,    // 431
   kQueueFull,          // 429: the job queue is full (Retry-After)
+  kNotImplemented,     // 501: a Transfer-Encoding other than chunked (RFC 9112 6.1)
   kUnavailable,        // 503: the store cannot write, too many subscribers
   kInternal,           // 500: a broken invariant; never for bad input
 };
@@ -45,6 +48,10 @@ inline Problem MakeProblem(ProblemKind kind, std::string detail,
                            std::vector<api::FieldError> errors = {}) {
   return Problem{kind, std::move(detail), std::move(errors), {}};
 }
+
+// 400 for a document api::ParseJson refused (syntax, nesting depth, duplicate key), naming the
+// reason and, where there is one, the pointer.
+Problem JsonProblem(const api::JsonParseError& error);
 
 // The problem as an HTTP response for a request of `version` with keep-alive `keep_alive`.
 StringResponse ProblemResponse(const Problem& problem, unsigned version, bool keep_alive);

@@ -35,7 +35,7 @@ expect() {  # description, extended regex that some line of the output must matc
 }
 expect "the scenario list names the paper's figures" '^ball_plate\.position - Fig'
 expect "all 14 scenarios are listed" '^unicycle\.disturbance - '
-expect "the scenario's schema shows t_f with its default, unit and bounds" '^t_f = 1\.0 s in \(0, 100\] s - '
+expect "the scenario's schema shows t_f with its default, unit and bounds" '^t_f = 1\.0 s in \[0\.001, 100\] s - '
 expect "the run was submitted" '^submitted r_[0-9]+_[0-9a-f]+$'
 expect "the stream starts with meta" '^unicycle\.straight \(live, (queued|running)\): channels t, '
 expect "the disturbance was acknowledged" '^ack: .*"status": "running"'

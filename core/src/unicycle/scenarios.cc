@@ -56,7 +56,9 @@ ParamSpec PoseParam(std::vector<double> def) {
 }
 
 void AddRunParams(std::vector<ParamSpec>& v, const std::string& t_f_doc) {
-  v.push_back(PositiveNumber("t_f", "s", 1.0, 100.0, t_f_doc));
+  // t_f >= 1 ms: the max step is t_f / 200 (section 6), which underflows to 0 for a tiny t_f
+  // (5e-324) and would then be refused under another name (max_step).
+  v.push_back(Number("t_f", "s", 1.0, 1e-3, 100.0, t_f_doc));
   ParamSpec out = Number("output_dt", "s", 0.0, 0.0, 10.0, "sample spacing; 0 = t_f / 200");
   v.push_back(out);
   v.push_back(Number("duration", "s", 0.0, 0.0, 1e4, "simulated time; 0 = 1.2 t_f"));

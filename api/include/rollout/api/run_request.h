@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rollout/api/codec.h"
@@ -13,13 +14,18 @@ namespace rollout::api {
 
 enum class RunMode { kBatch, kLive };
 
+// A label's length is counted in Unicode code points (JSON Schema's maxLength), not bytes.
+inline constexpr std::size_t kMaxLabelLength = 200;
+// Code points of valid UTF-8 text (the JSON parser has checked it).
+std::size_t CodePointCount(std::string_view utf8);
+
 struct RunRequest {
   std::string scenario;                           // a registry id
   std::map<std::string, core::ParamValue> params; // overrides, type- and range-checked
   RunMode mode = RunMode::kBatch;
-  double speed = 1.0;                             // live runs: simulated s per wall s, (0, 1000]
+  double speed = 1.0;                             // live runs: simulated s per wall s, [1e-6, 1000]
   std::optional<std::uint64_t> seed;              // -> the scenario's "seed" parameter, if any
-  std::string label;                              // free text, <= 200 chars
+  std::string label;                              // free text, <= kMaxLabelLength code points
   std::optional<double> duration;                 // -> the scenario's "duration" parameter [s]
 };
 
