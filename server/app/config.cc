@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <iostream>
 
 namespace rollout::server::app {
@@ -18,6 +19,11 @@ std::string Config::Validate() const {
   if (max_db_bytes < (std::int64_t{1} << 20)) return "--max-db-bytes must be >= 1048576 (1 MiB)";
   if (limits.max_body_bytes < 1024) return "--max-body must be >= 1024 bytes";
   if (limits.ws_max_message_bytes < 128) return "--ws-max-message must be >= 128 bytes";
+  if (limits.max_connections < 1 || limits.max_connections > 1'000'000) {
+    return "--max-connections must be in 1..1000000";
+  }
+  if (limits.max_connections_per_client < 1) return "--max-connections-per-client must be >= 1";
+  if (limits.ws_write_timeout.count() < 1) return "--ws-write-timeout-ms must be >= 1";
   return {};
 }
 
@@ -52,6 +58,9 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
   cli.add_option("--allowed-origins", config.allowed_origins,
                  "extra WebSocket origins (comma list, or *)")
       ->envname("ROLLOUT_ALLOWED_ORIGINS")->delimiter(',');
+  cli.add_option("--allowed-hosts", config.allowed_hosts,
+                 "Host names served besides loopback and --host (comma list, or *)")
+      ->envname("ROLLOUT_ALLOWED_HOSTS")->delimiter(',');
   cli.add_option("--queue-capacity", config.queue_capacity, "runs waiting at most (then 429)")
       ->envname("ROLLOUT_QUEUE_CAPACITY")->capture_default_str();
   cli.add_option("--subscriber-queue", config.subscriber_queue,
@@ -68,8 +77,19 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
   cli.add_option("--ws-max-message", config.limits.ws_max_message_bytes,
                  "WebSocket client message limit [bytes]")
       ->envname("ROLLOUT_WS_MAX_MESSAGE")->capture_default_str();
+  cli.add_option("--max-connections", config.limits.max_connections,
+                 "open HTTP + WebSocket connections at most (idle ones are closed first)")
+      ->envname("ROLLOUT_MAX_CONNECTIONS")->capture_default_str();
+  cli.add_option("--max-connections-per-client", config.limits.max_connections_per_client,
+                 "open connections per client address at most")
+      ->envname("ROLLOUT_MAX_CONNECTIONS_PER_CLIENT")->capture_default_str();
+  std::int64_t ws_write_timeout_ms = config.limits.ws_write_timeout.count();
+  cli.add_option("--ws-write-timeout-ms", ws_write_timeout_ms,
+                 "a WebSocket message not taken by the client within this time drops it [ms]")
+      ->envname("ROLLOUT_WS_WRITE_TIMEOUT_MS")->capture_default_str();
   try {
     cli.parse(argc, argv);
+    config.limits.ws_write_timeout = std::chrono::milliseconds(ws_write_timeout_ms);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   }

@@ -20,13 +20,19 @@ struct Config {
   int io_threads = 2;                   // --io-threads, ROLLOUT_IO_THREADS: socket threads
   std::string token;                    // --token, ROLLOUT_TOKEN: bearer token for changes
   std::vector<std::string> allowed_origins;  // --allowed-origins, ROLLOUT_ALLOWED_ORIGINS
+  // --allowed-hosts, ROLLOUT_ALLOWED_HOSTS: Host names served besides localhost, 127.0.0.1, ::1
+  // and the --host address ("*": any). Others get 421 (DNS rebinding).
+  std::vector<std::string> allowed_hosts;
   std::size_t queue_capacity = 256;     // --queue-capacity: waiting runs (then 429)
   std::size_t subscriber_queue = 1024;  // --subscriber-queue: messages per WS subscriber
   std::size_t max_subscribers_per_run = 64;  // --max-subscribers: per run (then 503)
   // --max-db-bytes, ROLLOUT_MAX_DB_BYTES: the database's size bound (SqliteStoreOptions);
   // writes past it fail and the run ends `failed`. >= 1 MiB; default 10 GiB.
   std::int64_t max_db_bytes = std::int64_t{10} << 30;
-  net::HttpLimits limits;               // body 1 MiB (--max-body), WS message 64 KiB, ...
+  // body 1 MiB (--max-body), WS message 64 KiB (--ws-max-message), connections 4096
+  // (--max-connections), per client address 1024 (--max-connections-per-client), WebSocket
+  // write timeout 30 s (--ws-write-timeout-ms), ...
+  net::HttpLimits limits;
 
   // Empty if valid, else the first problem ("--port must be in 0..65535").
   std::string Validate() const;

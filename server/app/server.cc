@@ -51,7 +51,9 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   if (deps.openapi_json.empty()) {
     spdlog::warn("OpenAPI document not found at {}", config.OpenApiPath());
   }
-  net::AccessPolicy access{config.token, config.allowed_origins};
+  net::AccessPolicy access{config.token, config.allowed_origins, config.allowed_hosts};
+  // The listen address is a name clients may use, unless it is a wildcard (0.0.0.0, ::).
+  if (config.host != "0.0.0.0" && config.host != "::") access.allowed_hosts.push_back(config.host);
   auto app = std::make_shared<net::HttpApp>(access, config.limits,
                                             net::StaticFiles(config.web));
   handlers::AddRoutes(*app, deps);

@@ -25,6 +25,8 @@ class Server {
   unsigned short port() const { return port_; }
   const Config& config() const { return config_; }
   RunService& service() { return *service_; }
+  // Open HTTP + WebSocket connections (the connection bound, server/net/limits.h).
+  std::size_t open_connections() const { return listener_ ? listener_->open_connections() : 0; }
 
   // Stops accepting, stops the simulations (running runs are stored as interrupted, queued ones
   // stay queued), then closes the connections and joins the threads. Idempotent.

@@ -1,6 +1,7 @@
 #include "server/net/http_app.h"
 
 #include <algorithm>
+#include <cctype>
 #include <exception>
 
 #include <spdlog/spdlog.h>
@@ -32,6 +33,66 @@ Problem MethodNotAllowed(std::vector<http::verb> allowed) {
       http::field::allow, allow);
 }
 
+// RFC 9112 6.1: the only transfer coding this server decodes is chunked, and it must be the
+// only one. Any other (identity, gzip, "gzip, chunked") would leave the body's end unknown or
+// wrong, and the bytes after it would be read as the next request (smuggling): the request is
+// refused and the connection closed. HTTP/1.0 has no Transfer-Encoding (RFC 9112 6.1: such a
+// message is faulty).
+std::optional<Problem> TransferEncodingProblem(const Request& request) {
+  const auto [first, last] = request.equal_range(http::field::transfer_encoding);
+  if (first == last) return std::nullopt;
+  std::string codings;
+  int fields = 0;
+  for (auto it = first; it != last; ++it, ++fields) {
+    if (!codings.empty()) codings += ", ";
+    codings += std::string(it->value());
+  }
+  if (request.version() < 11) {
+    return MakeProblem(ProblemKind::kMalformed, "Transfer-Encoding in an HTTP/1.0 request");
+  }
+  std::string lower;
+  for (char c : codings) {
+    if (c == ' ' || c == '\t') continue;
+    lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  if (fields == 1 && lower == "chunked") return std::nullopt;
+  return MakeProblem(ProblemKind::kNotImplemented,
+                     "Transfer-Encoding '" + codings +
+                         "' is not supported: only 'chunked' alone (RFC 9112 section 6.1)");
+}
+
+Problem Misdirected(std::string_view host) {
+  return MakeProblem(ProblemKind::kMisdirected,
+                     "this server does not answer for Host '" + std::string(host) +
+                         "' (loopback names and the listen address; see --allowed-hosts)");
+}
+
+Problem ForeignOrigin(std::string_view origin) {
+  return MakeProblem(ProblemKind::kForbidden,
+                     "requests from origin '" + std::string(origin) +
+                         "' are not allowed (see --allowed-origins)");
+}
+
+// Refusals before routing, in this order: framing (closes the connection), Host, then for
+// state-changing requests Origin, token and the body's media type. nullopt: go on.
+std::optional<Problem> AdmissionProblem(const AccessPolicy& access, const Request& request) {
+  const std::string_view host = request[http::field::host];
+  if (!IsHostAllowed(access, host)) return Misdirected(host);
+  if (!ChangesState(request.method_string())) return std::nullopt;
+  const std::string_view origin = request[http::field::origin];
+  if (!origin.empty() && !IsOriginAllowed(access, origin, host)) return ForeignOrigin(origin);
+  if (!IsAuthorized(access, request[http::field::authorization])) return Unauthorized();
+  // A body needs a JSON media type: a cross-site form or "simple" fetch can only send
+  // text/plain, urlencoded or multipart without a CORS preflight (CSRF). Bodiless commands
+  // (cancel) need no type.
+  if (!request.body().empty() && !IsJsonContentType(request[http::field::content_type])) {
+    return MakeProblem(ProblemKind::kUnsupportedMedia,
+                       "a request body must be Content-Type: application/json (got '" +
+                           std::string(request[http::field::content_type]) + "')");
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 HttpApp::HttpApp(AccessPolicy access, HttpLimits limits, std::optional<StaticFiles> static_files)
@@ -46,13 +107,15 @@ void HttpApp::WebSocket(std::string_view pattern, WsHandler handler) {
 }
 
 http::message_generator HttpApp::Handle(const Request& request) const {
+  if (auto problem = TransferEncodingProblem(request)) {
+    StringResponse res = ErrorResponse(request, *problem);
+    res.keep_alive(false);  // the session then closes the connection
+    return res;
+  }
+  if (auto problem = AdmissionProblem(access_, request)) return ErrorResponse(request, *problem);
   std::string error;
   const std::optional<Target> target = ParseTarget(request.target(), &error);
   if (!target) return ErrorResponse(request, MakeProblem(ProblemKind::kMalformed, error));
-  if (ChangesState(request.method_string()) &&
-      !IsAuthorized(access_, request[http::field::authorization])) {
-    return ErrorResponse(request, Unauthorized());
-  }
   try {
     return Route(request, *target);
   } catch (const std::exception& e) {
@@ -99,6 +162,14 @@ http::message_generator HttpApp::Route(const Request& request, const Target& tar
 
 WsDecision HttpApp::HandleUpgrade(const Request& request) const {
   WsDecision decision;
+  if (auto problem = TransferEncodingProblem(request)) {
+    decision.refusal = ErrorResponse(request, *problem);
+    return decision;
+  }
+  if (!IsHostAllowed(access_, request[http::field::host])) {
+    decision.refusal = ErrorResponse(request, Misdirected(request[http::field::host]));
+    return decision;
+  }
   std::string error;
   const std::optional<Target> target = ParseTarget(request.target(), &error);
   if (!target) {
@@ -116,10 +187,7 @@ WsDecision HttpApp::HandleUpgrade(const Request& request) const {
     return decision;
   }
   if (!IsOriginAllowed(access_, request[http::field::origin], request[http::field::host])) {
-    decision.refusal = ErrorResponse(
-        request, MakeProblem(ProblemKind::kForbidden,
-                             "WebSocket from origin '" + std::string(request[http::field::origin]) +
-                                 "' is not allowed (see --allowed-origins)"));
+    decision.refusal = ErrorResponse(request, ForeignOrigin(request[http::field::origin]));
     return decision;
   }
   bool authorized = IsAuthorized(access_, request[http::field::authorization]);

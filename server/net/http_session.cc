@@ -7,16 +7,12 @@
 namespace rollout::server::net {
 
 HttpSession::HttpSession(tcp::socket socket, std::shared_ptr<const HttpApp> app,
-                         std::shared_ptr<ConnectionCounter> counter)
+                         std::unique_ptr<ConnectionSlot> slot)
     : stream_(std::move(socket)),
       // Pipelined bytes wait here; bounded (HttpLimits, pipelining bound).
       buffer_(app->limits().max_header_bytes + app->limits().max_body_bytes + 64 * 1024),
       app_(std::move(app)),
-      counter_(std::move(counter)) {}
-
-HttpSession::~HttpSession() {
-  if (counter_) counter_->Release();
-}
+      slot_(std::move(slot)) {}
 
 void HttpSession::Run() {
   asio::dispatch(stream_.get_executor(),
@@ -27,12 +23,25 @@ void HttpSession::DoRead() {
   parser_.emplace();
   parser_->body_limit(app_->limits().max_body_bytes);
   parser_->header_limit(app_->limits().max_header_bytes);
-  stream_.expires_after(app_->limits().read_timeout);
+  // Waiting for a request is idle: under pressure the timeout is short and the connection may
+  // be closed to admit a new one (limits.h, connection bound).
+  std::weak_ptr<HttpSession> weak = weak_from_this();
+  const bool tracked = slot_->MarkIdle([weak, executor = stream_.get_executor()] {
+    asio::post(executor, [weak] {
+      if (auto self = weak.lock()) self->OnEvicted();
+    });
+  });
+  if (!tracked) {
+    DoClose();
+    return;
+  }
+  stream_.expires_after(slot_->IdleTimeout());
   http::async_read(stream_, buffer_, *parser_,
                    beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
 }
 
 void HttpSession::OnRead(beast::error_code ec, std::size_t /*bytes*/) {
+  slot_->MarkBusy();
   if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
       ec == asio::error::connection_reset || ec == asio::error::operation_aborted) {
     DoClose();
@@ -70,7 +79,7 @@ void HttpSession::OnRead(beast::error_code ec, std::size_t /*bytes*/) {
     }
     // The socket now belongs to the WebSocket session; this session ends here.
     std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(decision.source),
-                                       decision.authorized, app_->limits())
+                                       decision.authorized, app_->limits(), std::move(slot_))
         ->Run(std::move(request));
     return;
   }
@@ -118,6 +127,12 @@ void HttpSession::OnLinger(beast::error_code ec, std::size_t bytes) {
   }
   stream_.async_read_some(asio::buffer(linger_buffer_),
                           beast::bind_front_handler(&HttpSession::OnLinger, shared_from_this()));
+}
+
+void HttpSession::OnEvicted() {
+  // Even if a request arrived meanwhile (the race of any keep-alive close, RFC 9112 9.6): its
+  // place in the bound is given away already.
+  DoClose();
 }
 
 void HttpSession::DoClose() {

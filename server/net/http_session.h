@@ -7,17 +7,16 @@
 #include <optional>
 
 #include "server/net/beast.h"
+#include "server/net/connection_registry.h"
 #include "server/net/http_app.h"
 
 namespace rollout::server::net {
 
-class ConnectionCounter;
-
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
+  // `slot`: this connection's place in the connection bound (passed on to a WebSocket session).
   HttpSession(tcp::socket socket, std::shared_ptr<const HttpApp> app,
-              std::shared_ptr<ConnectionCounter> counter);
-  ~HttpSession();
+              std::unique_ptr<ConnectionSlot> slot);
   void Run();
 
  private:
@@ -26,6 +25,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void Send(http::message_generator response, bool close_after);
   void OnWrite(bool keep_alive, beast::error_code ec, std::size_t bytes);
   void DoClose();
+  void OnEvicted();  // closed to admit another connection (connection_registry.h)
   // After an error response: stop sending, then read and discard what the client still sends
   // (bounded in bytes and time) before closing, so the client reads the response instead of a
   // connection reset.
@@ -35,29 +35,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::shared_ptr<const HttpApp> app_;
-  std::shared_ptr<ConnectionCounter> counter_;
+  std::unique_ptr<ConnectionSlot> slot_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::array<char, 8192> linger_buffer_{};
   std::size_t lingered_bytes_ = 0;
-};
-
-// Counts open HTTP connections for the HttpLimits::max_connections bound.
-class ConnectionCounter {
- public:
-  explicit ConnectionCounter(std::size_t max) : max_(max) {}
-  bool TryAcquire() {
-    std::size_t n = open_.load();
-    while (n < max_) {
-      if (open_.compare_exchange_weak(n, n + 1)) return true;
-    }
-    return false;
-  }
-  void Release() { open_.fetch_sub(1); }
-  std::size_t open() const { return open_.load(); }
-
- private:
-  const std::size_t max_;
-  std::atomic<std::size_t> open_{0};
 };
 
 }  // namespace rollout::server::net

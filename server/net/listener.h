@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "server/net/beast.h"
+#include "server/net/connection_registry.h"
 #include "server/net/http_app.h"
 #include "server/net/http_session.h"
 
@@ -16,7 +17,8 @@ class Listener : public std::enable_shared_from_this<Listener> {
   void Start();
   void Stop();  // closes the acceptor; open connections finish on their own
   unsigned short port() const { return port_; }
-  std::size_t open_connections() const { return counter_->open(); }
+  std::size_t open_connections() const { return registry_->open(); }
+  const ConnectionRegistry& connections() const { return *registry_; }
 
  private:
   void DoAccept();
@@ -25,7 +27,8 @@ class Listener : public std::enable_shared_from_this<Listener> {
   asio::io_context& ioc_;
   tcp::acceptor acceptor_;
   std::shared_ptr<const HttpApp> app_;
-  std::shared_ptr<ConnectionCounter> counter_;
+  std::shared_ptr<ConnectionRegistry> registry_;
+  asio::steady_timer retry_timer_;  // accept retry after an error
   unsigned short port_ = 0;
 };
 

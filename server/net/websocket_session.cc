@@ -5,12 +5,15 @@
 namespace rollout::server::net {
 
 WebSocketSession::WebSocketSession(tcp::socket socket, std::shared_ptr<WsSource> source,
-                                   bool authorized, const HttpLimits& limits)
+                                   bool authorized, const HttpLimits& limits,
+                                   std::unique_ptr<ConnectionSlot> slot)
     : ws_(std::move(socket)),
       source_(std::move(source)),
       authorized_(authorized),
       limits_(limits),
-      drop_timer_(ws_.get_executor()) {}
+      drop_timer_(ws_.get_executor()),
+      write_timer_(ws_.get_executor()),
+      slot_(std::move(slot)) {}
 
 WebSocketSession::~WebSocketSession() {
   if (source_) source_->Close();
@@ -114,6 +117,7 @@ void WebSocketSession::Pump() {
     in_flight_ = std::move(next);
     ws_.async_write(asio::buffer(*in_flight_),
                     beast::bind_front_handler(&WebSocketSession::OnWrite, shared_from_this()));
+    ArmWriteTimer();
     return;
   }
   if (source_->finished()) {
@@ -123,12 +127,28 @@ void WebSocketSession::Pump() {
             ? websocket::close_reason(websocket::close_code::try_again_later, "too slow")
             : websocket::close_reason(websocket::close_code::normal, "end of stream");
     ws_.async_close(reason, [self = shared_from_this()](beast::error_code) { self->Stop(); });
+    ArmWriteTimer();
   }
+}
+
+void WebSocketSession::ArmWriteTimer() {
+  const std::uint64_t write = ++writes_started_;
+  write_timer_.expires_after(limits_.ws_write_timeout);
+  write_timer_.async_wait([self = shared_from_this(), write](beast::error_code ec) {
+    if (ec || self->stopped_ || write != self->writes_started_) return;
+    if (!self->writing_ && !self->closing_) return;
+    spdlog::debug("websocket: the client took no message for {} ms; closing",
+                  self->limits_.ws_write_timeout.count());
+    beast::error_code ignored;
+    beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
+    beast::get_lowest_layer(self->ws_).close();
+  });
 }
 
 void WebSocketSession::OnWrite(beast::error_code ec, std::size_t /*bytes*/) {
   writing_ = false;
   in_flight_.reset();
+  write_timer_.cancel();
   if (ec) {
     Stop();
     return;
@@ -144,6 +164,7 @@ void WebSocketSession::Stop() {
   if (stopped_) return;
   stopped_ = true;
   drop_timer_.cancel();
+  write_timer_.cancel();
   if (source_) {
     source_->SetNotify({});
     source_->Close();

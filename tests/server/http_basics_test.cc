@@ -97,9 +97,9 @@ TEST_CASE("pipelined requests are answered in order on one connection", "[http]"
   for (int i = 0; i < 5; ++i) {
     burst += "GET /api/scenarios/" + std::string(i % 2 ? "no.such" : "") +
              (i % 2 ? "" : rollout::core::Scenarios().front().info.id) +
-             " HTTP/1.1\r\nHost: x\r\n\r\n";
+             " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   }
-  burst += "GET /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+  burst += "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
   auto first = client.SendBytes(burst);
   CHECK(first.status == 200);
   for (int i = 1; i < 5; ++i) {
@@ -123,7 +123,7 @@ TEST_CASE("limits: 413 body, 431 headers, 400 garbage, idle timeout", "[http]") 
     // Declared larger than the limit: refused from the header, before any body byte is read.
     HttpClient client(server.port());
     auto r = client.SendBytes(
-        "POST /api/runs HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
         "Content-Length: 100000000\r\n\r\n{");
     CHECK(r.status == 413);
     CHECK(r.json().at("status") == 413);
@@ -135,15 +135,15 @@ TEST_CASE("limits: 413 body, 431 headers, 400 garbage, idle timeout", "[http]") 
     std::string chunk(3000, ' ');
     std::stringstream hex;
     hex << std::hex << chunk.size();
-    auto r = client.SendBytes("POST /api/runs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n"
-                              "Content-Type: application/json\r\n\r\n" +
+    auto r = client.SendBytes("POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                              "Transfer-Encoding: chunked\r\nContent-Type: application/json\r\n\r\n" +
                               hex.str() + "\r\n" + chunk + "\r\n" + hex.str() + "\r\n" + chunk +
                               "\r\n0\r\n\r\n");
     CHECK(r.status == 413);
   }
   {
     HttpClient client(server.port());
-    auto r = client.SendBytes("GET /api/health HTTP/1.1\r\nHost: x\r\nX-Big: " +
+    auto r = client.SendBytes("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " +
                               std::string(20000, 'a') + "\r\n\r\n");
     CHECK(r.status == 431);
   }
@@ -164,7 +164,7 @@ TEST_CASE("limits: 413 body, 431 headers, 400 garbage, idle timeout", "[http]") 
   {
     // A half-sent request (slowloris) is also cut at the read timeout.
     HttpClient client(server.port());
-    CHECK_THROWS(client.SendBytes("GET /api/health HTTP/1.1\r\nHost: x\r\n",
+    CHECK_THROWS(client.SendBytes("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n",
                                   std::chrono::seconds(3)));
   }
 }

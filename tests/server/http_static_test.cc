@@ -105,7 +105,8 @@ TEST_CASE("static files: a table of traversal targets never leaves the root", "[
     HttpClient client(server.port());
     HttpResponse r;
     try {
-      r = client.SendBytes("GET " + target + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+      r = client.SendBytes("GET " + target +
+                           " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     } catch (const std::exception& e) {
       // The server may refuse the request line outright and close: also not served.
       SUCCEED(std::string("refused: ") + e.what());

@@ -3,9 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include <functional>
+#include <memory>
+#include <vector>
 
 #include "server/app/config.h"
 #include "server/net/access.h"
+#include "server/net/connection_registry.h"
 #include "server/net/problem.h"
 #include "server/net/router.h"
 #include "server/net/target.h"
@@ -63,7 +66,7 @@ TEST_CASE("the router matches method and pattern, and lists allowed methods", "[
 TEST_CASE("bearer token and Origin policy", "[http][unit]") {
   AccessPolicy open;
   CHECK(IsAuthorized(open, ""));
-  AccessPolicy locked{"abc", {}};
+  AccessPolicy locked{"abc", {}, {}};
   CHECK(!IsAuthorized(locked, ""));
   CHECK(!IsAuthorized(locked, "Bearer"));
   CHECK(!IsAuthorized(locked, "Bearer ab"));
@@ -84,16 +87,89 @@ TEST_CASE("bearer token and Origin policy", "[http][unit]") {
   CHECK(!IsOriginAllowed(open, "null", "127.0.0.1:8080"));
   CHECK(!IsOriginAllowed(open, "file://", "127.0.0.1:8080"));
   CHECK(!IsOriginAllowed(open, "http://127.0.0.1:8080.evil.example", "127.0.0.1:8080"));
-  AccessPolicy listed{"", {"http://viewer:5173"}};
+  AccessPolicy listed{"", {"http://viewer:5173"}, {}};
   CHECK(IsOriginAllowed(listed, "http://viewer:5173", "127.0.0.1:8080"));
   CHECK(!IsOriginAllowed(listed, "http://viewer:5174", "127.0.0.1:8080"));
-  AccessPolicy any{"", {"*"}};
+  AccessPolicy any{"", {"*"}, {}};
   CHECK(IsOriginAllowed(any, "http://anything", "127.0.0.1:8080"));
 
   CHECK(ChangesState("POST"));
   CHECK(ChangesState("DELETE"));
   CHECK(!ChangesState("GET"));
   CHECK(!ChangesState("HEAD"));
+}
+
+TEST_CASE("Host allow-list and JSON content types", "[http][unit]") {
+  CHECK(HostName("Example.COM:80") == "example.com");
+  CHECK(HostName("[::1]:8080") == "::1");
+  CHECK(HostName("localhost.") == "localhost");
+  CHECK(HostName("") == "");
+  CHECK(HostName("a:b") == "");
+  CHECK(HostName("[::1") == "");
+  CHECK(HostName("user@host") == "");
+  AccessPolicy loopback;
+  for (const char* ok : {"localhost", "localhost:8080", "127.0.0.1:1", "[::1]:8080", "LOCALHOST"}) {
+    CHECK(IsHostAllowed(loopback, ok));
+  }
+  for (const char* bad : {"evil.example:8080", "localhost.evil.example", "127.0.0.2", "",
+                          "[::2]", "localhost:x"}) {
+    CHECK(!IsHostAllowed(loopback, bad));
+  }
+  AccessPolicy listed{"", {}, {"rollout.lan", "10.0.0.5", "fd00::1", "[fd00::2]"}};
+  CHECK(IsHostAllowed(listed, "Rollout.LAN:8080"));
+  CHECK(IsHostAllowed(listed, "10.0.0.5:80"));
+  CHECK(IsHostAllowed(listed, "[fd00::1]:8080"));
+  CHECK(IsHostAllowed(listed, "[FD00::2]"));
+  CHECK(!IsHostAllowed(listed, "rollout.lan.evil.example"));
+  AccessPolicy any{"", {}, {"*"}};
+  CHECK(IsHostAllowed(any, "anything.example:1"));
+  CHECK(!IsHostAllowed(any, ""));
+
+  CHECK(IsJsonContentType("application/json"));
+  CHECK(IsJsonContentType("Application/JSON; charset=utf-8"));
+  CHECK(IsJsonContentType("application/problem+json"));
+  CHECK(!IsJsonContentType(""));
+  CHECK(!IsJsonContentType("text/plain"));
+  CHECK(!IsJsonContentType("application/jsonx"));
+  CHECK(!IsJsonContentType("application/+json"));
+  CHECK(!IsJsonContentType("text/x+json"));
+}
+
+TEST_CASE("the connection registry: bound, per-client bound, idle ones make room",
+          "[http][unit]") {
+  using rollout::server::net::ConnectionRegistry;
+  using rollout::server::net::ConnectionSlot;
+  HttpLimits limits;
+  limits.max_connections = 4;
+  limits.max_connections_per_client = 3;
+  auto registry = std::make_shared<ConnectionRegistry>(limits);
+  const auto a = boost::asio::ip::make_address("10.0.0.1");
+  const auto b = boost::asio::ip::make_address("::ffff:10.0.0.2");  // IPv4-mapped = 10.0.0.2
+  std::vector<std::unique_ptr<ConnectionSlot>> slots;
+  for (int i = 0; i < 3; ++i) slots.push_back(registry->Admit(a));
+  CHECK(registry->Admit(a) == nullptr);  // per client
+  CHECK(registry->open_from(a) == 3);
+  slots.push_back(registry->Admit(b));
+  REQUIRE(slots.back() != nullptr);
+  CHECK(registry->open_from(boost::asio::ip::make_address("10.0.0.2")) == 1);
+  CHECK(registry->open() == 4);
+  CHECK(registry->under_pressure());
+  CHECK(registry->Admit(b) == nullptr);  // full and nothing idle
+  int closed = 0;
+  CHECK(slots[1]->MarkIdle([&] { ++closed; }));
+  CHECK(registry->idle() == 1);
+  CHECK(slots[1]->IdleTimeout() == limits.pressure_idle_timeout);
+  auto admitted = registry->Admit(b);  // the idle one makes room
+  CHECK(admitted != nullptr);
+  CHECK(closed == 1);
+  CHECK(registry->open() == 4);
+  CHECK(!slots[1]->MarkIdle([] {}));  // its place is gone: the session must close
+  slots[1].reset();
+  CHECK(registry->open() == 4);  // released once only
+  slots.clear();
+  admitted.reset();
+  CHECK(registry->open() == 0);
+  CHECK(registry->idle() == 0);
 }
 
 TEST_CASE("problem kinds map to their status codes in one table", "[http][unit]") {
@@ -103,6 +179,9 @@ TEST_CASE("problem kinds map to their status codes in one table", "[http][unit]"
   CHECK(StatusOf(ProblemKind::kConflict) == http::status::conflict);
   CHECK(StatusOf(ProblemKind::kPayloadTooLarge) == http::status::payload_too_large);
   CHECK(StatusOf(ProblemKind::kQueueFull) == http::status::too_many_requests);
+  CHECK(StatusOf(ProblemKind::kMisdirected) == http::status::misdirected_request);
+  CHECK(StatusOf(ProblemKind::kNotImplemented) == http::status::not_implemented);
+  CHECK(StatusOf(ProblemKind::kUnsupportedMedia) == http::status::unsupported_media_type);
   auto p = MakeProblem(ProblemKind::kInvalid, "bad", {{"/params/rho", "must be > 0"}});
   auto j = p.ToJson();
   CHECK(j.at("status") == 422);

@@ -1,6 +1,7 @@
 #pragma once
 // A small synchronous HTTP/WebSocket client for the server tests (Boost.Beast), every operation
 // bounded by a timeout so a broken server fails a test instead of hanging it.
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <optional>
@@ -232,6 +233,25 @@ class WsClient {
     });
     RunUntil(ioc_, [&] { return done; }, timeout);
     if (error) throw std::runtime_error("ws write: " + error.message());
+  }
+
+  // Writes one text message as several frames of at most `fragment_bytes` (RFC 6455 5.4).
+  void WriteFragmented(const std::string& text, std::size_t fragment_bytes,
+                       std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    ws_.text(true);
+    for (std::size_t at = 0; at < text.size(); at += fragment_bytes) {
+      const std::size_t n = std::min(fragment_bytes, text.size() - at);
+      const bool fin = at + n >= text.size();
+      bool done = false;
+      beast::error_code error;
+      ws_.async_write_some(fin, asio::buffer(text.data() + at, n),
+                           [&](beast::error_code ec, std::size_t) {
+                             error = ec;
+                             done = true;
+                           });
+      RunUntil(ioc_, [&] { return done; }, timeout);
+      if (error) throw std::runtime_error("ws write: " + error.message());
+    }
   }
 
   void Close() {
