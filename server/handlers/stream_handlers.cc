@@ -21,18 +21,9 @@ class SubscriptionSource : public net::WsSource {
   void SetNotify(std::function<void()> notify) override {
     subscription_->SetNotify(std::move(notify));
   }
-  std::shared_ptr<const std::string> TryPop() override {
-    auto m = subscription_->TryPop();
-    // `end` is the last message of a run stream (stream_hub.h). Once it went out the stream is
-    // over even if the subscription does not say so yet (see /tmp/servernet_requests.md 1: a
-    // finished run's replay did not mark its subscription finished).
-    if (m && m->find("\"type\":\"end\"") != std::string::npos) {
-      const auto doc = api::Json::parse(*m, nullptr, false);
-      if (doc.is_object() && doc.value("type", "") == "end") saw_end_ = true;
-    }
-    return m;
-  }
-  bool finished() override { return saw_end_ || subscription_->finished(); }
+  std::shared_ptr<const std::string> TryPop() override { return subscription_->TryPop(); }
+  // The subscription knows when it has ended (after `end`, a drop or Close()).
+  bool finished() override { return subscription_->finished(); }
   bool dropped() override { return subscription_->drop_reason() == DropReason::kQueueFull; }
   std::optional<std::string> OnClientMessage(const std::string& /*text*/,
                                              bool /*authorized*/) override {
@@ -42,7 +33,6 @@ class SubscriptionSource : public net::WsSource {
 
  protected:
   std::shared_ptr<Subscription> subscription_;
-  bool saw_end_ = false;
 };
 
 // A run's stream; client messages are live controls: pace, pause, resume, disturb, cancel.

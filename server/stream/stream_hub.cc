@@ -59,6 +59,20 @@ ServiceResult<std::shared_ptr<Subscription>> StreamHub::SubscribeRun(const std::
       h.snapshot = MakeStatus(ch.state);
       h.history_rows = options_.history_rows;
       sub->SetHistory(std::move(h));
+      // A viewer that goes away frees its slot at once: a paused or queued run broadcasts
+      // nothing, so waiting for the next failed Push kept closed viewers counted (64 connect /
+      // close cycles on a paused run made every new viewer a 503).
+      sub->SetOnClose([weak = std::weak_ptr<RunChannel>(it->second)](const Subscription* gone) {
+        auto channel = weak.lock();
+        if (!channel) return;
+        std::lock_guard channel_lock(channel->mutex);
+        auto& subs = channel->subscribers;
+        subs.erase(std::remove_if(subs.begin(), subs.end(),
+                                  [&](const std::shared_ptr<Subscription>& s) {
+                                    return s.get() == gone;
+                                  }),
+                   subs.end());
+      });
       ch.subscribers.push_back(sub);
       return sub;
     }

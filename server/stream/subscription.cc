@@ -128,6 +128,7 @@ std::size_t Subscription::queued() {
 }
 
 void Subscription::Close() {
+  std::function<void(const Subscription*)> on_close;
   {
     std::lock_guard lock(mutex_);
     if (!closed_) {
@@ -136,7 +137,14 @@ void Subscription::Close() {
     }
     queue_.clear();
     notify_ = nullptr;
+    on_close.swap(on_close_);
   }
+  if (on_close) on_close(this);
+}
+
+void Subscription::SetOnClose(std::function<void(const Subscription*)> on_close) {
+  std::lock_guard lock(mutex_);
+  on_close_ = std::move(on_close);
 }
 
 bool Subscription::Push(Message message) {

@@ -58,7 +58,8 @@ class Subscription {
   std::size_t capacity() const { return capacity_; }
   std::size_t queued();  // live messages waiting (tests)
 
-  // The consumer is gone (socket closed): publishers stop pushing to it.
+  // The consumer is gone (socket closed): publishers stop pushing to it, and the hub forgets it
+  // at once (the on-close hook), so its viewer slot is free whatever the run is doing.
   void Close();
 
   // --- publisher side (StreamHub) ---
@@ -81,6 +82,9 @@ class Subscription {
     int history_rows = 1000;          // rows per history frames message
   };
   void SetHistory(History history);
+  // Called once, without any lock of this object, when the consumer calls Close(); set by the
+  // hub before the subscription is published. Must not call back into this subscription.
+  void SetOnClose(std::function<void(const Subscription*)> on_close);
 
  private:
   Message NextHistoryLocked();
@@ -92,6 +96,7 @@ class Subscription {
   bool closed_ = false;
   std::atomic<DropReason> drop_reason_{DropReason::kNone};
   std::function<void()> notify_;
+  std::function<void(const Subscription*)> on_close_;
   // History state: set under mutex_ before publication, then touched by the consumer only.
   std::optional<History> history_;
   int history_stage_ = 0;        // 0 meta, 1 frames, 2 events, 3 snapshot, 4 done
