@@ -12,6 +12,9 @@ std::string Config::Validate() const {
   if (db.empty()) return "--db must not be empty";
   if (workers < 1 || workers > 64) return "--workers must be in 1..64";
   if (io_threads < 1 || io_threads > 64) return "--io-threads must be in 1..64";
+  if (live_workers < 1 || live_workers > 64) return "--live-workers must be in 1..64";
+  if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) return "--max-run-wall-s must be in (0, 1e7]";
+  if (max_run_rows < 1) return "--max-run-rows must be >= 1";
   if (queue_capacity < 1) return "--queue-capacity must be >= 1";
   if (subscriber_queue < 2) return "--subscriber-queue must be >= 2";
   if (max_subscribers_per_run < 1) return "--max-subscribers must be >= 1";
@@ -44,6 +47,15 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
       ->envname("ROLLOUT_OPENAPI");
   cli.add_option("--workers", config.workers, "simulation threads")->envname("ROLLOUT_WORKERS")
       ->capture_default_str();
+  cli.add_option("--live-workers", config.live_workers,
+                 "simulation threads for live runs (batch runs have --workers of their own)")
+      ->envname("ROLLOUT_LIVE_WORKERS")->capture_default_str();
+  cli.add_option("--max-run-wall-s", config.max_run_wall_s,
+                 "wall-clock limit per run, paused time included [s] (then it fails)")
+      ->envname("ROLLOUT_MAX_RUN_WALL_S")->capture_default_str();
+  cli.add_option("--max-run-rows", config.max_run_rows,
+                 "sample rows one run may store (422 at submit, or the run fails at the cap)")
+      ->envname("ROLLOUT_MAX_RUN_ROWS")->capture_default_str();
   cli.add_option("--io-threads", config.io_threads, "network threads")
       ->envname("ROLLOUT_IO_THREADS")->capture_default_str();
   cli.add_option("--token", config.token,

@@ -16,7 +16,10 @@ struct Config {
   std::string db = "./data/rollout.db"; // --db, ROLLOUT_DB (SQLite file, created if missing)
   std::string web = "./web";            // --web, ROLLOUT_WEB (static viewer root)
   std::string openapi;                  // --openapi, ROLLOUT_OPENAPI; "" = the built-in path
-  int workers = 2;                      // --workers, ROLLOUT_WORKERS: simulation threads
+  int workers = 2;                      // --workers, ROLLOUT_WORKERS: batch simulation threads
+  int live_workers = 4;                 // --live-workers: live simulation threads (RunServiceOptions)
+  double max_run_wall_s = 3600;         // --max-run-wall-s: wall-clock limit per run [s]
+  std::int64_t max_run_rows = 5'000'000;  // --max-run-rows: sample rows per run at most
   int io_threads = 2;                   // --io-threads, ROLLOUT_IO_THREADS: socket threads
   std::string token;                    // --token, ROLLOUT_TOKEN: bearer token for changes
   std::vector<std::string> allowed_origins;  // --allowed-origins, ROLLOUT_ALLOWED_ORIGINS

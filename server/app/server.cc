@@ -35,6 +35,9 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   if (!store.ok()) return store.error();
   RunServiceOptions options;
   options.workers = config.workers;
+  options.live_workers = config.live_workers;
+  options.max_run_wall_s = config.max_run_wall_s;
+  options.max_run_rows = config.max_run_rows;
   options.queue_capacity = config.queue_capacity;
   options.hub.subscriber_capacity = config.subscriber_queue;
   options.hub.max_subscribers_per_run = config.max_subscribers_per_run;

@@ -1,9 +1,9 @@
 // The REST endpoints of runs (API.md, REST): parse, call one RunService function, format.
 #include "rollout/api/run_request.h"
 #include "server/handlers/handlers.h"
+#include "server/handlers/samples_stream.h"
 #include "server/handlers/service_problem.h"
 #include "server/jobs/run_query.h"
-#include "server/jobs/samples_format.h"
 
 namespace rollout::server::handlers {
 namespace {
@@ -99,16 +99,15 @@ message_generator GetSamples(RunService& service, const RequestContext& ctx) {
   }
   auto query = ParseSamplesQuery(ctx.target.query);
   if (!query.ok()) return Fail(ctx, query.error());
-  auto table = service.Samples(id, *query);
-  if (!table.ok()) return Fail(ctx, table.error());
+  // Decided before a row is read (the value cap included), then streamed page by page.
+  auto plan = service.PlanSamples(id, *query);
+  if (!plan.ok()) return Fail(ctx, plan.error());
+  auto res = net::StreamResponse(ctx.request, status::ok,
+                                 MakeSamplesSource(format, service.OpenSamples(std::move(*plan))));
   if (format == "csv") {
-    auto res = net::TextResponse(ctx.request, status::ok, "text/csv; charset=utf-8",
-                                 SamplesToCsv(*table));
     res.set(net::http::field::content_disposition, "inline; filename=\"" + id + ".csv\"");
-    return res;
   }
-  return net::TextResponse(ctx.request, status::ok, "application/json",
-                           SamplesToJson(*table, query->every));
+  return res;
 }
 
 message_generator GetEvents(RunService& service, const RequestContext& ctx) {

@@ -1,17 +1,28 @@
 #include "server/jobs/active_run.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "rollout/api/codec.h"
+
 namespace rollout::server {
 
 namespace {
-constexpr std::chrono::duration<double> kFrame(1.0 / 60.0);
+constexpr double kFrameS = 1.0 / 60.0;
+// The longest single wait of Pace [s]; longer ones are waited in pieces (see the header).
+constexpr double kMaxWaitS = 86400.0;
+
+ActiveRun::Clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<ActiveRun::Clock::duration>(std::chrono::duration<double>(s));
 }
+}  // namespace
 
 ActiveRun::ActiveRun(RunRecord record)
     : id_(record.id), live_(record.mode == api::RunMode::kLive), record_(std::move(record)) {
   speed_ = record_.speed;
 }
 
-bool ActiveRun::cancel_requested() const { return stopping(); }
+bool ActiveRun::cancel_requested() const { return stopping() || WallClockExpired(); }
 
 std::vector<std::pair<std::string, double>> ActiveRun::TakeResets(double /*t*/) {
   std::lock_guard lock(mutex_);
@@ -30,13 +41,18 @@ void ActiveRun::Pace(double t, const std::function<void()>& before_block) {
     lock.lock();
   };
   for (;;) {
-    if (stopping()) break;
+    if (stopping() || WallClockExpired()) break;
+    // The longest this wait may last: a day, or what is left of the wall-clock limit.
+    double cap_s = kMaxWaitS;
+    if (has_deadline_) {
+      cap_s = std::min(cap_s, std::chrono::duration<double>(deadline_ - Clock::now()).count());
+    }
     if (paused_) {
       if (!flushed) {
         flush_once();
         continue;
       }
-      cv_.wait(lock);
+      cv_.wait_for(lock, Seconds(std::max(cap_s, 0.0)));
       continue;
     }
     const Clock::time_point now = Clock::now();
@@ -45,16 +61,52 @@ void ActiveRun::Pace(double t, const std::function<void()>& before_block) {
       anchor_wall_ = now;
       anchor_t_ = t;
     }
-    const auto due = anchor_wall_ + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>((t - anchor_t_) / speed_));
-    if (now >= due) break;
-    if (!flushed && due - now > kFrame) {
+    // Seconds until t is due: (t - anchor_t) / speed after the anchor, computed in double
+    // (finite or +inf for any speed > 0), never as clock ticks.
+    const double due_s = (t - anchor_t_) / speed_;
+    const double remaining_s = due_s - std::chrono::duration<double>(now - anchor_wall_).count();
+    if (!(remaining_s > 0)) break;
+    if (!flushed && remaining_s > kFrameS) {
       flush_once();
       continue;
     }
-    cv_.wait_until(lock, due);
+    cv_.wait_for(lock, Seconds(std::clamp(std::min(remaining_s, cap_s), 0.0, kMaxWaitS)));
   }
   last_t_ = t;
+}
+
+void ActiveRun::StartWallClock(double max_wall_s) {
+  std::lock_guard lock(mutex_);
+  has_deadline_ = true;
+  max_wall_s_ = max_wall_s;
+  deadline_ = Clock::now() + Seconds(std::min(max_wall_s, 10 * 365 * kMaxWaitS));
+}
+
+bool ActiveRun::WallClockExpired() const {
+  if (!has_deadline_ || Clock::now() < deadline_) return false;
+  std::lock_guard lock(limit_mutex_);
+  if (!limit_reached_) {
+    limit_message_ = "wall-clock limit of " + api::FormatDouble(max_wall_s_) + " s reached";
+    limit_reached_ = true;
+  }
+  return true;
+}
+
+void ActiveRun::MarkLimitReached(std::string message) {
+  {
+    std::lock_guard lock(limit_mutex_);
+    if (!limit_reached_) {
+      limit_message_ = std::move(message);
+      limit_reached_ = true;
+    }
+  }
+  std::lock_guard lock(mutex_);
+  cv_.notify_all();
+}
+
+std::string ActiveRun::limit_message() const {
+  std::lock_guard lock(limit_mutex_);
+  return limit_message_;
 }
 
 void ActiveRun::RequestCancel() {
@@ -94,7 +146,21 @@ void ActiveRun::SetPaused(bool paused) {
 
 void ActiveRun::AddResets(const std::vector<std::pair<std::string, double>>& set) {
   std::lock_guard lock(mutex_);
-  resets_.insert(resets_.end(), set.begin(), set.end());
+  // The latest value per state (the policy at resets_).
+  for (const auto& [name, value] : set) {
+    auto it = std::find_if(resets_.begin(), resets_.end(),
+                           [&](const auto& r) { return r.first == name; });
+    if (it != resets_.end()) {
+      it->second = value;
+    } else {
+      resets_.emplace_back(name, value);
+    }
+  }
+}
+
+std::size_t ActiveRun::pending_resets() const {
+  std::lock_guard lock(mutex_);
+  return resets_.size();
 }
 
 void ActiveRun::MarkStoreFailed(ServiceError error) {

@@ -31,8 +31,19 @@ class ActiveRun final : public core::RunControl {
   // Live pacing (worker thread): returns once wall time has reached the moment simulated time
   // `t` is due at the current speed, blocking while paused; returns at once when stopping.
   // `before_block` (no lock held) is called once before a wait longer than a frame (1/60 s) or
-  // a pause, so the viewer gets everything simulated so far before the run sleeps.
+  // a pause, so the viewer gets everything simulated so far before the run sleeps. A wait is
+  // at most a day at a time, so any speed > 0 converts to clock ticks without overflow (speed
+  // 1e-13 makes 1 s of simulated time 1e13 s = 1e22 ns, beyond the 2^63 ns of a time_point).
   void Pace(double t, const std::function<void()>& before_block);
+
+  // --- limits (worker thread) ---
+  // Starts the wall-clock limit: from now the run may take `max_wall_s` seconds (paused or not);
+  // then it stops, as with a cancel, and limit_reached() says why.
+  void StartWallClock(double max_wall_s);
+  // Stops the run for a limit (the first reason given is kept): "row cap of N rows reached".
+  void MarkLimitReached(std::string message);
+  bool limit_reached() const { return limit_reached_.load(); }
+  std::string limit_message() const;
 
   // --- request threads ---
   void RequestCancel();    // the user's cancel
@@ -40,6 +51,7 @@ class ActiveRun final : public core::RunControl {
   void SetSpeed(double speed);
   void SetPaused(bool paused);
   void AddResets(const std::vector<std::pair<std::string, double>>& set);
+  std::size_t pending_resets() const;  // tests
   void MarkStoreFailed(ServiceError error);  // worker: the store refused a batch
 
   bool cancelled() const { return cancel_.load(); }
@@ -57,7 +69,9 @@ class ActiveRun final : public core::RunControl {
   bool live() const { return live_; }
 
  private:
-  bool stopping() const { return cancel_ || shutdown_ || store_failed_; }
+  bool stopping() const { return cancel_ || shutdown_ || store_failed_ || limit_reached_; }
+  // True (and the limit marked) once the wall-clock deadline has passed. Lock held or not.
+  bool WallClockExpired() const;
 
   const std::string id_;
   const bool live_;
@@ -66,10 +80,22 @@ class ActiveRun final : public core::RunControl {
   std::atomic<bool> cancel_{false};
   std::atomic<bool> shutdown_{false};
   std::atomic<bool> store_failed_{false};
+  mutable std::atomic<bool> limit_reached_{false};
+  mutable std::string limit_message_;  // set once, under limit_mutex_, before limit_reached_
+  mutable std::mutex limit_mutex_;
+  // Wall-clock limit (StartWallClock); written before the simulation starts, then read only.
+  bool has_deadline_ = false;
+  Clock::time_point deadline_;
+  double max_wall_s_ = 0.0;
   RunRecord record_;
   ServiceError store_error_;
   double speed_ = 1.0;
   bool paused_ = false;
+  // LIVE COMMAND BOUND AND OVERFLOW POLICY: pending disturbances keep the LATEST value per
+  // state. All pending resets are applied together at the next step, where setting x to 1 and
+  // then to 2 is the same as setting it to 2, so nothing observable is lost; the list is
+  // bounded by the number of settable states (a disturb flood on a paused run cannot grow it).
+  // Pace, pause and resume are states (the last one wins), not queued.
   std::vector<std::pair<std::string, double>> resets_;
   // Pacing: simulated time anchor_t_ is due at wall time anchor_wall_.
   bool anchored_ = false;

@@ -43,11 +43,38 @@ ServiceError FromBuildStatus(const core::Status& s) {
   return ServiceError::InvalidField(pointer, s.message());
 }
 
+// The row cap at submission (RunServiceOptions::max_run_rows): a run samples at k * output_dt
+// for k = 0 .. floor(t_end / output_dt) (core/simulate.cc), so it stores that many + 1 rows at
+// most. The pointer names the parameter that sets the spacing, else the one that sets the end.
+ServiceResult<Done> CheckRowCap(const core::Scenario& scenario, const core::RunLayout& layout,
+                                std::int64_t max_rows) {
+  if (!(layout.output_dt > 0) || !(layout.t_end >= 0)) return Done{};
+  const double rows = std::floor(layout.t_end / layout.output_dt + 1e-9) + 1;
+  if (rows <= static_cast<double>(max_rows)) return Done{};
+  std::string pointer = "/params";
+  for (const char* name : {"output_dt", "duration", "t_f"}) {
+    if (scenario.info.FindParam(name) != nullptr) {
+      pointer = api::ParamPointer(name);
+      break;
+    }
+  }
+  char count[32];
+  std::snprintf(count, sizeof count, "%.0f", rows);
+  return ServiceError::InvalidField(
+      pointer, "the run would store " + std::string(count) + " sample rows (t_end " +
+                   api::FormatDouble(layout.t_end) + " s / output_dt " +
+                   api::FormatDouble(layout.output_dt) + " s + 1), more than the per-run cap of " +
+                   std::to_string(max_rows) + " rows; raise output_dt or shorten the run");
+}
+
 }  // namespace
 
 std::string RunServiceOptions::Validate() const {
   if (queue_capacity < 1 || queue_capacity > 1'000'000) return "queue_capacity must be in 1..1e6";
   if (workers < 1 || workers > 64) return "workers must be in 1..64";
+  if (live_workers < 1 || live_workers > 64) return "live_workers must be in 1..64";
+  if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) return "max_run_wall_s must be in (0, 1e7]";
+  if (max_run_rows < 1) return "max_run_rows must be >= 1";
   if (batch_rows < 1 || batch_rows > 1'000'000) return "batch_rows must be in 1..1e6";
   if (!(batch_wall_s > 0 && batch_wall_s <= 60)) return "batch_wall_s must be in (0, 60]";
   if (!(live_publish_hz > 0 && live_publish_hz <= 1000)) {
@@ -69,7 +96,8 @@ RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions option
       options_(options),
       hub_(std::make_unique<StreamHub>(store_, options_.hub)),
       run_json_(options_.run_cache_entries),
-      queue_(options_.queue_capacity) {}
+      queue_(options_.queue_capacity),
+      live_queue_(options_.queue_capacity) {}
 
 ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<RunStore> store,
                                                               RunServiceOptions options) {
@@ -87,11 +115,14 @@ ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<Ru
       std::lock_guard lock(service->active_mutex_);
       service->active_[r.id] = run;
     }
-    service->queue_.PushUnbounded(run);
+    service->QueueFor(run->live()).PushUnbounded(run);
   }
   if (!queued->empty()) spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
   for (int i = 0; i < options.workers; ++i) {
-    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(); });
+    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->queue_); });
+  }
+  for (int i = 0; i < options.live_workers; ++i) {
+    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->live_queue_); });
   }
   return service;
 }
@@ -105,6 +136,7 @@ void RunService::Shutdown() {
     shut_down_ = true;
   }
   queue_.Close();
+  live_queue_.Close();
   {
     std::lock_guard lock(active_mutex_);
     for (auto& [id, run] : active_) run->RequestShutdown();
@@ -144,11 +176,17 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
   auto model = core::BuildScenario(request.scenario, request.params, &resolved);
   if (!model.ok()) return FromBuildStatus(model.status());
   if (core::Status s = model->Validate(); !s.ok()) return FromBuildStatus(s);
+  const core::RunLayout layout = model->Layout();
+  if (auto capped = CheckRowCap(*scenario, layout, options_.max_run_rows); !capped.ok()) {
+    return capped.error();
+  }
 
   // The bound (job_queue.h): refuse before anything is stored.
-  if (!queue_.TryReserve()) {
-    return ServiceError::QueueFull("the job queue is full (" +
-                                   std::to_string(queue_.capacity()) +
+  const bool live = request.mode == api::RunMode::kLive;
+  JobQueue<std::shared_ptr<ActiveRun>>& queue = QueueFor(live);
+  if (!queue.TryReserve()) {
+    return ServiceError::QueueFull(std::string("the ") + (live ? "live" : "batch") +
+                                   " job queue is full (" + std::to_string(queue.capacity()) +
                                    " runs waiting); retry later");
   }
   RunRecord r;
@@ -162,7 +200,7 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
   r.speed = request.speed;
   r.status = RunStatus::kQueued;
   r.label = request.label;
-  r.layout = api::ToJson(model->Layout());
+  r.layout = api::ToJson(layout);
 
   // Visible to viewers and controls before it is visible in the store, so no request can see
   // a stored queued run that the runner does not know.
@@ -178,13 +216,13 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
       std::lock_guard lock(active_mutex_);
       active_.erase(r.id);
     }
-    queue_.Release();
+    queue.Release();
     hub_->DiscardRun(r.id);
     return stored.error();
   }
   run->Mutate([&](RunRecord& rec) { rec.seq = r.seq; });
   hub_->PublishRunChanged(r);
-  queue_.Push(run);
+  queue.Push(run);
   return r;
 }
 
@@ -213,33 +251,41 @@ ServiceResult<std::shared_ptr<const std::string>> RunService::GetJson(const std:
 
 ServiceResult<RunPage> RunService::List(const RunFilter& filter) { return store_->List(filter); }
 
-ServiceResult<SampleTable> RunService::Samples(const std::string& id, const SamplesQuery& query) {
+ServiceResult<SamplesPlan> RunService::PlanSamples(const std::string& id,
+                                                  const SamplesQuery& query) {
   if (query.every < 1) return ServiceError::InvalidField("/every", "must be an integer >= 1");
   if (query.from && query.to && *query.from > *query.to) {
     return ServiceError::InvalidField("/from", "must be <= to");
   }
   auto run = store_->Get(id);
   if (!run.ok()) return run.error();
-  SampleTable table;
-  table.run = *run;
+  SamplesPlan plan;
+  plan.run = *run;
+  plan.every = query.every;
+  plan.from = query.from;
+  plan.to = query.to;
   std::vector<core::ChannelInfo> all;
   if (auto it = run->layout.find("channels"); it != run->layout.end() && it->is_array()) {
     for (const Json& c : *it) {
       all.push_back({c.value("name", ""), c.value("unit", ""), c.value("description", "")});
     }
   }
-  SampleRange range;
-  range.t_from = query.from;
-  range.t_to = query.to;
-  range.every = query.every;
-  range.max_values = options_.max_sample_values;
   if (query.channels.empty()) {
-    table.channels = all;
+    plan.channels = all;
   } else {
-    range.columns.push_back(0);
-    table.channels.push_back(all.empty() ? core::ChannelInfo{"t", "s", "time"} : all[0]);
+    plan.columns.push_back(0);
+    plan.channels.push_back(all.empty() ? core::ChannelInfo{"t", "s", "time"} : all[0]);
     std::vector<api::FieldError> errors;
-    for (const std::string& name : query.channels) {
+    for (size_t q = 0; q < query.channels.size(); ++q) {
+      const std::string& name = query.channels[q];
+      // A repeated name would repeat its column: 990 copies of one name made a 20 000-row run
+      // a 430 MB response. Refused rather than silently merged, so the columns a client gets
+      // are always the ones it asked for, in its order.
+      if (std::find(query.channels.begin(), query.channels.begin() + static_cast<long>(q),
+                    name) != query.channels.begin() + static_cast<long>(q)) {
+        errors.push_back({"/channels", "channel '" + name + "' is named more than once"});
+        continue;
+      }
       if (name == "t") continue;
       int col = -1;
       for (size_t i = 1; i < all.size(); ++i) {
@@ -251,17 +297,101 @@ ServiceResult<SampleTable> RunService::Samples(const std::string& id, const Samp
         errors.push_back({"/channels", "unknown channel '" + name + "' (known: " + known + ")"});
         continue;
       }
-      range.columns.push_back(col);
-      table.channels.push_back(all[static_cast<size_t>(col)]);
+      plan.columns.push_back(col);
+      plan.channels.push_back(all[static_cast<size_t>(col)]);
     }
     if (!errors.empty()) {
-      return ServiceError::Invalid("unknown channel(s) of run " + id, std::move(errors));
+      std::string detail = "invalid channels of run " + id + ": " + errors.front().message;
+      return ServiceError::Invalid(std::move(detail), std::move(errors));
     }
   }
-  auto rows = store_->ReadSamples(id, range);
-  if (!rows.ok()) return rows.error();
-  table.rows = std::move(*rows);
-  if (table.rows.width == 0) table.rows.width = static_cast<int>(table.channels.size());
+  // The rows as stored now; rows are append-only, so [0, n) stays what it is while we read.
+  plan.begin_index = 0;
+  plan.end_index = std::max<std::int64_t>(0, run->num_samples);
+  if (query.from || query.to) {
+    // t increases with the index (core/sink.h): the time range is an index range. t of row
+    // k costs one small read; ~log2(n) of them.
+    auto t_at = [&](std::int64_t k) -> ServiceResult<double> {
+      SampleRange one;
+      one.begin_index = k;
+      one.end_index = k + 1;
+      one.columns = {0};
+      auto row = store_->ReadSamples(id, one);
+      if (!row.ok()) return row.error();
+      if (row->rows() != 1) {
+        return ServiceError::Internal("store: row " + std::to_string(k) + " of run " + id +
+                                      " is missing");
+      }
+      return row->values.front();
+    };
+    // First index in [lo, hi) whose t satisfies `after` (false...false true...true).
+    auto partition = [&](std::int64_t lo, std::int64_t hi,
+                         auto after) -> ServiceResult<std::int64_t> {
+      while (lo < hi) {
+        const std::int64_t mid = lo + (hi - lo) / 2;
+        auto t = t_at(mid);
+        if (!t.ok()) return t.error();
+        if (after(*t)) hi = mid; else lo = mid + 1;
+      }
+      return lo;
+    };
+    if (query.from) {
+      auto lo = partition(plan.begin_index, plan.end_index,
+                          [&](double t) { return t >= *query.from; });
+      if (!lo.ok()) return lo.error();
+      plan.begin_index = *lo;
+    }
+    if (query.to) {
+      auto hi = partition(plan.begin_index, plan.end_index,
+                          [&](double t) { return t > *query.to; });
+      if (!hi.ok()) return hi.error();
+      plan.end_index = *hi;
+    }
+  }
+  // Selected: the multiples of `every` in [begin, end).
+  const std::int64_t b = plan.begin_index;
+  const std::int64_t e = plan.end_index;
+  // (every may be near 2^63: the step up to the next multiple is compared, never added blindly.)
+  const std::int64_t step = b % plan.every == 0 ? 0 : plan.every - b % plan.every;
+  if (e > b && step < e - b) {
+    plan.first_index = b + step;
+    plan.rows = (e - 1 - plan.first_index) / plan.every + 1;
+  } else {
+    plan.first_index = b;
+    plan.rows = 0;
+  }
+  // THE VALUE CAP, before a row is read.
+  const std::int64_t width = std::max(1, plan.width());
+  if (plan.rows > options_.max_sample_values / width) {
+    return ServiceError::InvalidField(
+        "/every", "the selection exceeds " + std::to_string(options_.max_sample_values) +
+                      " values (" + std::to_string(plan.rows) + " rows x " +
+                      std::to_string(width) + " columns); decimate with every= or narrow "
+                      "from=/to=");
+  }
+  return plan;
+}
+
+SamplePager RunService::OpenSamples(SamplesPlan plan, std::int64_t page_values) {
+  return SamplePager(store_, std::move(plan), page_values);
+}
+
+ServiceResult<SampleTable> RunService::Samples(const std::string& id, const SamplesQuery& query) {
+  auto plan = PlanSamples(id, query);
+  if (!plan.ok()) return plan.error();
+  SampleTable table;
+  table.run = plan->run;
+  table.channels = plan->channels;
+  table.rows.width = plan->width();
+  SamplePager pager = OpenSamples(std::move(*plan));
+  SampleRows page;
+  for (;;) {
+    auto more = pager.Next(page);
+    if (!more.ok()) return more.error();
+    if (!*more) break;
+    table.rows.indices.insert(table.rows.indices.end(), page.indices.begin(), page.indices.end());
+    table.rows.values.insert(table.rows.values.end(), page.values.begin(), page.values.end());
+  }
   return table;
 }
 
@@ -290,7 +420,8 @@ ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
     return ServiceError::Conflict("run " + id + " is already " + ToString(stored->status));
   }
   // Still waiting in the queue: take it out and finish it here.
-  if (queue_.RemoveIf([&](const std::shared_ptr<ActiveRun>& r) { return r.get() == run.get(); })) {
+  if (QueueFor(run->live()).RemoveIf(
+          [&](const std::shared_ptr<ActiveRun>& r) { return r.get() == run.get(); })) {
     RunRecord final_record = run->Mutate([](RunRecord& r) {
       r.status = RunStatus::kCancelled;
       r.finished_ms = NowUnixMs();
@@ -458,8 +589,8 @@ ServiceResult<std::shared_ptr<Subscription>> RunService::SubscribeLifecycle() {
   return hub_->SubscribeLifecycle();
 }
 
-void RunService::WorkerLoop() {
-  while (auto run = queue_.Pop()) Execute(*run);
+void RunService::WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue) {
+  while (auto run = queue.Pop()) Execute(*run);
 }
 
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
@@ -533,6 +664,7 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
   }
   hub_->PublishRunChanged(running);
   hub_->PublishStatus(running.id, run->state());
+  run->StartWallClock(options_.max_run_wall_s);
 
   RunSink sink(*store_, *hub_, *run, options_);
   core::SimStatus status;
@@ -563,6 +695,9 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
     } else if (store_failed) {
       r.status = RunStatus::kFailed;
       r.error = ErrorJson("store", "storage failed: " + store_error);
+    } else if (run->limit_reached() && !run->cancelled() && !run->shutting_down()) {
+      r.status = RunStatus::kFailed;
+      r.error = ErrorJson("limit", run->limit_message());
     } else if (status.reason == core::EndReason::kCancelled) {
       if (run->shutting_down() && !run->cancelled()) {
         r.status = RunStatus::kInterrupted;

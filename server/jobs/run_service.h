@@ -15,8 +15,11 @@
 //                             finished runs' texts are cached (run_json_cache.h)
 //   List(filter)           -> RunPage {runs newest first, next_cursor}; see run_query.h for the
 //                             query-string parser (bad values: kInvalid with "/limit", "/cursor")
-//   Samples(id, query)     -> SampleTable; SamplesToJson / SamplesToCsv format it
-//                             (samples_format.h); unknown channel -> kInvalid "/channels"
+//   PlanSamples(id, query) -> SamplesPlan, then OpenSamples(plan) -> pages of rows, streamed
+//                             by handlers/samples_stream.h; Samples(id, query) -> SampleTable
+//                             (all in memory; SamplesToJson / SamplesToCsv, samples_format.h).
+//                             Unknown or repeated channel -> kInvalid "/channels"; more than
+//                             max_sample_values values -> kInvalid "/every" (before reading)
 //   Events(id)             -> vector<core::Event> (api::ToJson each)
 //   Cancel(id)             -> RunRecord: queued -> cancelled at once; running -> cancel is
 //                             requested and the record returned is the one at the time of the
@@ -52,6 +55,7 @@
 #include "rollout/api/run_request.h"
 #include "server/jobs/job_queue.h"
 #include "server/jobs/run_json_cache.h"
+#include "server/jobs/sample_pager.h"
 #include "server/store/run_store.h"
 #include "server/stream/stream_hub.h"
 
@@ -63,8 +67,26 @@ struct RunServiceOptions {
   // JOB QUEUE BOUND: at most queue_capacity runs wait (queued, not yet running); one more is
   // refused with kQueueFull before anything is stored. Runs re-queued at start-up recovery are
   // admitted even beyond the bound (they were accepted before).
+  // Applies to the batch queue and to the live queue separately.
   std::size_t queue_capacity = 256;
-  int workers = 2;                   // simulation threads, 1..64
+  // WORKER POLICY: batch runs and live runs have separate workers and separate queues, so live
+  // runs never starve batch work. A live run spends most of its wall time asleep (paced at
+  // `speed`, or paused) while it holds its thread; on the shared pool two slow or paused live
+  // runs held both workers and batch runs waited forever. `workers` threads run batch runs
+  // only; `live_workers` threads run live runs only (more live runs wait in the live queue).
+  int workers = 2;                   // batch simulation threads, 1..64
+  int live_workers = 4;              // live simulation threads, 1..64
+  // WALL-CLOCK LIMIT per run [s], from its start, paused time included: then it stops and
+  // ends `failed` with "wall-clock limit of N s reached" (its rows so far are kept). One hour
+  // by default: a batch run here takes seconds, a live run at speed 1 of the longest preset
+  // (ball-plate, 40 s) well under a minute.
+  double max_run_wall_s = 3600.0;
+  // PER-RUN ROW CAP: a run may store at most this many sample rows. Checked at Submit from the
+  // resolved layout (t_end / output_dt + 1 rows; more: kInvalid at /params/output_dt, or
+  // /params/duration or /params/t_f for a scenario without output_dt, stating the cap) and
+  // enforced while the run goes (a row beyond the cap stops it: `failed`, "row cap of N rows
+  // reached", the rows up to the cap kept). 5 M rows of ~10 channels is ~400 MB of store.
+  std::int64_t max_run_rows = 5'000'000;
   // A batch is written to the store (one transaction) and then published to the stream hub
   // when it holds batch_rows rows, or at the next point of a grid of batch_wall_s (batch runs)
   // / 1/live_publish_hz (live runs) steps of wall time from the start, whichever first; an event
@@ -76,7 +98,7 @@ struct RunServiceOptions {
   double status_period_s = 0.25;      // `status` messages (progress) at most this often
   double max_speed = 1000.0;          // live speed bound (simulated s per wall s)
   StreamHubOptions hub;
-  std::int64_t max_sample_values = 20'000'000;  // per samples response (SampleRange)
+  std::int64_t max_sample_values = 20'000'000;  // per samples response (PlanSamples)
   // Bound of the cache of finished runs' JSON texts (run_json_cache.h states the policy).
   std::size_t run_cache_entries = 1024;
 
@@ -119,6 +141,13 @@ class RunService {
   // a fresh Get would give (a finished run does not change until it is deleted).
   ServiceResult<std::shared_ptr<const std::string>> GetJson(const std::string& id);
   ServiceResult<RunPage> List(const RunFilter& filter);
+  // GET /samples, decided before any row is read (sample_pager.h): bad query, unknown or
+  // repeated channel (kInvalid "/channels"), more than max_sample_values values (kInvalid
+  // "/every"). Reads at most ~log2(rows) single rows, to turn from/to into an index range.
+  ServiceResult<SamplesPlan> PlanSamples(const std::string& id, const SamplesQuery& query);
+  // The plan's rows a page at a time (the pager keeps the store alive).
+  SamplePager OpenSamples(SamplesPlan plan, std::int64_t page_values = 32 * 1024);
+  // The whole selection in memory (tests and small reads): PlanSamples + every page.
   ServiceResult<SampleTable> Samples(const std::string& id, const SamplesQuery& query);
   ServiceResult<std::vector<core::Event>> Events(const std::string& id);
   ServiceResult<RunRecord> Cancel(const std::string& id);
@@ -134,7 +163,7 @@ class RunService {
   ServiceResult<std::shared_ptr<Subscription>> SubscribeLifecycle();
 
   // Introspection (health endpoint, tests).
-  std::size_t queued() const { return queue_.size(); }
+  std::size_t queued() const { return queue_.size() + live_queue_.size(); }
   std::size_t running();
   const RunServiceOptions& options() const { return options_; }
   StreamHub& hub() { return *hub_; }
@@ -143,7 +172,8 @@ class RunService {
 
  private:
   RunService(std::shared_ptr<RunStore> store, RunServiceOptions options);
-  void WorkerLoop();
+  void WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue);
+  JobQueue<std::shared_ptr<ActiveRun>>& QueueFor(bool live) { return live ? live_queue_ : queue_; }
   void Execute(const std::shared_ptr<ActiveRun>& run);
   std::shared_ptr<ActiveRun> FindActive(const std::string& id);
   ServiceResult<std::shared_ptr<ActiveRun>> FindLive(const std::string& id);
@@ -153,7 +183,8 @@ class RunService {
   RunServiceOptions options_;
   std::unique_ptr<StreamHub> hub_;
   RunJsonCache run_json_;
-  JobQueue<std::shared_ptr<ActiveRun>> queue_;
+  JobQueue<std::shared_ptr<ActiveRun>> queue_;       // batch runs (the worker policy above)
+  JobQueue<std::shared_ptr<ActiveRun>> live_queue_;  // live runs
   std::mutex active_mutex_;
   std::map<std::string, std::shared_ptr<ActiveRun>> active_;  // queued or running
   std::vector<std::thread> workers_;

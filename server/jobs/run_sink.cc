@@ -66,6 +66,15 @@ void RunSink::MaybePublishStatus(bool force) {
 }
 
 void RunSink::OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) {
+  // THE PER-RUN ROW CAP (RunServiceOptions::max_run_rows): a row beyond it is not stored; the
+  // run stops at its next step and ends failed, keeping exactly the rows up to the cap.
+  const std::int64_t in_batch =
+      width_ > 0 ? static_cast<std::int64_t>(batch_.values.size()) / width_ : 0;
+  if (next_index_ + in_batch >= options_.max_run_rows) {
+    run_.MarkLimitReached("row cap of " + std::to_string(options_.max_run_rows) +
+                          " rows reached");
+    return;
+  }
   const double t = row[0];
   if (live_) run_.Pace(t, [this] { Flush(); });
   batch_.values.insert(batch_.values.end(), row.data(), row.data() + row.size());

@@ -1,10 +1,46 @@
 #include "server/net/http_session.h"
 
+#include <functional>
+
 #include <spdlog/spdlog.h>
 
 #include "server/net/websocket_session.h"
 
 namespace rollout::server::net {
+namespace {
+
+// Writes a response piece by piece, arming the write timeout before each write: a streamed body
+// (chunk_body.h) is produced while it is written, so one timeout for the whole response would
+// cut every download that takes longer; per piece, only a client that stops reading is cut.
+void WritePieces(beast::tcp_stream& stream, std::shared_ptr<http::message_generator> generator,
+                 std::chrono::milliseconds timeout,
+                 std::function<void(beast::error_code, std::size_t)> done) {
+  beast::error_code ec;
+  const auto buffers = generator->prepare(ec);
+  if (ec) {
+    done(ec, 0);
+    return;
+  }
+  // A body whose writer ends with an empty get() (a streamed body without chunked coding, for
+  // HTTP/1.0) completes inside prepare() without new buffers, and the generator then returns
+  // the previous, already written ones: nothing is left to write.
+  if (generator->is_done()) {
+    done({}, 0);
+    return;
+  }
+  stream.expires_after(timeout);
+  stream.async_write_some(buffers, [&stream, generator, timeout, done = std::move(done)](
+                                       beast::error_code write_ec, std::size_t n) mutable {
+    generator->consume(n);
+    if (write_ec || generator->is_done()) {
+      done(write_ec, n);
+      return;
+    }
+    WritePieces(stream, std::move(generator), timeout, std::move(done));
+  });
+}
+
+}  // namespace
 
 HttpSession::HttpSession(tcp::socket socket, std::shared_ptr<const HttpApp> app,
                          std::shared_ptr<ConnectionCounter> counter)
@@ -79,10 +115,9 @@ void HttpSession::OnRead(beast::error_code ec, std::size_t /*bytes*/) {
 
 void HttpSession::Send(http::message_generator response, bool close_after) {
   const bool keep_alive = response.keep_alive() && !close_after;
-  stream_.expires_after(app_->limits().write_timeout);
-  beast::async_write(stream_, std::move(response),
-                     beast::bind_front_handler(&HttpSession::OnWrite, shared_from_this(),
-                                               keep_alive));
+  WritePieces(stream_, std::make_shared<http::message_generator>(std::move(response)),
+              app_->limits().write_timeout,
+              beast::bind_front_handler(&HttpSession::OnWrite, shared_from_this(), keep_alive));
 }
 
 void HttpSession::OnWrite(bool keep_alive, beast::error_code ec, std::size_t /*bytes*/) {

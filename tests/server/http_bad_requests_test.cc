@@ -136,11 +136,11 @@ TEST_CASE("a table of bad requests gets the right status and pointer", "[http]")
 TEST_CASE("a full run queue answers 429 with Retry-After and stores nothing", "[http]") {
   TempDir dir;
   auto config = TestConfig(dir);
-  config.workers = 1;
+  config.live_workers = 1;
   config.queue_capacity = 1;
   TestServer server(config);
   HttpClient client(server.port());
-  // One live run occupies the worker; one more waits in the single queue slot.
+  // One live run occupies the live worker; one more waits in the single live queue slot.
   auto running = client.Post(
       "/api/runs", R"({"scenario":"ball_plate.position","mode":"live","speed":1,"duration":60})");
   REQUIRE(running.status == 202);
@@ -149,9 +149,10 @@ TEST_CASE("a full run queue answers 429 with Retry-After and stores nothing", "[
     if (client.Get("/api/runs/" + running_id).json().at("status") == "running") break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  auto queued = client.Post("/api/runs", R"({"scenario":"ball_plate.position","duration":1})");
+  const std::string live_run = R"({"scenario":"ball_plate.position","mode":"live","duration":1})";
+  auto queued = client.Post("/api/runs", live_run);
   REQUIRE(queued.status == 202);
-  auto refused = client.Post("/api/runs", R"({"scenario":"ball_plate.position","duration":1})");
+  auto refused = client.Post("/api/runs", live_run);
   CHECK(refused.status == 429);
   CHECK(refused.header("retry-after") == "1");
   CHECK(refused.json().at("type") == "urn:rollout:problem:queue-full");

@@ -126,7 +126,10 @@ TEST_CASE("HEAD on the GET routes: same status and headers, no body", "[http]") 
     CHECK(head.status == get.status);
     CHECK(head.body_bytes == 0);
     CHECK(head.headers["content-type"] == get.header("content-type"));
-    CHECK(head.headers["content-length"] == std::to_string(get.body.size()));
+    // A streamed body's length is known only by producing it: neither GET nor HEAD states it.
+    const bool streamed = get.header("transfer-encoding") == "chunked";
+    CHECK(head.headers["content-length"] ==
+          (streamed ? std::string() : std::to_string(get.body.size())));
     CHECK(!get.body.empty());
   }
   // HEAD is allowed wherever GET is, and says so.

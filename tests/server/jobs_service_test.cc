@@ -176,22 +176,25 @@ TEST_CASE("jobs: a full queue refuses before storing and queued or running runs 
   TempDir dir;
   auto store = OpenStore(dir.file("queue.db"));
   RunServiceOptions o;
-  o.workers = 1;
+  o.live_workers = 1;
   o.queue_capacity = 2;
   auto service = MakeService(store, o);
-  // A slow live run occupies the only worker.
+  // A slow live run occupies the only live worker; live runs queue behind it.
   rollout::api::RunRequest slow = MakeRequest(scenario, 1.0);
   slow.mode = rollout::api::RunMode::kLive;
   slow.speed = 0.5;  // 2 s of wall time
+  rollout::api::RunRequest fast = MakeRequest(scenario, 1.0);
+  fast.mode = rollout::api::RunMode::kLive;
+  fast.speed = 1000;
   auto running = service->Submit(slow);
   REQUIRE(running.ok());
   REQUIRE(WaitRunningAt(*service, running->id, 0.05));
-  auto q1 = service->Submit(MakeRequest(scenario, 1.0));
-  auto q2 = service->Submit(MakeRequest(scenario, 1.0));
+  auto q1 = service->Submit(fast);
+  auto q2 = service->Submit(fast);
   REQUIRE(q1.ok());
   REQUIRE(q2.ok());
   CHECK(service->queued() == 2);
-  auto full = service->Submit(MakeRequest(scenario, 1.0));
+  auto full = service->Submit(fast);
   REQUIRE_FALSE(full.ok());
   CHECK(full.error().kind == ServiceError::Kind::kQueueFull);
   CHECK(store->List({})->runs.size() == 3);  // the refused run was never stored
@@ -209,7 +212,7 @@ TEST_CASE("jobs: a full queue refuses before storing and queued or running runs 
   CHECK(s1.started_ms == 0);
   CHECK(s1.num_samples == 0);
   CHECK(service->queued() == 1);
-  CHECK(service->Submit(MakeRequest(scenario, 1.0)).ok());  // the slot is free again
+  CHECK(service->Submit(fast).ok());  // the slot is free again
 
   // Cancel the running run: it stops within a step and keeps its partial samples.
   const auto t0 = Clock::now();
@@ -385,13 +388,15 @@ TEST_CASE("jobs: start-up recovery marks running runs interrupted and re-runs qu
   {
     auto store = OpenStore(path);
     RunServiceOptions o;
-    o.workers = 1;
+    o.live_workers = 1;
     auto service = MakeService(store, o);
     rollout::api::RunRequest slow = MakeRequest(scenario, 1.0);
     slow.mode = rollout::api::RunMode::kLive;
     slow.speed = 0.25;
+    rollout::api::RunRequest fast = slow;  // waits behind `slow` for the only live worker
+    fast.speed = 1000;
     auto r1 = service->Submit(slow);
-    auto r2 = service->Submit(MakeRequest(scenario, 1.0));
+    auto r2 = service->Submit(fast);
     REQUIRE(r1.ok());
     REQUIRE(r2.ok());
     running_id = r1->id;
