@@ -77,6 +77,17 @@ const std::vector<const char*>& Migrations() {
         ALTER TABLE sample_chunks ADD COLUMN crc INTEGER;
         UPDATE sample_chunks SET crc = rollout_crc32(data);
       )sql",
+      // 4: run_summaries, for people who open the file with sqlite3 or Python (README, "The
+      // database file"): one row per (run, summary figure). Long rather than one column per
+      // figure because the figures differ per scenario (arrival_error, final_error, ...): a
+      // wide view would freeze today's keys into a migration; this one shows any key.
+      R"sql(
+        CREATE VIEW run_summaries AS
+          SELECT r.id AS run_id, r.scenario, r.system, r.status, r.label, r.seed,
+                 r.created_ms, r.finished_ms, s.key AS key, s.value AS value
+          FROM runs AS r, json_each(r.summary) AS s
+          WHERE json_type(r.summary) = 'object';
+      )sql",
   };
   return m;
 }
