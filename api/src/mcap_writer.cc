@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <charconv>
 #include <cmath>
 
 #include "le_bytes.h"
@@ -161,7 +162,14 @@ void McapWriter::AddRows(const double* values, std::size_t rows, std::string& ou
     for (std::size_t c = 0; c < w; ++c) {
       if (c) message_ += ',';
       message_ += keys_[c];
-      message_ += std::isfinite(row[c]) ? FormatDouble(row[c]) : "null";
+      if (std::isfinite(row[c])) {
+        // Shortest round-trip text (as FormatDouble), without a temporary string per value.
+        char buf[32];
+        const auto end = std::to_chars(buf, buf + sizeof buf, row[c]).ptr;
+        message_.append(buf, end);
+      } else {
+        message_ += "null";
+      }
     }
     message_ += '}';
     const std::uint64_t log_time = LogTimeNs(row[0]);

@@ -3,7 +3,9 @@
 #include "server/handlers/handlers.h"
 #include "server/handlers/service_problem.h"
 #include "server/jobs/run_query.h"
+#include "server/jobs/samples_export.h"
 #include "server/jobs/samples_format.h"
+#include "server/net/content_coding.h"
 
 namespace rollout::server::handlers {
 namespace {
@@ -93,22 +95,43 @@ message_generator GetSamples(RunService& service, const RequestContext& ctx) {
   std::string format = "json";
   if (auto it = ctx.target.query.find("format"); it != ctx.target.query.end()) {
     format = it->second;
-    if (format != "json" && format != "csv") {
-      return Fail(ctx, ServiceError::InvalidField("/format", "must be json or csv"));
+    if (format != "json" && format != "csv" && format != "mcap" && format != "arrow") {
+      return Fail(ctx, ServiceError::InvalidField("/format", "must be json, csv, mcap or arrow"));
     }
   }
   auto query = ParseSamplesQuery(ctx.target.query);
   if (!query.ok()) return Fail(ctx, query.error());
   auto table = service.Samples(id, *query);
   if (!table.ok()) return Fail(ctx, table.error());
-  if (format == "csv") {
-    auto res = net::TextResponse(ctx.request, status::ok, "text/csv; charset=utf-8",
-                                 SamplesToCsv(*table));
-    res.set(net::http::field::content_disposition, "inline; filename=\"" + id + ".csv\"");
+  std::string body, type;
+  if (format == "mcap") {
+    // Not content-coded: a reader seeks in an MCAP file by its summary's offsets.
+    auto res = net::TextResponse(ctx.request, status::ok, kMcapMediaType, SamplesToMcap(*table));
+    res.set(net::http::field::content_disposition, "inline; filename=\"" + id + ".mcap\"");
     return res;
   }
-  return net::TextResponse(ctx.request, status::ok, "application/json",
-                           SamplesToJson(*table, query->every));
+  if (format == "arrow") {
+    body = SamplesToArrow(*table);
+    type = kArrowMediaType;
+  } else if (format == "csv") {
+    body = SamplesToCsv(*table);
+    type = "text/csv; charset=utf-8";
+  } else {
+    body = SamplesToJson(*table, query->every);
+    type = "application/json";
+  }
+  // gzip when Accept-Encoding allows it (RFC 9110, 12.5.3); Vary either way, so a cache keeps
+  // the two codings apart.
+  const bool gzip = net::ChooseContentCoding(ctx.request[net::http::field::accept_encoding]) ==
+                    net::ContentCoding::kGzip;
+  auto res = net::TextResponse(ctx.request, status::ok, type, gzip ? net::Gzip(body) : std::move(body));
+  res.set(net::http::field::vary, "Accept-Encoding");
+  if (gzip) res.set(net::http::field::content_encoding, "gzip");
+  if (format != "json") {
+    res.set(net::http::field::content_disposition,
+            "inline; filename=\"" + id + (format == "csv" ? ".csv\"" : ".arrows\""));
+  }
+  return res;
 }
 
 message_generator GetEvents(RunService& service, const RequestContext& ctx) {

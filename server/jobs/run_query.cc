@@ -169,8 +169,9 @@ ServiceResult<SamplesQuery> ParseSamplesQuery(const QueryParams& query) {
   }
   if (q.from && q.to && *q.from > *q.to) errors.push_back({"/from", "must be <= to"});
   if (auto it = query.find("format"); it != query.end() && it->second != "json" &&
-                                      it->second != "csv") {
-    errors.push_back({"/format", "must be json or csv"});
+                                      it->second != "csv" && it->second != "mcap" &&
+                                      it->second != "arrow") {
+    errors.push_back({"/format", "must be json, csv, mcap or arrow"});
   }
   if (!errors.empty()) return Errors(std::move(errors));
   return q;

@@ -1,0 +1,47 @@
+#include "server/jobs/samples_export.h"
+
+namespace rollout::server {
+namespace {
+
+template <class Writer>
+std::string Encode(Writer writer, const SampleTable& table) {
+  std::string out;
+  writer.Begin(out);
+  writer.AddRows(table.rows.values.data(), table.rows.indices.size(), out);
+  writer.Finish(out);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> ExportMetadata(const RunRecord& run) {
+  return {{"run", run.id},
+          {"scenario", run.scenario},
+          {"status", ToString(run.status)},
+          {"seed", std::to_string(run.seed)},
+          {"params", run.params.dump(-1, ' ', false, Json::error_handler_t::replace)},
+          {"label", run.label},
+          {"rollout_version", ROLLOUT_VERSION}};
+}
+
+api::McapOptions McapExportOptions(const RunRecord& run) {
+  api::McapOptions options;
+  options.topic = "/rollout/" + run.id + "/" + run.scenario;
+  options.schema_name = "rollout." + run.scenario;
+  options.metadata = ExportMetadata(run);
+  return options;
+}
+
+api::ArrowOptions ArrowExportOptions(const RunRecord& run) {
+  return api::ArrowOptions{ExportMetadata(run), 65536};
+}
+
+std::string SamplesToMcap(const SampleTable& table) {
+  return Encode(api::McapWriter(table.channels, McapExportOptions(table.run)), table);
+}
+
+std::string SamplesToArrow(const SampleTable& table) {
+  return Encode(api::ArrowStreamWriter(table.channels, ArrowExportOptions(table.run)), table);
+}
+
+}  // namespace rollout::server
