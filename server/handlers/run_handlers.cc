@@ -5,6 +5,8 @@
 #include "server/handlers/samples_stream.h"
 #include "server/handlers/service_problem.h"
 #include "server/jobs/run_query.h"
+#include "server/jobs/samples_export.h"
+#include "server/net/content_coding.h"
 
 namespace rollout::server::handlers {
 namespace {
@@ -84,17 +86,42 @@ message_generator GetSamples(RunService& service, const RequestContext& ctx) {
   std::string format = "json";
   if (auto it = ctx.target.query.find("format"); it != ctx.target.query.end()) {
     format = it->second;
-    if (format != "json" && format != "csv") {
-      return Fail(ctx, ServiceError::InvalidField("/format", "must be json or csv"));
+    if (format != "json" && format != "csv" && format != "mcap" && format != "arrow") {
+      return Fail(ctx, ServiceError::InvalidField("/format", "must be json, csv, mcap or arrow"));
     }
   }
   auto query = ParseSamplesQuery(ctx.target.query);
   if (!query.ok()) return Fail(ctx, query.error());
-  // Decided before a row is read (the value cap included), then streamed page by page.
+  // gzip when Accept-Encoding allows it (RFC 9110, 12.5.3); Vary either way, so a cache keeps
+  // the two codings apart. MCAP is never content-coded: a reader seeks in it by its summary's
+  // offsets.
+  const bool gzip = format != "mcap" &&
+                    net::ChooseContentCoding(ctx.request[net::http::field::accept_encoding]) ==
+                        net::ContentCoding::kGzip;
+  if (format == "mcap" || format == "arrow") {
+    // The binary exports are encoded whole (bounded by the value cap, max_sample_values).
+    auto table = service.Samples(id, *query);
+    if (!table.ok()) return Fail(ctx, table.error());
+    const bool mcap = format == "mcap";
+    std::string body = mcap ? SamplesToMcap(*table) : SamplesToArrow(*table);
+    auto res = net::TextResponse(ctx.request, status::ok, mcap ? kMcapMediaType : kArrowMediaType,
+                                 gzip ? net::Gzip(body) : std::move(body));
+    res.set(net::http::field::vary, "Accept-Encoding");
+    if (gzip) res.set(net::http::field::content_encoding, "gzip");
+    res.set(net::http::field::content_disposition,
+            "inline; filename=\"" + id + (mcap ? ".mcap\"" : ".arrows\""));
+    return res;
+  }
+  // JSON and CSV: decided before a row is read (the value cap included), then streamed page by
+  // page, gzip-coded piece by piece when accepted.
   auto plan = service.PlanSamples(id, *query);
   if (!plan.ok()) return Fail(ctx, plan.error());
-  auto res = net::StreamResponse(ctx.request, status::ok,
-                                 MakeSamplesSource(format, service.OpenSamples(std::move(*plan))));
+  std::shared_ptr<net::ChunkSource> source =
+      MakeSamplesSource(format, service.OpenSamples(std::move(*plan)));
+  if (gzip) source = std::make_shared<net::GzipSource>(std::move(source));
+  auto res = net::StreamResponse(ctx.request, status::ok, std::move(source));
+  res.set(net::http::field::vary, "Accept-Encoding");
+  if (gzip) res.set(net::http::field::content_encoding, "gzip");
   if (format == "csv") {
     res.set(net::http::field::content_disposition, "inline; filename=\"" + id + ".csv\"");
   }
