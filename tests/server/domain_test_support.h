@@ -9,6 +9,8 @@
 #include <string>
 #include <thread>
 
+#include <catch2/catch.hpp>
+
 #include "rollout/api/run_request.h"
 #include "rollout/core/scenario.h"
 #include "server/store/sqlite_run_store.h"
@@ -23,13 +25,12 @@ inline std::shared_ptr<server::SqliteRunStore> OpenStore(const std::string& path
   return std::shared_ptr<server::SqliteRunStore>(std::move(*s));
 }
 
-// The fast scenario the service tests run: unicycle.straight (~1 s) if registered, else
-// ball_plate.position shortened to `duration`. Empty if neither exists yet.
+// The fast scenario the service tests run: unicycle.straight (~1 s at its default duration).
+// REQUIREd to be registered, so a renamed scenario fails the tests instead of skipping them.
 inline std::string FastScenario() {
-  for (const char* id : {"unicycle.straight", "ball_plate.position"}) {
-    if (core::FindScenario(id) != nullptr) return id;
-  }
-  return {};
+  const std::string id = "unicycle.straight";
+  REQUIRE(core::FindScenario(id) != nullptr);
+  return id;
 }
 
 // A request for `id` lasting `duration` s (if the scenario has that parameter), with samples at

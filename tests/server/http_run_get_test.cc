@@ -67,11 +67,11 @@ std::string SubmitFinishedRun(HttpClient& client, const std::string& scenario) {
   return id;
 }
 
+// REQUIREd to be registered: a renamed scenario fails the tests instead of skipping them.
 std::string HeadTestScenario() {
-  for (const char* id : {"unicycle.straight", "ball_plate.position"}) {
-    if (rollout::core::FindScenario(id) != nullptr) return id;
-  }
-  return {};
+  const std::string id = "unicycle.straight";
+  REQUIRE(rollout::core::FindScenario(id) != nullptr);
+  return id;
 }
 
 }  // namespace
@@ -79,7 +79,6 @@ std::string HeadTestScenario() {
 TEST_CASE("GET run: repeated reads of a finished run are identical, DELETE makes it 404",
           "[http]") {
   const std::string scenario = HeadTestScenario();
-  if (scenario.empty()) return;
   TempDir dir;
   TestServer server(TestConfig(dir));
   HttpClient client(server.port());
@@ -109,7 +108,6 @@ TEST_CASE("GET run: repeated reads of a finished run are identical, DELETE makes
 
 TEST_CASE("HEAD on the GET routes: same status and headers, no body", "[http]") {
   const std::string scenario = HeadTestScenario();
-  if (scenario.empty()) return;
   TempDir dir;
   TestServer server(TestConfig(dir));
   HttpClient client(server.port());

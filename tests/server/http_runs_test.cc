@@ -15,12 +15,9 @@ namespace {
 
 // One short run of `scenario`; the duration is set when the scenario has the parameter.
 void CheckRunEndToEnd(unsigned short port, const std::string& scenario, double duration) {
-  const auto* s = rollout::core::FindScenario(scenario);
-  if (s == nullptr) {
-    WARN("scenario " << scenario << " is not registered yet: not tested");
-    return;
-  }
   INFO(scenario);
+  const auto* s = rollout::core::FindScenario(scenario);
+  REQUIRE(s != nullptr);
   HttpClient client(port);
   nlohmann::json body = {{"scenario", scenario}, {"label", "e2e " + scenario}};
   if (s->info.FindParam("duration") != nullptr) body["duration"] = duration;

@@ -101,17 +101,14 @@ TEST_CASE("static files: a table of traversal targets never leaves the root", "[
   };
   for (const auto& target : targets) {
     INFO(target);
-    // A fresh connection per target: some are refused at the HTTP level and close it.
+    // A fresh connection per target: some are refused at the HTTP level and close it. Even a
+    // request line the parser rejects gets its answer first (a 400 problem, HttpSession::OnRead),
+    // so a connection closed without a response fails here.
     HttpClient client(server.port());
-    HttpResponse r;
-    try {
-      r = client.SendBytes("GET " + target + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
-    } catch (const std::exception& e) {
-      // The server may refuse the request line outright and close: also not served.
-      SUCCEED(std::string("refused: ") + e.what());
-      continue;
-    }
+    const HttpResponse r =
+        client.SendBytes("GET " + target + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
     CHECK((r.status == 400 || r.status == 404));
+    CHECK(r.header("content-type") == "application/problem+json");
     CHECK(r.body.find(kSecret) == std::string::npos);
   }
 }

@@ -54,12 +54,8 @@ rollout::test::RecordingSink SimulateDirectly(const RunRecord& run) {
   return sink;
 }
 
-#define REQUIRE_SCENARIO(id)                                                          \
-  const std::string id = FastScenario();                                              \
-  if (id.empty()) {                                                                   \
-    WARN("no fast scenario registered yet (unicycle.straight, ball_plate.position)"); \
-    return;                                                                           \
-  }
+// FastScenario REQUIREs the scenario to be registered.
+#define REQUIRE_SCENARIO(id) const std::string id = FastScenario()
 
 }  // namespace
 

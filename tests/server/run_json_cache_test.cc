@@ -40,8 +40,7 @@ std::string CacheStatusIn(const std::string& text) { return Json::parse(text).at
 }  // namespace
 
 TEST_CASE("run json cache: a cached text equals a freshly built one", "[cache]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) return;
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = CacheTestService(store);
@@ -61,8 +60,7 @@ TEST_CASE("run json cache: a cached text equals a freshly built one", "[cache]")
 }
 
 TEST_CASE("run json cache: a delete makes the next read 404", "[cache]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) return;
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = CacheTestService(store);
@@ -78,8 +76,7 @@ TEST_CASE("run json cache: a delete makes the next read 404", "[cache]") {
 
 TEST_CASE("run json cache: the text follows the status and unfinished runs are not cached",
           "[cache]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) return;
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = CacheTestService(store);
@@ -119,8 +116,7 @@ TEST_CASE("run json cache: the text follows the status and unfinished runs are n
 }
 
 TEST_CASE("run json cache: the bound evicts the least recently used", "[cache]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) return;
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   RunServiceOptions options;

@@ -36,7 +36,7 @@ std::string SinkRunToEnd(RunService& service, const rollout::api::RunRequest& re
 }  // namespace
 
 TEST_CASE("run sink: the first row is stored and published alone", "[sink]") {
-  if (rollout::core::FindScenario("ball_plate.position") == nullptr) return;
+  REQUIRE(rollout::core::FindScenario("ball_plate.position") != nullptr);
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = RunService::Create(store).value();
@@ -60,7 +60,7 @@ TEST_CASE("run sink: the first row is stored and published alone", "[sink]") {
 }
 
 TEST_CASE("run sink: a live run with 100 Hz rows publishes 60 batches per second", "[sink]") {
-  if (rollout::core::FindScenario("ball_plate.position") == nullptr) return;
+  REQUIRE(rollout::core::FindScenario("ball_plate.position") != nullptr);
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = RunService::Create(store).value();

@@ -66,11 +66,7 @@ std::vector<Json> Rows(const std::vector<Json>& messages) {
 
 TEST_CASE("stream: a live run's viewers, early and late, see every stored sample once",
           "[stream]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) {
-    WARN("no fast scenario registered yet");
-    return;
-  }
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("live_stream.db"));
   auto service = RunService::Create(store).value();
@@ -113,11 +109,7 @@ TEST_CASE("stream: a live run's viewers, early and late, see every stored sample
 
 TEST_CASE("stream: a stalled viewer of a real run is dropped and the run and others go on",
           "[stream]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) {
-    WARN("no fast scenario registered yet");
-    return;
-  }
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("stalled.db"));
   RunServiceOptions o;
@@ -147,11 +139,7 @@ TEST_CASE("stream: a stalled viewer of a real run is dropped and the run and oth
 }
 
 TEST_CASE("stream: /api/stream announces every status change", "[stream]") {
-  const std::string scenario = FastScenario();
-  if (scenario.empty()) {
-    WARN("no fast scenario registered yet");
-    return;
-  }
+  const std::string scenario = FastScenario();  // REQUIREs it to be registered
   TempDir dir;
   auto store = OpenStore(dir.file("lifecycle.db"));
   auto service = RunService::Create(store).value();
