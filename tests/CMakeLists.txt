@@ -29,7 +29,10 @@ function(rollout_test_binary name dir)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE rollout_catch_main ${ARGN})
   rollout_target_defaults(${name})
-  catch_discover_tests(${name} TEST_PREFIX "${dir}: " PROPERTIES TIMEOUT 600)
+  # -w NoAssertions: a test case (or leaf SECTION) that executes no assertion fails, so a test
+  # whose checks are all skipped by an early return or an empty loop cannot pass silently.
+  catch_discover_tests(${name} TEST_PREFIX "${dir}: " EXTRA_ARGS -w NoAssertions
+                       PROPERTIES TIMEOUT 600)
 endfunction()
 
 rollout_test_binary(rollout_core_tests core rollout_core)
