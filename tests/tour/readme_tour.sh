@@ -57,4 +57,17 @@ awk -F, '/^[0-9]/ { if ($4 > vmax) vmax = $4; last = $2 }
                if (last > 1e-6 || last < -1e-6) { print "MISSING: arrival, final x = " last; exit 1 }
                print "ok: the disturbance shows (max v " vmax " m/s) and the run still arrived, final x = " last }' \
   "$tmp/out.txt" || fail=1
+
+# The server stops in order on SIGTERM (server/main.cc) and exits 0: a crash after the tour's
+# last request, or a sanitizer's report at exit, fails the test instead of vanishing with the
+# process in cleanup.
+kill -TERM "$pid"
+server_rc=0
+wait "$pid" || server_rc=$?
+pid=""
+if [ "$server_rc" -eq 0 ]; then
+  echo "ok: the server stopped cleanly"
+else
+  echo "MISSING: a clean stop, the server exited with status $server_rc:"; cat "$tmp/server.log"; fail=1
+fi
 exit "$fail"
