@@ -38,6 +38,6 @@ if [ "${1:-}" != "--quick" ]; then
   # -O0 with the sanitizers they alone would cost ~5 of the pass's ~12 CPU minutes.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$jobs" --output-on-failure \
-          -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise"
+          -E "^packaging:|^core: determinism:|^core: every scenario is deterministic|^core: robustness: noise"
 fi
 stage "done"

@@ -116,8 +116,9 @@ message_generator GetSamples(RunService& service, const RequestContext& ctx) {
   // page, gzip-coded piece by piece when accepted.
   auto plan = service.PlanSamples(id, *query);
   if (!plan.ok()) return Fail(ctx, plan.error());
-  std::shared_ptr<net::ChunkSource> source =
-      MakeSamplesSource(format, service.OpenSamples(std::move(*plan)));
+  SamplePager pager = service.OpenSamples(std::move(*plan));
+  if (auto primed = pager.Prime(); !primed.ok()) return Fail(ctx, primed.error());
+  std::shared_ptr<net::ChunkSource> source = MakeSamplesSource(format, std::move(pager));
   if (gzip) source = std::make_shared<net::GzipSource>(std::move(source));
   auto res = net::StreamResponse(ctx.request, status::ok, std::move(source));
   res.set(net::http::field::vary, "Accept-Encoding");

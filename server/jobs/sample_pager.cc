@@ -11,7 +11,21 @@ SamplePager::SamplePager(std::shared_ptr<RunStore> store, SamplesPlan plan,
       plan_(std::move(plan)),
       page_rows_(std::max<std::int64_t>(1, page_values / std::max(1, plan_.width()))) {}
 
+ServiceResult<Done> SamplePager::Prime() {
+  if (primed_) return Done{};
+  auto more = Next(primed_page_);
+  if (!more.ok()) return more.error();
+  primed_ = true;
+  primed_more_ = *more;
+  return Done{};
+}
+
 ServiceResult<bool> SamplePager::Next(SampleRows& page) {
+  if (primed_) {
+    primed_ = false;
+    page = std::move(primed_page_);
+    return primed_more_;
+  }
   page.indices.clear();
   page.values.clear();
   if (next_k_ >= plan_.rows) return false;

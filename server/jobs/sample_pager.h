@@ -47,6 +47,11 @@ class SamplePager {
   // The next page (non-empty), or false after the last one. An error if the store fails or the
   // run is gone (deleted while it was read): the response must then be cut short.
   ServiceResult<bool> Next(SampleRows& page);
+  // Reads the first page ahead (Next then returns it first), so that a failure there (a
+  // damaged chunk, a store that cannot be read) is known before a response's status line is
+  // sent and can still become a problem+json with its own status. Later failures can only cut
+  // a streamed response short.
+  ServiceResult<Done> Prime();
   std::int64_t rows_read() const { return next_k_; }
 
  private:
@@ -54,6 +59,9 @@ class SamplePager {
   SamplesPlan plan_;
   std::int64_t page_rows_;  // selected rows per page
   std::int64_t next_k_ = 0;  // the next selected row (IndexAt(next_k_))
+  bool primed_ = false;      // primed_page_ holds the page Next returns first
+  bool primed_more_ = false;
+  SampleRows primed_page_;
 };
 
 }  // namespace rollout::server

@@ -33,7 +33,7 @@ class ServerProcess {
     posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&actions, out[0]);
     std::vector<std::string> args = {binary, "--host", "127.0.0.1", "--port", "0", "--db", db,
-                                     "--web", web, "--workers", "1"};
+                                     "--web", web, "--workers", "1", "--live-workers", "1"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -78,13 +78,16 @@ TEST_CASE("kill -9 with runs queued and running, restart: nothing accepted is lo
     ServerProcess process(db, web);
     HttpClient client(process.port());
     REQUIRE(client.Get("/api/health").status == 200);
-    // One worker: a slow live run occupies it, the batch runs behind it stay queued.
+    // One live worker: a slow live run occupies it, the live runs behind it stay queued (live
+    // runs never hold a batch worker, so queued batch runs would start at once).
     auto live = client.Post(
         "/api/runs", R"({"scenario":"ball_plate.position","mode":"live","speed":1,"duration":60})");
     REQUIRE(live.status == 202);
     running_id = live.json().at("id");
     for (int i = 0; i < 4; ++i) {
-      auto r = client.Post("/api/runs", R"({"scenario":"ball_plate.position","duration":1})");
+      auto r = client.Post(
+          "/api/runs",
+          R"({"scenario":"ball_plate.position","mode":"live","speed":100,"duration":1})");
       REQUIRE(r.status == 202);
       queued_ids.push_back(r.json().at("id"));
     }
