@@ -31,13 +31,14 @@ if [ "${1:-}" != "--quick" ]; then
         -DROLLOUT_SANITIZE=address,undefined -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_E2E=OFF \
         -DCMAKE_UNITY_BUILD=ON > /dev/null
   cmake --build build/asan -j "$jobs" \
-        --target rollout_core_tests rollout_api_tests rollout_server_tests rollout-server
+        --target rollout_core_tests rollout_api_tests rollout_server_tests rollout-server \
+                 rollout rollout_interop_fixture
   stage "tests under ASan+UBSan"
   # Left out here (they ran in the Release pass above): the determinism tests and the multi-seed
   # noise tests repeat whole runs that other tests already take through the same code, and at
   # -O0 with the sanitizers they alone would cost ~5 of the pass's ~12 CPU minutes.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$jobs" --output-on-failure \
-          -E "^packaging:|^core: determinism:|^core: every scenario is deterministic|^core: robustness: noise"
+          -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise"
 fi
 stage "done"
