@@ -36,9 +36,11 @@ if [ "${1:-}" != "--quick" ]; then
   stage "tests under ASan+UBSan"
   # Left out here (they ran in the Release pass above): the determinism tests and the multi-seed
   # noise tests repeat whole runs that other tests already take through the same code, and at
-  # -O0 with the sanitizers they alone would cost ~5 of the pass's ~12 CPU minutes.
+  # -O0 with the sanitizers they alone would cost ~5 of the pass's ~12 CPU minutes. The two
+  # full-disk tests run the real server on a 4 MB tmpfs and wait a bounded time for the disk to
+  # fill: at -O0 with the sanitizers that wait ran out once in two runs (the Release pass runs them).
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$jobs" --output-on-failure \
-          -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise"
+          -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise|^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full"
 fi
 stage "done"
