@@ -8,11 +8,13 @@
 #include <thread>
 
 #include "domain_test_support.h"
+#include "synthetic_run.h"
 #include "server/stream/stream_hub.h"
 
 namespace {
 
 using namespace rollout::server;
+using rollout::test::SyntheticRunRecord;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;
 
@@ -51,20 +53,6 @@ class Consumer {
   bool woken_ = false;
   std::thread thread_;
 };
-
-RunRecord SyntheticRun(const std::string& id) {
-  RunRecord r;
-  r.id = id;
-  r.scenario = "test.synthetic";
-  r.system = "test";
-  r.created_ms = 1;
-  r.layout = {{"channels", {{{"name", "t"}, {"unit", "s"}, {"description", "time"}},
-                            {{"name", "x"}, {"unit", "m"}, {"description", "x"}}}},
-              {"settable_states", {"x"}},
-              {"output_dt", 0.01},
-              {"t_end", 10.0}};
-  return r;
-}
 
 // Row i of the synthetic run: [t, x] = [0.01 i, i^2 / 7].
 double X(std::int64_t i) { return static_cast<double>(i * i) / 7.0; }
@@ -120,7 +108,7 @@ TEST_CASE("stream: late joiners get the stored history, then live frames, no gap
   options.history_rows = 37;  // several history messages, not aligned with the batches
   options.subscriber_capacity = 100000;
   StreamHub hub(store, options);
-  RunRecord run = SyntheticRun("r_live");
+  RunRecord run = SyntheticRunRecord("r_live", "test.synthetic");
   hub.OpenRun(run);
   REQUIRE(store->Insert(run).ok());
 
@@ -189,7 +177,7 @@ TEST_CASE("stream: a stalled subscriber is dropped, the others get everything", 
   StreamHubOptions options;
   options.subscriber_capacity = 100;
   StreamHub hub(store, options);
-  RunRecord run = SyntheticRun("r_s");
+  RunRecord run = SyntheticRunRecord("r_s", "test.synthetic");
   hub.OpenRun(run);
   REQUIRE(store->Insert(run).ok());
   auto stalled = *hub.SubscribeRun("r_s");  // never popped

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "domain_test_support.h"
+#include "synthetic_run.h"
 #include "http_client.h"
 #include "server/stream/stream_hub.h"
 #include "test_server.h"
@@ -11,22 +12,9 @@
 namespace {
 
 using namespace rollout::server;
+using rollout::test::SyntheticRunRecord;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;
-
-RunRecord ViewerTestRun(const std::string& id) {
-  RunRecord r;
-  r.id = id;
-  r.scenario = "test.viewers";
-  r.system = "test";
-  r.created_ms = 1;
-  r.layout = {{"channels", {{{"name", "t"}, {"unit", "s"}, {"description", "time"}},
-                            {{"name", "x"}, {"unit", "m"}, {"description", "x"}}}},
-              {"settable_states", {"x"}},
-              {"output_dt", 0.01},
-              {"t_end", 10.0}};
-  return r;
-}
 
 }  // namespace
 
@@ -38,7 +26,7 @@ TEST_CASE("stream: closed viewers of a run that publishes nothing free their slo
   options.max_subscribers_per_run = 4;
   StreamHub hub(store, options);
   // A queued (or paused) run: open, and nothing is ever broadcast to it.
-  RunRecord run = ViewerTestRun("r_quiet");
+  RunRecord run = SyntheticRunRecord("r_quiet", "test.viewers");
   hub.OpenRun(run);
   REQUIRE(store->Insert(run).ok());
   std::vector<std::shared_ptr<Subscription>> kept;
@@ -73,7 +61,7 @@ TEST_CASE("stream: a subscription to a finished run is finished once drained", "
   StreamHubOptions options;
   options.history_rows = 7;
   StreamHub hub(store, options);
-  RunRecord run = ViewerTestRun("r_done");
+  RunRecord run = SyntheticRunRecord("r_done", "test.viewers");
   REQUIRE(store->Insert(run).ok());
   SampleBatch batch;
   batch.run_id = run.id;
