@@ -58,6 +58,8 @@ find_package(Threads REQUIRED)
 
 add_compile_definitions(ROLLOUT_VERSION="${PROJECT_VERSION}")
 
+# The source and build folders, for the server's default OpenAPI path and the tests' fixtures.
+configure_file(cmake/build_paths.h.in ${PROJECT_BINARY_DIR}/generated/rollout_build_paths.h @ONLY)
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(server)

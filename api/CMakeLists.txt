@@ -5,5 +5,5 @@ file(GLOB ROLLOUT_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(rollout_api STATIC ${ROLLOUT_API_SOURCES})
 target_include_directories(rollout_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rollout_api PUBLIC rollout_core nlohmann_json::nlohmann_json ZLIB::ZLIB)
-target_compile_definitions(rollout_api PUBLIC ROLLOUT_API_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_include_directories(rollout_api PUBLIC ${PROJECT_BINARY_DIR}/generated)
 rollout_target_defaults(rollout_api)

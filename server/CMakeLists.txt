@@ -19,8 +19,7 @@ if(ROLLOUT_BUILD_SERVER)
     target_include_directories(rollout_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(rollout_server_lib PUBLIC rollout_api SQLiteCpp spdlog::spdlog
                           Boost::headers Threads::Threads ZLIB::ZLIB)
-    target_compile_definitions(rollout_server_lib PUBLIC BOOST_ASIO_NO_DEPRECATED
-                               ROLLOUT_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+    target_compile_definitions(rollout_server_lib PUBLIC BOOST_ASIO_NO_DEPRECATED)
     rollout_target_defaults(rollout_server_lib)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
       add_executable(rollout-server main.cc)

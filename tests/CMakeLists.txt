@@ -6,8 +6,7 @@ include(Catch)
 add_library(rollout_catch_main STATIC support/catch_main.cc)
 target_link_libraries(rollout_catch_main PUBLIC Catch2::Catch2)
 target_include_directories(rollout_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_compile_definitions(rollout_catch_main PUBLIC
-  ROLLOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ROLLOUT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(rollout_catch_main PUBLIC ${PROJECT_BINARY_DIR}/generated)
 
 # CI (scripts/test.sh) compiles these binaries as unity builds: several test files become one
 # translation unit, so two test files must not define helpers with the same name and signature

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <iostream>
+#include "rollout_build_paths.h"
 
 namespace rollout::server::app {
 
@@ -32,11 +33,7 @@ std::string Config::Validate() const {
 
 std::string Config::OpenApiPath() const {
   if (!openapi.empty()) return openapi;
-#ifdef ROLLOUT_API_DIR
   return std::string(ROLLOUT_API_DIR) + "/openapi.json";
-#else
-  return "api/openapi.json";
-#endif
 }
 
 int ParseCommandLine(int argc, const char* const* argv, Config& config) {

@@ -602,11 +602,11 @@ void RunService::WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue) {
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
   (void)run;
   std::lock_guard finish(finish_mutex_);
-  auto stored = store_->Update(final_record);
-  // Nothing can have cached a run that was not yet finished, but the final record is the last
-  // change of a stored run besides Delete: invalidating here keeps the rule "every change of a
-  // stored run invalidates" true without relying on that.
+  // Invalidated before the final write, not after: no text of an unfinished run is ever cached,
+  // and a reader that sees the stored final status (its generation taken after this bump) must be
+  // able to cache it. Invalidating after the write refused the first reader's text at random.
   run_json_.Invalidate(final_record.id);
+  auto stored = store_->Update(final_record);
   if (!stored.ok()) {
     // The stored status stays running/queued; the next start-up marks it interrupted.
     spdlog::error("run {}: final status not stored: {}", final_record.id, stored.error().message);

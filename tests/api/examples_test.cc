@@ -12,6 +12,7 @@
 #include <string>
 
 #include "rollout/api/run_request.h"
+#include "rollout_build_paths.h"
 
 namespace {
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include "rollout_build_paths.h"
 
 namespace fs = std::filesystem;
 

@@ -10,6 +10,7 @@
 #include "http_client.h"
 #include "rollout/core/scenario.h"
 #include "test_server.h"
+#include "rollout_build_paths.h"
 
 using namespace rollout::testing;
 

@@ -13,6 +13,7 @@
 #include "server/store/sqlite_run_store.h"
 #include "stream_reader.h"
 #include "test_server.h"
+#include "rollout_build_paths.h"
 
 extern char** environ;
 

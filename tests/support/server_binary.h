@@ -16,6 +16,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "rollout_build_paths.h"
 
 extern char** environ;
 
