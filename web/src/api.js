@@ -113,7 +113,7 @@ export function isFinished(status) {
 
 // A 401 (the server runs with --token) asks for the token and repeats the request with it; a
 // refused token asks again, until the person declines (then the 401 is the caller's error).
-async function request(method, path, body, { accept = 'application/json', read = readBody } = {}) {
+export async function request(method, path, body, { accept = 'application/json', read = readBody } = {}) {
   for (let attempt = 0; ; attempt++) {
     const sent = getToken();
     const res = await send(method, path, body, sent, accept);

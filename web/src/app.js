@@ -1,10 +1,13 @@
-// The viewer's entry: a hash router over four pages — new run (scenario picker and generated
-// form), one run (live or replay), history, compare.
+// The viewer's entry: a hash router over the pages — new run (scenario picker and generated
+// form), one run (live or replay), history, compare, studies (list, new, one study).
 import { api } from './api.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
 import { RunPage } from './run_view.js';
 import { HistoryPage } from './history.js';
 import { ComparePage } from './compare.js';
+import { StudiesPage } from './studies/list_page.js';
+import { NewStudyPage } from './studies/new_page.js';
+import { StudyPage } from './studies/study_page.js';
 import { h, fill, toast } from './dom.js';
 import { installTokenDialog } from './token_dialog.js';
 
@@ -46,6 +49,11 @@ async function route() {
       break;
     case 'compare':
       page = new ComparePage(root, { ids: (query.ids || '').split(',').filter(Boolean), navigate });
+      break;
+    case 'studies':
+      if (parts[1] === 'new') page = new NewStudyPage(root, { scenarios, navigate, query });
+      else if (parts[1]) page = new StudyPage(root, parts[1], { navigate });
+      else page = new StudiesPage(root, { navigate });
       break;
     default:
       page = new NewRunPage(root, query);

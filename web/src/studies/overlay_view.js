@@ -1,0 +1,123 @@
+// Every member's path in the plane (the unicycle's x-y, the arm's end effector, the ball's
+// centre), like the papers' multi-start figures, coloured by one varied parameter with a legend.
+// Each member's samples are read decimated to a few hundred rows (member_colors.js).
+import { WorldCanvas, drawGrid } from '../views/canvas.js';
+import { fitTransform, padBounds } from '../transforms.js';
+import { studiesApi } from './studies_api.js';
+import { memberColors, samplesEvery } from './member_colors.js';
+import { mapPool } from './fetch_pool.js';
+import { colorBar, swatchList } from './color_legend.js';
+import { picker } from './figure_picker.js';
+import { api } from '../api.js';
+import { measure } from '../perf.js';
+import { h, fill } from '../dom.js';
+
+const FETCHES_IN_FLIGHT = 6;
+
+// [t, x, y] rows of a samples document -> {xs, ys} (Float64Array; null on the wire -> NaN).
+function pathOf(doc) {
+  const rows = (doc && doc.rows) || [];
+  const xs = new Float64Array(rows.length);
+  const ys = new Float64Array(rows.length);
+  rows.forEach((r, k) => {
+    xs[k] = r[1] ?? NaN;
+    ys[k] = r[2] ?? NaN;
+  });
+  return { xs, ys };
+}
+
+export class OverlayView {
+  // axes: what a member can be coloured by ([{param, columns}]); channels: the [x, y] path.
+  constructor(container, { axes, channels, units }) {
+    this.axes = axes;
+    this.channels = channels;
+    this.units = units || 'm';
+    this.by = 0;
+    this.legend = h('div', { class: 'view-legend' });
+    this.status = h('p', { class: 'small muted', 'aria-live': 'polite' });
+    this.el = h('section', { class: 'card study-view', 'data-view': 'overlay', 'aria-label': 'Paths of every member' },
+      h('h3', { text: `Paths (${channels.join(', ')})` }),
+      h('div', { class: 'view-controls' }, axes.length ? picker('Colour by', axes.map((a, k) => ({ value: String(k), text: a.param })), '0', (v) => { this.by = Number(v); this.draw(); }, 'overlay-by') : null));
+    container.append(this.el);
+    this.cv = new WorldCanvas(this.el, { label: 'Paths of every member of the study', aspect: 1.6 });
+    this.cv.canvas.dataset.testid = 'overlay-canvas';
+    this.cv.onResize = () => this.draw();
+    this.el.append(this.legend, this.status);
+  }
+
+  async setRows(rows) {
+    this.rows = rows.filter((r) => r.run_id && (r.status === 'succeeded' || r.status === 'failed'));
+    const seq = (this.seq = (this.seq || 0) + 1);
+    if (!this.rows.length) {
+      this.status.textContent = 'No finished members yet.';
+      return;
+    }
+    const t0 = performance.now();
+    const first = await api.run(this.rows[0].run_id);
+    const every = samplesEvery(Number(first.samples) || 1);
+    this.status.textContent = `Reading ${this.rows.length} paths…`;
+    const docs = await mapPool(this.rows, FETCHES_IN_FLIGHT, (r) => studiesApi.path(r.run_id, this.channels, every));
+    if (seq !== this.seq) return;
+    this.paths = docs.map((d) => (d && !d.error ? pathOf(d) : null));
+    measure('rollout:study-overlay-fetch', t0);
+    const failed = docs.filter((d) => !d || d.error).length;
+    this.status.textContent = `${this.paths.length - failed} paths, every ${every}th sample${failed ? `; ${failed} could not be read` : ''}.`;
+    this.draw();
+  }
+
+  draw() {
+    if (!this.paths) return;
+    const t0 = performance.now();
+    const axis = this.axes[this.by];
+    const colors = axis ? memberColors(this.rows, axis) : { kind: 'none', colors: this.rows.map(() => '#1c7ed6') };
+    const b = { xmin: Infinity, xmax: -Infinity, ymin: Infinity, ymax: -Infinity };
+    for (const p of this.paths) {
+      if (!p) continue;
+      for (let k = 0; k < p.xs.length; k++) {
+        const x = p.xs[k], y = p.ys[k];
+        if (!(Number.isFinite(x) && Number.isFinite(y))) continue;
+        if (x < b.xmin) b.xmin = x;
+        if (x > b.xmax) b.xmax = x;
+        if (y < b.ymin) b.ymin = y;
+        if (y > b.ymax) b.ymax = y;
+      }
+    }
+    const { width, height } = this.cv;
+    const T = fitTransform(padBounds(b, 0.06), width, height, 10);
+    const ctx = this.cv.begin();
+    ctx.fillStyle = '#f8f9fa';
+    ctx.fillRect(0, 0, width, height);
+    drawGrid(ctx, T, width, height);
+    ctx.lineWidth = 1.2;
+    ctx.globalAlpha = 0.85;
+    this.paths.forEach((p, m) => {
+      if (!p || !p.xs.length) return;
+      ctx.strokeStyle = colors.colors[m];
+      ctx.beginPath();
+      let pen = false;
+      for (let k = 0; k < p.xs.length; k++) {
+        if (!(Number.isFinite(p.xs[k]) && Number.isFinite(p.ys[k]))) { pen = false; continue; }
+        const [sx, sy] = T.toScreen(p.xs[k], p.ys[k]);
+        if (pen) ctx.lineTo(sx, sy); else ctx.moveTo(sx, sy);
+        pen = true;
+      }
+      ctx.stroke();
+      // the start of each path, where a multi-start figure's eye begins
+      const [sx, sy] = T.toScreen(p.xs[0], p.ys[0]);
+      ctx.fillStyle = colors.colors[m];
+      ctx.fillRect(sx - 2, sy - 2, 4, 4);
+    });
+    ctx.globalAlpha = 1;
+    if (colors.kind === 'categorical') fill(this.legend, swatchList(colors.entries, axis.param));
+    else if (colors.kind === 'continuous') fill(this.legend, colorBar(colors.scale, axis.columns.length > 1 ? `${axis.param} (position in its list)` : axis.param));
+    else fill(this.legend);
+    this.el.dataset.paths = String(this.paths.filter(Boolean).length);
+    this.el.dataset.drawn = 'true';
+    measure('rollout:study-overlay-draw', t0);
+  }
+
+  destroy() {
+    this.seq = -1;
+    this.cv.destroy();
+  }
+}
