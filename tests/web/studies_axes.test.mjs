@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { studyAxes, axisLevels, levelIndex, figureColumns, resultViews } from '../../web/src/studies/study_axes.js';
 import { heatmapCells, cellRect, cellAt, labelStride } from '../../web/src/studies/heatmap_layout.js';
 import { lineSeries } from '../../web/src/studies/line_series.js';
-import { memberColors, samplesEvery } from '../../web/src/studies/member_colors.js';
+import { memberColors, samplesEvery, groupByColor, COLOR_STEPS } from '../../web/src/studies/member_colors.js';
 
 const GRID = {
   vary: { grid: [{ param: 'rho_true', values: [0.1, 0.05] }, { param: 'sigma', range: { from: 0, to: 0.02, steps: 3 } }] },
@@ -111,6 +111,11 @@ test('overlay colours: a palette for a few levels, the continuous scale for many
   assert.equal(c.kind, 'continuous');
   assert.equal(c.colors[0], 'rgb(68, 1, 84)');
   assert.equal(c.colors[20], 'rgb(253, 231, 37)');
+  // 64 steps of the ramp: a value between steps takes the nearest one
+  assert.equal(COLOR_STEPS, 64);
+  const near = memberColors([...many, { member: 21, a: 0.5 / 63 * 0.9 }], { columns: ['a'] });
+  assert.equal(near.colors[21], 'rgb(68, 1, 84)');
+  assert.deepEqual([...groupByColor(['r', 'g', 'r', 'b', 'g'])], [['r', [0, 2]], ['g', [1, 4]], ['b', [3]]]);
   assert.equal(samplesEvery(1001, 250), 5);
   assert.equal(samplesEvery(100, 250), 1);
 });

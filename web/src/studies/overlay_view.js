@@ -4,7 +4,7 @@
 import { WorldCanvas, drawGrid } from '../views/canvas.js';
 import { fitTransform, padBounds } from '../transforms.js';
 import { studiesApi } from './studies_api.js';
-import { memberColors, samplesEvery } from './member_colors.js';
+import { memberColors, samplesEvery, groupByColor } from './member_colors.js';
 import { mapPool } from './fetch_pool.js';
 import { colorBar, swatchList } from './color_legend.js';
 import { picker } from './figure_picker.js';
@@ -13,6 +13,7 @@ import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
 
 const FETCHES_IN_FLIGHT = 6;
+const PARTIAL_MS = 250;
 
 // [t, x, y] rows of a samples document -> {xs, ys} (Float64Array; null on the wire -> NaN).
 function pathOf(doc) {
@@ -56,9 +57,19 @@ export class OverlayView {
     const first = await api.run(this.rows[0].run_id);
     const every = samplesEvery(Number(first.samples) || 1);
     this.status.textContent = `Reading ${this.rows.length} paths…`;
-    const docs = await mapPool(this.rows, FETCHES_IN_FLIGHT, (r) => studiesApi.path(r.run_id, this.channels, every));
+    // One request per member: paths are drawn as they arrive (at most every PARTIAL_MS), so a
+    // large study shows its shape long before the last path is read.
+    this.paths = new Array(this.rows.length).fill(null);
+    this.complete = false;
+    const docs = await mapPool(this.rows, FETCHES_IN_FLIGHT, (r) => (seq === this.seq ? studiesApi.path(r.run_id, this.channels, every) : null), (k, d) => {
+      if (seq !== this.seq) return;
+      if (d && !d.error) this.paths[k] = pathOf(d);
+      if (!this.partial) this.partial = setTimeout(() => { this.partial = null; if (!this.complete) this.draw(); }, PARTIAL_MS);
+    });
     if (seq !== this.seq) return;
-    this.paths = docs.map((d) => (d && !d.error ? pathOf(d) : null));
+    clearTimeout(this.partial);
+    this.partial = null;
+    this.complete = true;
     measure('rollout:study-overlay-fetch', t0);
     const failed = docs.filter((d) => !d || d.error).length;
     this.status.textContent = `${this.paths.length - failed} paths, every ${every}th sample${failed ? `; ${failed} could not be read` : ''}.`;
@@ -90,34 +101,44 @@ export class OverlayView {
     drawGrid(ctx, T, width, height);
     ctx.lineWidth = 1.2;
     ctx.globalAlpha = 0.85;
-    this.paths.forEach((p, m) => {
-      if (!p || !p.xs.length) return;
-      ctx.strokeStyle = colors.colors[m];
+    // screen = (a + scale x, b - scale y): the transform inlined, no array per point
+    const [a, c] = T.toScreen(0, 0);
+    const s = T.scale;
+    for (const [color, members] of groupByColor(colors.colors)) {
+      ctx.strokeStyle = color;
+      ctx.fillStyle = color;
       ctx.beginPath();
-      let pen = false;
-      for (let k = 0; k < p.xs.length; k++) {
-        if (!(Number.isFinite(p.xs[k]) && Number.isFinite(p.ys[k]))) { pen = false; continue; }
-        const [sx, sy] = T.toScreen(p.xs[k], p.ys[k]);
-        if (pen) ctx.lineTo(sx, sy); else ctx.moveTo(sx, sy);
-        pen = true;
+      for (const m of members) {
+        const p = this.paths[m];
+        if (!p) continue;
+        const { xs, ys } = p;
+        let pen = false;
+        for (let k = 0; k < xs.length; k++) {
+          const x = xs[k], y = ys[k];
+          if (!(Number.isFinite(x) && Number.isFinite(y))) { pen = false; continue; }
+          if (pen) ctx.lineTo(a + s * x, c - s * y); else ctx.moveTo(a + s * x, c - s * y);
+          pen = true;
+        }
       }
       ctx.stroke();
       // the start of each path, where a multi-start figure's eye begins
-      const [sx, sy] = T.toScreen(p.xs[0], p.ys[0]);
-      ctx.fillStyle = colors.colors[m];
-      ctx.fillRect(sx - 2, sy - 2, 4, 4);
-    });
+      for (const m of members) {
+        const p = this.paths[m];
+        if (p && p.xs.length) ctx.fillRect(a + s * p.xs[0] - 2, c - s * p.ys[0] - 2, 4, 4);
+      }
+    }
     ctx.globalAlpha = 1;
     if (colors.kind === 'categorical') fill(this.legend, swatchList(colors.entries, axis.param));
     else if (colors.kind === 'continuous') fill(this.legend, colorBar(colors.scale, axis.columns.length > 1 ? `${axis.param} (position in its list)` : axis.param));
     else fill(this.legend);
     this.el.dataset.paths = String(this.paths.filter(Boolean).length);
-    this.el.dataset.drawn = 'true';
+    if (this.complete) this.el.dataset.drawn = 'true';
     measure('rollout:study-overlay-draw', t0);
   }
 
   destroy() {
     this.seq = -1;
+    clearTimeout(this.partial);
     this.cv.destroy();
   }
 }
