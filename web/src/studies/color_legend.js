@@ -7,9 +7,11 @@ import { formatNumber } from '../channels.js';
 // scale: colorScale(...); title: "arrival_error [m]".
 export function colorBar(scale, title) {
   const stops = Array.from({ length: 9 }, (_, k) => `${viridis(k / 8)} ${k * 12.5}%`).join(', ');
-  const ticks = scale.log
+  let ticks = scale.log
     ? niceTicks(Math.log10(scale.min), Math.log10(scale.max)).filter(Number.isInteger).map((e) => 10 ** e)
     : niceTicks(scale.min, scale.max);
+  // a log range inside one decade has no power of ten to mark: its ends instead
+  if (ticks.length < 2) ticks = [scale.min, scale.max];
   return h('div', { class: 'color-bar', 'data-testid': 'color-bar', 'data-min': String(scale.min), 'data-max': String(scale.max) },
     h('div', { class: 'color-bar-title small', text: title }),
     h('div', { class: 'color-bar-ramp', style: `background: linear-gradient(to right, ${stops})` }),

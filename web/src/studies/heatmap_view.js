@@ -33,11 +33,17 @@ export class HeatmapView {
   }
 
   buildControls() {
+    // a figure spanning decades (an arrival error of 1e-12 .. 1e-9 m) reads better by log10
+    const log = h('input', { type: 'checkbox', 'data-testid': 'heatmap-log' });
+    log.addEventListener('change', () => { this.log = log.checked; this.draw(); });
+    this.logInput = log;
+    this.logBox = h('label', { class: 'view-picker inline' }, log, ' log colour');
     const axisOpts = this.axes.map((a, k) => ({ value: String(k), text: a.param }));
     fill(this.controls,
       picker('Colour by', this.figures.map((f) => ({ value: f.name, text: figureTitle(f) })), this.figure, (v) => { this.figure = v; this.draw(); }, 'heatmap-figure'),
       picker('x axis', axisOpts, String(this.x), (v) => { this.x = Number(v); this.draw(); }, 'heatmap-x'),
-      picker('y axis', axisOpts, String(this.y), (v) => { this.y = Number(v); this.draw(); }, 'heatmap-y'));
+      picker('y axis', axisOpts, String(this.y), (v) => { this.y = Number(v); this.draw(); }, 'heatmap-y'),
+      this.logBox);
   }
 
   setRows(rows) {
@@ -50,7 +56,10 @@ export class HeatmapView {
     const t0 = performance.now();
     const hm = (this.hm = heatmapCells(this.rows, this.axes[this.x], this.axes[this.y], this.figure));
     const ext = extent(hm.values) || [0, 1];
-    const scale = colorScale(ext[0], ext[1]);
+    // log only when every cell is > 0; otherwise the checkbox is off and disabled
+    const canLog = ext[0] > 0;
+    this.logInput.disabled = !canLog;
+    const scale = colorScale(ext[0], ext[1], { log: canLog && !!this.log });
     const { width, height } = this.cv;
     const box = (this.box = { left: MARGIN.left, top: MARGIN.top, width: Math.max(10, width - MARGIN.left - MARGIN.right), height: Math.max(10, height - MARGIN.top - MARGIN.bottom) });
     const ctx = this.cv.begin();
@@ -60,8 +69,10 @@ export class HeatmapView {
       for (let i = 0; i < hm.nx; i++) {
         const r = cellRect(hm.nx, hm.ny, box, i, j);
         ctx.fillStyle = scale.color(hm.values[j * hm.nx + i]);
-        // a quarter pixel of overlap hides the seams between cells at fractional sizes
-        ctx.fillRect(r.x, r.y, r.w + 0.25, r.h + 0.25);
+        // whole-pixel edges (each cell grown to cover its fractional border) leave no
+        // antialiased seams between cells
+        const x0 = Math.floor(r.x), y0 = Math.floor(r.y);
+        ctx.fillRect(x0, y0, Math.ceil(r.x + r.w) - x0, Math.ceil(r.y + r.h) - y0);
       }
     }
     this.labels(ctx, hm, box);

@@ -4,9 +4,9 @@ import { request, buildQuery } from '../api.js';
 
 const path = (id, rest = '') => `/api/studies/${encodeURIComponent(id)}${rest}`;
 
-// The most rows the views ask for in one members page; the server may cap it lower, and the
-// views follow next_cursor until the study is read whole.
-const PAGE_ALL = 1000;
+// The rows the views ask for per members page (the largest page GET /api/runs allows; the
+// members route pages the same way); they follow next_cursor until the study is read whole.
+const PAGE_ALL = 500;
 
 export const studiesApi = {
   list: async (filters) => {

@@ -20,11 +20,11 @@ const REFRESH_MS = 1000;
 function summaryTable(summary) {
   const rows = Object.entries(summary || {});
   if (!rows.length) return h('p', { class: 'muted small', text: 'No member has finished yet.' });
-  return h('table', { class: 'runs summary-table', 'data-testid': 'study-summary' },
+  return h('div', { class: 'scroll-x' }, h('table', { class: 'runs summary-table', 'data-testid': 'study-summary' },
     h('thead', {}, h('tr', {}, ['Figure', 'min', 'median', 'max', 'unit', ''].map((t) => h('th', { scope: 'col', text: t })))),
     h('tbody', {}, rows.map(([name, s]) => h('tr', { 'data-figure': name },
       h('td', {}, h('code', { text: name })), h('td', { class: 'num', text: formatNumber(s.min) }), h('td', { class: 'num', text: formatNumber(s.median) }),
-      h('td', { class: 'num', text: formatNumber(s.max) }), h('td', { text: s.unit || '' }), h('td', { class: 'muted small wrap', text: s.description || '' })))));
+      h('td', { class: 'num', text: formatNumber(s.max) }), h('td', { text: s.unit || '' }), h('td', { class: 'muted small wrap', text: s.description || '' }))))));
 }
 
 export class StudyPage {
