@@ -107,6 +107,13 @@ export class NewStudyPage {
   async dryRun() {
     const { body, errors } = this.body();
     const seq = (this.seq = (this.seq || 0) + 1);
+    if (!this.vary.rows.length) {
+      // nothing chosen yet is not an error to shout about; submitting says it
+      this.count.dataset.members = '';
+      this.count.textContent = 'Members: — (pick a parameter to vary)';
+      this.show([]);
+      return;
+    }
     if (Object.keys(errors).length) {
       this.count.dataset.members = '';
       this.count.textContent = 'Members: — (fix the fields marked)';

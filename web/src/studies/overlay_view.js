@@ -61,10 +61,15 @@ export class OverlayView {
     // large study shows its shape long before the last path is read.
     this.paths = new Array(this.rows.length).fill(null);
     this.complete = false;
+    this.drawnOnce = false;
     const docs = await mapPool(this.rows, FETCHES_IN_FLIGHT, (r) => (seq === this.seq ? studiesApi.path(r.run_id, this.channels, every) : null), (k, d) => {
       if (seq !== this.seq) return;
       if (d && !d.error) this.paths[k] = pathOf(d);
-      if (!this.partial) this.partial = setTimeout(() => { this.partial = null; if (!this.complete) this.draw(); }, PARTIAL_MS);
+      if (this.partial) return;
+      // the first arrival draws at the next frame, later ones at most every PARTIAL_MS
+      const wait = this.drawnOnce ? PARTIAL_MS : 0;
+      this.drawnOnce = true;
+      this.partial = setTimeout(() => { this.partial = null; if (!this.complete) this.draw(); }, wait);
     });
     if (seq !== this.seq) return;
     clearTimeout(this.partial);
