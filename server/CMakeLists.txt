@@ -1,7 +1,8 @@
 # The command-line program `rollout` (the core's simulations without the service).
 find_package(CLI11 REQUIRED)
-add_executable(rollout cli/main.cc)
-target_link_libraries(rollout PRIVATE rollout_api CLI11::CLI11)
+add_executable(rollout cli/main.cc cli/study_command.cc)
+target_link_libraries(rollout PRIVATE rollout_api CLI11::CLI11 Threads::Threads)
+target_include_directories(rollout PRIVATE ${PROJECT_SOURCE_DIR})
 rollout_target_defaults(rollout)
 
 # -- SERVER TARGETS --

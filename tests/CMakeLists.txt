@@ -45,6 +45,10 @@ if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
   if(TARGET rollout_server_tests AND TARGET rollout-server)
     add_dependencies(rollout_server_tests rollout-server)
   endif()
+  # tests/server/studies_cli_test.cc runs the rollout CLI.
+  if(TARGET rollout_server_tests)
+    add_dependencies(rollout_server_tests rollout)
+  endif()
   # The README's tour, executed against the real server (curl, python3-websockets).
   if(TARGET rollout-server)
     add_test(NAME "tour: the README tour runs against a real server"

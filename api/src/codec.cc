@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "rollout/core/summary_figures.h"
+
 namespace rollout::api {
 
 std::string PointerToken(const std::string& token) {
@@ -73,9 +75,14 @@ Json ToJson(const core::ParamSpec& spec) {
 Json ToJson(const core::ScenarioInfo& info) {
   Json params = Json::array();
   for (const auto& p : info.params) params.push_back(ToJson(p));
+  // The figures of merit its runs report (core/summary_figures.h), labelled like the params.
+  Json summary = Json::array();
+  for (const auto& f : core::SummaryFigures(info.id)) {
+    summary.push_back({{"name", f.name}, {"unit", f.unit}, {"description", f.description}});
+  }
   return {{"id", info.id},       {"system", info.system},   {"controller", info.controller},
           {"title", info.title}, {"figures", info.figures}, {"description", info.description},
-          {"params", params}};
+          {"params", params},    {"summary", summary}};
 }
 
 Json ToJson(const core::ParamSet& params) {

@@ -1,6 +1,7 @@
 // rollout: run the built-in scenarios from the command line (API.md, Processes).
 //   rollout list
 //   rollout run SCENARIO [--set NAME=VALUE]... [--csv FILE] [--mcap FILE] [--arrow FILE] [--json]
+//   rollout study SPEC.json [--csv members.csv] [--jobs N] [--json]   (cli/study_command.h)
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "rollout/api/mcap_writer.h"
 #include "rollout/core/scenario.h"
 #include "rollout/core/simulate.h"
+#include "server/cli/study_command.h"
 
 namespace {
 
@@ -201,7 +203,21 @@ int main(int argc, char** argv) {
   run->add_option("--arrow", outputs.arrow,
                   "write every sample to this Arrow IPC stream file (pandas, polars, pyarrow)");
   run->add_flag("--json", outputs.json, "print the run's summary as one JSON object on stdout");
+  auto* study = app.add_subcommand(
+      "study", "run a study (a sweep or Monte Carlo, the body of POST /api/studies) on all cores");
+  rollout::cli::StudyCommandOptions study_options;
+  study->add_option("spec", study_options.spec_path, "study spec JSON file")->required();
+  study->add_option("--csv", study_options.csv_path,
+                    "write the members table (pandas.read_csv(path, comment=\"#\"))");
+  study->add_option("--jobs", study_options.jobs, "simulation threads (default: every core)")
+      ->check(CLI::Range(1, 1024));
+  study->add_option("--max-members", study_options.max_members,
+                    "refuse a study of more members (default 100000)")
+      ->check(CLI::Range(static_cast<std::int64_t>(1), static_cast<std::int64_t>(100'000'000)));
+  study->add_flag("--json", study_options.json,
+                  "print {scenario, members, counts, varied, summary, rows} as one JSON object");
   CLI11_PARSE(app, argc, argv);
   if (*list) return List();
+  if (*study) return rollout::cli::RunStudyCommand(study_options);
   return Run(id, sets, outputs);
 }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "rollout/api/run_request.h"
+#include "rollout/api/study_spec.h"
 #include "rollout_build_paths.h"
 
 namespace {
@@ -132,7 +133,9 @@ TEST_CASE("the OpenAPI document is 3.1 and names every endpoint", "[api][openapi
   for (const char* path : {"/api/health", "/api/openapi.json", "/api/scenarios",
                            "/api/scenarios/{id}", "/api/runs", "/api/runs/{id}",
                            "/api/runs/{id}/samples", "/api/runs/{id}/events",
-                           "/api/runs/{id}/cancel", "/api/runs/{id}/stream", "/api/stream"}) {
+                           "/api/runs/{id}/cancel", "/api/runs/{id}/stream", "/api/stream",
+                           "/api/studies", "/api/studies/{id}", "/api/studies/{id}/members",
+                           "/api/studies/{id}/cancel", "/api/studies/{id}/stream"}) {
     INFO(path);
     CHECK(doc.at("paths").contains(path));
   }
@@ -171,6 +174,12 @@ TEST_CASE("every golden example parses and matches its schema", "[api][examples]
     if (schema_name == "RunRequest") {
       std::vector<rollout::api::FieldError> errors;
       CHECK(rollout::api::ParseRunRequest(value, errors));
+      for (const auto& e : errors) INFO(e.pointer << ": " << e.message);
+      CHECK(errors.empty());
+    }
+    if (schema_name == "StudyRequest") {
+      std::vector<rollout::api::FieldError> errors;
+      CHECK(rollout::api::ParseStudySpec(value, errors));
       for (const auto& e : errors) INFO(e.pointer << ": " << e.message);
       CHECK(errors.empty());
     }
