@@ -43,11 +43,18 @@ TimeBaseGenerator::TimeBaseGenerator(const TbgParams& params) : params_(params) 
   clock_q_mid_end_ = std::pow(0.5, a);
   clock_q_mid_start_ = std::pow(0.5, b);
   clock_w_mid_ = clock_q_mid_end_ + 1.0 - clock_q_mid_start_;
+  pow_beta1_ = Power(params_.beta1);
+  pow_beta2_ = Power(params_.beta2);
+  pow_beta1_minus_1_ = Power(params_.beta1 - 1.0);
+  pow_inv_m1_ = Power(1.0 / a);
+  pow_inv_m2_ = Power(1.0 / b);
+  one_minus_pow_m1_ = OneMinusPower(a);
+  one_minus_pow_m2_ = OneMinusPower(b);
 }
 
 double TimeBaseGenerator::Rate(double xi) const {
   const double x = Clamp01(xi);
-  return -gamma_ * std::pow(x, params_.beta1) * std::pow(1.0 - x, params_.beta2);
+  return -gamma_ * pow_beta1_(x) * pow_beta2_(1.0 - x);
 }
 
 double TimeBaseGenerator::RateDerivative(double xi) const {
@@ -86,7 +93,7 @@ double TimeBaseGenerator::ComplementRate(double c) const {
 
 double TimeBaseGenerator::TimeScale(double xi, double p) const {
   const double x = Clamp01(xi);
-  return p * gamma_ * std::pow(x, params_.beta1 - 1.0) * std::pow(1.0 - x, params_.beta2);
+  return p * gamma_ * pow_beta1_minus_1_(x) * pow_beta2_(1.0 - x);
 }
 
 double TimeBaseGenerator::TimeScaleRateRatio(double xi) const {
@@ -124,22 +131,22 @@ TimeBaseGenerator::Clock TimeBaseGenerator::InitialClock() const {
 }
 
 TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromClock(const Clock& clock) const {
-  const double xi_end = clock.z1 > 0.0 ? std::pow(clock.z1, 1.0 / (1.0 - params_.beta1)) : 0.0;
+  const double xi_end = clock.z1 > 0.0 ? pow_inv_m1_(clock.z1) : 0.0;
   if (xi_end < 0.5) return {xi_end, 1.0 - xi_end};
-  const double c = clock.z2 > 0.0 ? std::pow(clock.z2, 1.0 / (1.0 - params_.beta2)) : 0.0;
+  const double c = clock.z2 > 0.0 ? pow_inv_m2_(clock.z2) : 0.0;
   const double c_clamped = std::min(c, 0.5);  // both parts agree to the integration error
   return {1.0 - c_clamped, c_clamped};
 }
 
 TimeBaseGenerator::Clock TimeBaseGenerator::ClockRate(const XiPair& xi) const {
   const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
-  return {-(1.0 - params_.beta1) * gamma_ * std::pow(c, params_.beta2),
-          (1.0 - params_.beta2) * gamma_ * std::pow(x, params_.beta1)};
+  return {-(1.0 - params_.beta1) * gamma_ * pow_beta2_(c),
+          (1.0 - params_.beta2) * gamma_ * pow_beta1_(x)};
 }
 
 double TimeBaseGenerator::TimeScale(const XiPair& xi, double p) const {
   const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
-  return p * gamma_ * std::pow(x, params_.beta1 - 1.0) * std::pow(c, params_.beta2);
+  return p * gamma_ * pow_beta1_minus_1_(x) * pow_beta2_(c);
 }
 
 namespace {
@@ -172,11 +179,13 @@ TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
   const bool end_half = w <= clock_w_mid_;
   const double k = end_half ? 1.0 / m1 : 1.0 / m2;
   const double m = end_half ? m2 : m1;
+  const Power& pow_k = end_half ? pow_inv_m1_ : pow_inv_m2_;
+  const OneMinusPower& one_minus_pow_m = end_half ? one_minus_pow_m2_ : one_minus_pow_m1_;
   const double ww = end_half ? w : 2.0 - w;
   double q = std::min(ww, end_half ? clock_q_mid_end_ : clock_q_mid_start_);
   for (int it = 0; it < 60; ++it) {
-    const double qk = std::pow(q, k);
-    const double e = std::expm1(m * std::log1p(-qk));  // (1 - q^k)^m - 1
+    const double qk = pow_k(q);
+    const double e = -one_minus_pow_m(qk);  // (1 - q^k)^m - 1
     const double g = q - e - ww;
     const double dg = 1.0 + m * k * (1.0 + e) / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
     const double step = g / dg;
@@ -184,14 +193,14 @@ TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
     q -= step;
     if (step <= 1e-9 * q) break;
   }
-  const double small = std::pow(std::max(q, 0.0), k);  // xi (end half) or 1 - xi (start half)
+  const double small = pow_k(std::max(q, 0.0));  // xi (end half) or 1 - xi (start half)
   return end_half ? XiPair{small, 1.0 - small} : XiPair{1.0 - small, small};
 }
 
 double TimeBaseGenerator::SmoothClockRate(const XiPair& xi) const {
   const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
-  return -gamma_ * ((1.0 - params_.beta1) * std::pow(c, params_.beta2) +
-                    (1.0 - params_.beta2) * std::pow(x, params_.beta1));
+  return -gamma_ * ((1.0 - params_.beta1) * pow_beta2_(c) +
+                    (1.0 - params_.beta2) * pow_beta1_(x));
 }
 
 double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }

@@ -50,13 +50,33 @@ CanudasDeWitLaw::CanudasDeWitLaw(double k1, double k2, double t_f) : k1_(k1), k2
 }
 
 void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w) const {
-  const Coordinates c = CalcCoordinates(x, y, theta);
-  const double g = ArcFactor(c.theta_d), gp = ArcFactorDerivative(c.theta_d);
-  // v = -k1 b1c a_arc = -k1 (g d - 2 g' n) / r * r g.
-  v = -k1_ * g * (g * c.d - 2.0 * gp * c.n);
+  LawWithTrig(x, y, theta, std::cos(theta), std::sin(theta), v, w);
+}
+
+void CanudasDeWitLaw::LawWithTrig(double x, double y, double theta, double ct, double st,
+                                  double& v, double& w) const {
+  // CalcCoordinates' d, n and alpha, and g = h / sin h, g' = (sin h - h cos h) / (2 sin^2 h) of
+  // ArcFactor(Derivative) at h = theta_d / 2 = atan2(y, x), where sin h = y / r and
+  // cos h = x / r need no trigonometric call (the series below 1e-4 as there).
+  const double d = x * ct + y * st;
+  const double n = y * ct - x * st;
+  const double h = std::atan2(y, x);
+  const double alpha = WrapAngle(theta - 2.0 * h);
   const double r2 = x * x + y * y;
-  const double b2v = r2 > 0.0 ? 2.0 * c.n * v / r2 : 0.0;
-  w = -b2v - k2_ * c.alpha;
+  double g = 0.0, gp = 0.0;
+  if (std::abs(h) < kSeriesBelow) {
+    g = 1.0 + h * h / 6.0;
+    gp = h / 6.0;
+  } else {
+    const double r = std::sqrt(r2);
+    const double sh = y / r, ch = x / r;
+    g = h / sh;
+    gp = 0.5 * (sh - h * ch) / (sh * sh);
+  }
+  // v = -k1 b1c a_arc = -k1 (g d - 2 g' n) / r * r g.
+  v = -k1_ * g * (g * d - 2.0 * gp * n);
+  const double b2v = r2 > 0.0 ? 2.0 * n * v / r2 : 0.0;
+  w = -b2v - k2_ * alpha;
 }
 
 SpecializedRun CanudasDeWitLaw::specialized_run(const Plant& plant) const {
@@ -72,9 +92,12 @@ SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& si
   // CalcInput and UnicyclePlant::CalcDerivatives without a TBG.
   auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory&) {
     double v = 0.0, omega = 0.0;
-    law.Law(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], v, omega);
-    ds[UnicyclePlant::kX] = v * std::cos(s[UnicyclePlant::kTheta]);
-    ds[UnicyclePlant::kY] = v * std::sin(s[UnicyclePlant::kTheta]);
+    // One cos and sin of theta for the law and the plant (the same values as their own calls).
+    const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
+    law.LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st,
+                    v, omega);
+    ds[UnicyclePlant::kX] = v * ct;
+    ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
   };
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);

@@ -33,10 +33,18 @@ UnicycleTbgLaw::UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi
 }
 
 void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, double& w) {
-  const Coordinates c = CalcCoordinates(x, y, theta);
+  LawWithTrig(x, y, theta, std::cos(theta), std::sin(theta), a, v, w);
+}
+
+void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
+                                 double& v, double& w) {
+  // The d, n and alpha of CalcCoordinates (the same operations), without r, b1 and b2.
+  const double d = x * ct + y * st;
+  const double n = y * ct - x * st;
+  const double alpha = WrapAngle(theta - 2.0 * std::atan2(y, x));
   // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72).
-  v = -0.5 * a * (x * x + y * y) / c.d;
-  w = a * c.n / c.d - 0.5 * a * c.alpha;
+  v = -0.5 * a * (x * x + y * y) / d;
+  w = a * n / d - 0.5 * a * alpha;
 }
 
 std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
@@ -92,13 +100,16 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
     const double w = s[kClock];
     const TimeBaseGenerator::XiPair xi = tbg.XiFromSmoothClock(w);
     double v = 0.0, omega = 0.0;
+    // One cos and sin of theta for the law and the plant (the same values as their own calls).
+    const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
     if (Mem(memory).stage == Stage::kLaw) {
       const double w_law = std::max(w, w_floor);
       const double a = tbg.TimeScale(w_law == w ? xi : tbg.XiFromSmoothClock(w_law), law.p_);
-      Law(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], a, v, omega);
+      LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
+                  v, omega);
     }
-    ds[UnicyclePlant::kX] = v * std::cos(s[UnicyclePlant::kTheta]);
-    ds[UnicyclePlant::kY] = v * std::sin(s[UnicyclePlant::kTheta]);
+    ds[UnicyclePlant::kX] = v * ct;
+    ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
     ds[kClock] = tbg.SmoothClockRate(xi);
   };

@@ -4,6 +4,7 @@
 // gamma from the requested arrival time t_f (section 2.2), the time-scale function
 // a = -p xi'/xi (eq. 12) and a'/a (section 2.3), the closed-form inverse via the incomplete Beta
 // function. All functions clamp xi to [0, 1] before fractional powers (section 2.4, pitfall 1).
+#include "rollout/core/power.h"
 #include "rollout/core/status.h"
 
 namespace rollout::core {
@@ -124,6 +125,11 @@ class TimeBaseGenerator {
   double clock_w_mid_ = 0.0;
   double clock_q_mid_end_ = 0.0;
   double clock_q_mid_start_ = 0.0;
+  // The fixed powers of the functions read inside right-hand sides (power.h: square roots for
+  // the presets' exponents): xi^beta1, (1-xi)^beta2, xi^(beta1-1), z^(1/(1-beta1|2)), and
+  // 1 - (1-x)^(1-beta1|2).
+  Power pow_beta1_, pow_beta2_, pow_beta1_minus_1_, pow_inv_m1_, pow_inv_m2_;
+  OneMinusPower one_minus_pow_m1_, one_minus_pow_m2_;
 };
 
 }  // namespace rollout::core

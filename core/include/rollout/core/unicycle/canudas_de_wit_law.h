@@ -57,6 +57,9 @@ class CanudasDeWitLaw final : public FeedbackLaw {
 
   // The law at one state (section 5.4 reference values).
   void Law(double x, double y, double theta, double& v, double& w) const;
+  // The same with ct = cos theta and st = sin theta given (the plant needs them too).
+  void LawWithTrig(double x, double y, double theta, double ct, double st, double& v,
+                   double& w) const;
 
  private:
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);

@@ -52,6 +52,9 @@ class UnicycleTbgLaw final : public FeedbackLaw {
 
   // Eq. (72) at one state, for a given time scale a (exposed for the tests of section 5.4).
   static void Law(double x, double y, double theta, double a, double& v, double& w);
+  // The same with ct = cos theta and st = sin theta given (the plant needs them too).
+  static void LawWithTrig(double x, double y, double theta, double ct, double st, double a,
+                          double& v, double& w);
 
  private:
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
