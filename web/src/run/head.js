@@ -22,6 +22,7 @@ export class RunHead {
           h('span', { text: `${r.mode || 'batch'}${r.mode === 'live' ? ` ×${r.speed ?? 1}` : ''}` }),
           r.seed !== undefined && r.seed !== null ? h('span', { text: `seed ${r.seed}` }) : null,
           r.label ? h('span', { class: 'label-tag', text: r.label }) : null,
+          r.study ? h('a', { href: `#/studies/${encodeURIComponent(r.study)}`, 'data-testid': 'run-study', text: `member ${r.member ?? '?'} of study ${r.study}` }) : null,
           h('span', { class: 'muted', text: formatTime(r.created_at) }))),
       h('div', { class: 'run-actions' },
         h('progress', { max: '1', value: String(progress), 'aria-label': 'Progress', 'data-testid': 'progress' }),

@@ -4,9 +4,9 @@ import { request, buildQuery } from '../api.js';
 
 const path = (id, rest = '') => `/api/studies/${encodeURIComponent(id)}${rest}`;
 
-// The rows the views ask for per members page (the largest page GET /api/runs allows; the
-// members route pages the same way); they follow next_cursor until the study is read whole.
-const PAGE_ALL = 500;
+// The rows the views ask for per members page (the route allows up to 100 000): a 1 000-member
+// study in one response; they follow next_cursor until the study is read whole.
+const PAGE_ALL = 10000;
 
 export const studiesApi = {
   list: async (filters) => {
