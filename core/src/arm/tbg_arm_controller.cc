@@ -16,6 +16,33 @@
 namespace rollout::core::arm {
 namespace {
 
+// The small products of the law written out: on fixed-capacity (dynamic-size) matrices Eigen
+// runs its general matrix-vector kernels, which cost more than the arithmetic at n = 3 or 4.
+// y = A x (A: n x n).
+void MatrixTimes(const JointMatrix& A, const JointVector& x, JointVector& y) {
+  const Eigen::Index n = A.rows();
+  y.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double s = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) s += A(i, j) * x[j];
+    y[i] = s;
+  }
+}
+
+// B^T v (B: n x 2).
+Eigen::Vector2d TransposeTimes(const JointByTask& B, const JointVector& v) {
+  double s0 = 0.0, s1 = 0.0;
+  for (Eigen::Index i = 0; i < B.rows(); ++i) {
+    s0 += B(i, 0) * v[i];
+    s1 += B(i, 1) * v[i];
+  }
+  return {s0, s1};
+}
+
+}  // namespace
+
+namespace {
+
 // cond of a 2 x 2 symmetric positive semi-definite matrix from its closed-form eigenvalues.
 double Condition2(const Eigen::Matrix2d& A) {
   const double tr = A.trace();
@@ -101,15 +128,25 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
   M_chol.SolveInPlace(Minv_Jt);
   const Eigen::Matrix2d Lambda_inv = J * Minv_Jt;  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
-  const Eigen::LLT<Eigen::Matrix2d> Lambda_llt(Lambda_inv);
-  if (Lambda_llt.info() != Eigen::Success || !std::isfinite(terms.condition)) {
+  // M_x = Lambda_inv^-1 through its Cholesky factor L (lower triangle read, as Eigen's LLT):
+  // M_x = L^-T L^-1 written out. Eigen's LLT solve with a 2-column right-hand side runs its
+  // general blocked triangular kernels (~20 % of an arm run at n = 3).
+  const double l11_sq = Lambda_inv(0, 0);
+  const double l11 = std::sqrt(l11_sq);
+  const double l21 = Lambda_inv(1, 0) / l11;
+  const double l22_sq = Lambda_inv(1, 1) - l21 * l21;
+  if (!(l11_sq > 0.0) || !(l22_sq > 0.0) || !std::isfinite(terms.condition)) {
     terms.condition = std::numeric_limits<double>::infinity();
     return false;
   }
-  terms.M_x = Lambda_llt.solve(Eigen::Matrix2d::Identity());
+  const double l22 = std::sqrt(l22_sq);
+  const double i11 = 1.0 / l11, i22 = 1.0 / l22, i21 = -l21 * i11 * i22;  // L^-1
+  terms.M_x(0, 0) = i11 * i11 + i21 * i21;
+  terms.M_x(1, 0) = terms.M_x(0, 1) = i21 * i22;
+  terms.M_x(1, 1) = i22 * i22;
   const JointByTask Jbar = Minv_Jt * terms.M_x;  // dynamically consistent inverse
   // F = M_x F_c + h_x + g_x with h_x + g_x = Jbar^T (h + g) - M_x J'q' (eq. 41).
-  terms.F = terms.M_x * (terms.F_c - terms.task.drift) + Jbar.transpose() * hg;
+  terms.F = terms.M_x * (terms.F_c - terms.task.drift) + TransposeTimes(Jbar, hg);
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
   terms.grad_Q.resize(n);
@@ -122,9 +159,9 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
     terms.r[i] = -(a / k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] / k3;
   }
   // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29).
-  terms.tau_star.noalias() = M * terms.r;
+  MatrixTimes(M, terms.r, terms.tau_star);
   terms.tau_star += hg;
-  const Eigen::Vector2d Jbar_t_tau_star = Jbar.transpose() * terms.tau_star;
+  const Eigen::Vector2d Jbar_t_tau_star = TransposeTimes(Jbar, terms.tau_star);
   terms.tau = terms.tau_star;
   terms.tau.noalias() += J.transpose() * (terms.F - Jbar_t_tau_star);
   return true;
