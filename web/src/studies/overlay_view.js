@@ -1,6 +1,6 @@
 // Every member's path in the plane (the unicycle's x-y, the arm's end effector, the ball's
 // centre), like the papers' multi-start figures, coloured by one varied parameter with a legend.
-// Each member's samples are read decimated to a few hundred rows (member_colors.js).
+// Each member's samples are read decimated to about MAX_POINTS rows (member_colors.js).
 import { WorldCanvas, drawGrid } from '../views/canvas.js';
 import { fitTransform, padBounds } from '../transforms.js';
 import { studiesApi } from './studies_api.js';
@@ -13,7 +13,11 @@ import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
 
 const FETCHES_IN_FLIGHT = 6;
-const PARTIAL_MS = 250;
+const PARTIAL_MS = 500;
+// Rows read per member: enough for the curves of a path across a canvas a few hundred pixels
+// wide; 1 000 such paths, in opaque 1-px strokes, draw several times faster than at 250 rows,
+// 1.2 px and alpha 0.85 (BENCHMARKS.md, Studies viewer).
+const MAX_POINTS = 120;
 
 // [t, x, y] rows of a samples document -> {xs, ys} (Float64Array; null on the wire -> NaN).
 function pathOf(doc) {
@@ -55,7 +59,7 @@ export class OverlayView {
     }
     const t0 = performance.now();
     const first = await api.run(this.rows[0].run_id);
-    const every = samplesEvery(Number(first.samples) || 1);
+    const every = samplesEvery(Number(first.samples) || 1, MAX_POINTS);
     this.status.textContent = `Reading ${this.rows.length} paths…`;
     // One request per member: paths are drawn as they arrive (at most every PARTIAL_MS), so a
     // large study shows its shape long before the last path is read.
@@ -77,7 +81,7 @@ export class OverlayView {
     this.complete = true;
     measure('rollout:study-overlay-fetch', t0);
     const failed = docs.filter((d) => !d || d.error).length;
-    this.status.textContent = `${this.paths.length - failed} paths, every ${every}th sample${failed ? `; ${failed} could not be read` : ''}.`;
+    this.status.textContent = `${this.paths.length - failed} paths, ${every === 1 ? 'every sample' : `one sample in ${every}`}${failed ? `; ${failed} could not be read` : ''}.`;
     this.draw();
   }
 
@@ -104,8 +108,8 @@ export class OverlayView {
     ctx.fillStyle = '#f8f9fa';
     ctx.fillRect(0, 0, width, height);
     drawGrid(ctx, T, width, height);
-    ctx.lineWidth = 1.2;
-    ctx.globalAlpha = 0.85;
+    ctx.lineWidth = 1;
+    ctx.globalAlpha = 1;
     // screen = (a + scale x, b - scale y): the transform inlined, no array per point
     const [a, c] = T.toScreen(0, 0);
     const s = T.scale;
