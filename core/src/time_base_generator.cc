@@ -50,6 +50,7 @@ TimeBaseGenerator::TimeBaseGenerator(const TbgParams& params) : params_(params) 
   pow_inv_m2_ = Power(1.0 / b);
   one_minus_pow_m1_ = OneMinusPower(a);
   one_minus_pow_m2_ = OneMinusPower(b);
+  BuildSmoothClockTable();
 }
 
 double TimeBaseGenerator::Rate(double xi) const {
@@ -167,33 +168,70 @@ double TimeBaseGenerator::SmoothClockStart() const {
                 OneMinusPow(params_.eps, 1.0 - params_.beta1));
 }
 
-TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
-  if (!(w > 0.0)) return {0.0, 1.0};
-  if (!(w < 2.0)) return {1.0, 0.0};
-  const double m1 = 1.0 - params_.beta1, m2 = 1.0 - params_.beta2;
+double TimeBaseGenerator::SolveSmoothClock(bool end_half, double ww, double q,
+                                           double* slope) const {
   // Solve G(q) = q + (1 - (1 - q^k)^m) - ww = 0 for the small variable q:
   //   xi <= 1/2:  q = xi^m1,       (k, m) = (1/m1, m2), ww = w;
   //   xi >  1/2:  q = (1-xi)^m2,   (k, m) = (1/m2, m1), ww = 2 - w.
-  // G is increasing and convex with G(ww) >= 0, so Newton from q0 = ww decreases monotonically
-  // to the root (quadratically: a step below 1e-9 q leaves an error far below one ulp).
-  const bool end_half = w <= clock_w_mid_;
+  // G is increasing and convex, so Newton converges quadratically from a start near the root on
+  // either side (from below, the first step lands above it; from above, it decreases
+  // monotonically): a step below 1e-9 q leaves an error far below one ulp.
+  const double m1 = 1.0 - params_.beta1, m2 = 1.0 - params_.beta2;
   const double k = end_half ? 1.0 / m1 : 1.0 / m2;
   const double m = end_half ? m2 : m1;
   const Power& pow_k = end_half ? pow_inv_m1_ : pow_inv_m2_;
   const OneMinusPower& one_minus_pow_m = end_half ? one_minus_pow_m2_ : one_minus_pow_m1_;
-  const double ww = end_half ? w : 2.0 - w;
-  double q = std::min(ww, end_half ? clock_q_mid_end_ : clock_q_mid_start_);
+  double dg = 1.0;
   for (int it = 0; it < 60; ++it) {
     const double qk = pow_k(q);
     const double e = -one_minus_pow_m(qk);  // (1 - q^k)^m - 1
     const double g = q - e - ww;
-    const double dg = 1.0 + m * k * (1.0 + e) / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
+    dg = 1.0 + m * k * (1.0 + e) / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
     const double step = g / dg;
-    if (!(step > 0.0)) break;
-    q -= step;
-    if (step <= 1e-9 * q) break;
+    q = std::max(q - step, 0.0);
+    if (!(std::abs(step) > 1e-9 * q)) break;  // converged (or NaN: give up)
   }
-  const double small = pow_k(std::max(q, 0.0));  // xi (end half) or 1 - xi (start half)
+  if (slope != nullptr) *slope = 1.0 / dg;  // dq/dww = 1 / G'(q)
+  return q;
+}
+
+void TimeBaseGenerator::BuildSmoothClockTable() {
+  // Nodes ww_i = i W / N of each half (W = w_mid, 2 - w_mid), each solved from the previous
+  // node's tangent (a cold start from q = ww takes 3-5 Newton steps, this 1-2).
+  for (int half = 0; half < 2; ++half) {
+    const bool end_half = half == 0;
+    const double width = end_half ? clock_w_mid_ : 2.0 - clock_w_mid_;
+    const double spacing = width / kClockNodes;
+    ClockTable& table = clock_table_[half];
+    table.inv_spacing = kClockNodes / width;
+    table.spacing = spacing;
+    table.q[0] = 0.0;
+    table.dq[0] = 1.0;  // G'(0) = 1 (k > 1)
+    for (int i = 1; i <= kClockNodes; ++i) {
+      const double start = table.q[i - 1] + spacing * table.dq[i - 1];
+      table.q[i] = SolveSmoothClock(end_half, spacing * i, std::min(start, spacing * i),
+                                    &table.dq[i]);
+    }
+  }
+}
+
+TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
+  if (!(w > 0.0)) return {0.0, 1.0};
+  if (!(w < 2.0)) return {1.0, 0.0};
+  const bool end_half = w <= clock_w_mid_;
+  const double ww = end_half ? w : 2.0 - w;
+  // Newton (SolveSmoothClock) from the cubic Hermite interpolant of the root over the table's
+  // nodes (error ~1e-10 with 64 nodes, so mostly one step).
+  const ClockTable& table = clock_table_[end_half ? 0 : 1];
+  const double pos = ww * table.inv_spacing;
+  const int i = std::min(static_cast<int>(pos), kClockNodes - 1);
+  const double u = pos - i, v = 1.0 - u;
+  const double q0 = (1.0 + 2.0 * u) * v * v * table.q[i] + u * v * v * table.spacing * table.dq[i] +
+                    u * u * (3.0 - 2.0 * u) * table.q[i + 1] -
+                    u * u * v * table.spacing * table.dq[i + 1];
+  const double q = SolveSmoothClock(end_half, ww, std::max(q0, 0.0), nullptr);
+  const Power& pow_k = end_half ? pow_inv_m1_ : pow_inv_m2_;
+  const double small = pow_k(q);  // xi (end half) or 1 - xi (start half)
   return end_half ? XiPair{small, 1.0 - small} : XiPair{1.0 - small, small};
 }
 

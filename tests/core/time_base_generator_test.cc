@@ -332,3 +332,59 @@ TEST_CASE("TBG parameters are validated with the field named", "[tbg]") {
     TbgParams q = p; q.eps = bad; CHECK(field(q) == "eps");
   }
 }
+
+// The smooth clock's inversion (a tabulated start, then Newton) and the fixed powers behind it
+// (power.h), for exponents with the square-root path (multiples of 1/4) and without.
+TEST_CASE("core: smooth clock inverts to full precision for any exponents", "[tbg]") {
+  for (double b1 : {0.25, 0.5, 0.6, 0.75, 0.9}) {
+    for (double b2 : {0.25, 0.5, 0.75, 0.85}) {
+      const TimeBaseGenerator tbg(Params(1.0, b1, b2));
+      double worst = 0.0;
+      for (int i = 0; i <= 400; ++i) {
+        // xi from 1e-12 to 1 - 1e-9, log-spaced at both ends.
+        const double s = i / 400.0;
+        const double xi = s < 0.5 ? std::pow(10.0, -12.0 + 22.0 * s) : 1.0 - std::pow(10.0, -9.0 + 16.0 * (1.0 - s));
+        const double w = tbg.SmoothClockFromXi(xi);
+        const TimeBaseGenerator::XiPair back = tbg.XiFromSmoothClock(w);
+        // The small one of xi and 1 - xi is the one carried: xi relatively (w ~ xi^(1-beta1)),
+        // 1 - xi through 2 - w ~ (1-xi)^(1-beta2), i.e. to an ulp of 2 divided by
+        // (1 - beta2) (1-xi)^(1-beta2) (the condition of the reading, not of the inversion).
+        const double m2 = 1.0 - b2;
+        const double rel =
+            xi <= 0.5 ? std::abs(back.xi - xi) / xi
+                      : std::abs(back.one_minus_xi - (1.0 - xi)) / (1.0 - xi) /
+                            (4.5e-16 / (m2 * std::pow(1.0 - xi, m2)) / 1e-13 + 1.0);
+        worst = std::max(worst, rel);
+      }
+      INFO("beta1 = " << b1 << ", beta2 = " << b2);
+      CHECK(worst < 1e-13);
+    }
+  }
+  const TimeBaseGenerator tbg(Params(1.0, 0.75, 0.75));
+  CHECK(tbg.XiFromSmoothClock(0.0).xi == 0.0);
+  CHECK(tbg.XiFromSmoothClock(-1e-3).xi == 0.0);
+  CHECK(tbg.XiFromSmoothClock(2.0).xi == 1.0);
+}
+
+TEST_CASE("core: fixed powers agree with std::pow to a few ulp", "[tbg]") {
+  for (double e : {-1.25, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0, 2.0, 4.0, 4.0 / 3.0, 0.6}) {
+    const rollout::core::Power power(e);
+    for (double x : {0.0, 1e-300, 1e-12, 0.3, 0.5, 0.999999, 1.0, 7.5}) {
+      const double expect = std::pow(x, e);
+      INFO("x = " << x << ", e = " << e);
+      if (std::isinf(expect)) {
+        CHECK(std::isinf(power(x)));
+      } else {
+        CHECK(std::abs(power(x) - expect) <= 4e-16 * std::abs(expect));
+      }
+    }
+  }
+  for (double m : {0.25, 0.5, 0.75, 0.6}) {
+    const rollout::core::OneMinusPower one_minus(m);
+    for (double x : {0.0, 1e-300, 1e-14, 1e-6, 0.3, 0.5, 0.9}) {
+      const double expect = -std::expm1(m * std::log1p(-x));
+      INFO("x = " << x << ", m = " << m);
+      CHECK(std::abs(one_minus(x) - expect) <= 6e-16 * expect);
+    }
+  }
+}

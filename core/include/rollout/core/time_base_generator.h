@@ -95,8 +95,9 @@ class TimeBaseGenerator {
   // bounded, smooth and nearly constant, so w is almost linear in t from w(xi0) to 0 at t_c
   // (below 0 it means xi = 0). Near t_c, w ~ xi^(1-beta1) carries xi with full relative
   // precision; near t = 0, 2 - w ~ (1-xi)^(1-beta2) carries 1 - xi. Under abs = rel = 1e-10
-  // the schedule stays within ~1e-14 s of the closed form. Reading xi back takes a few Newton
-  // steps on the small variable (xi^(1-beta1) or (1-xi)^(1-beta2)); no allocation.
+  // the schedule stays within ~1e-14 s of the closed form. Reading xi back takes one or two
+  // Newton steps on the small variable (xi^(1-beta1) or (1-xi)^(1-beta2)) from a start
+  // interpolated in a per-generator table (built with the generator); no allocation.
   double SmoothClockFromXi(double xi) const;
   double SmoothClockStart() const;  // w(xi0), with (1 - eps)^(1 - beta1) computed without rounding
   XiPair XiFromSmoothClock(double w) const;
@@ -130,6 +131,20 @@ class TimeBaseGenerator {
   // 1 - (1-x)^(1-beta1|2).
   Power pow_beta1_, pow_beta2_, pow_beta1_minus_1_, pow_inv_m1_, pow_inv_m2_;
   OneMinusPower one_minus_pow_m1_, one_minus_pow_m2_;
+  // XiFromSmoothClock's starting points: the root q of each half at kClockNodes + 1 equally
+  // spaced values of its variable ww, with the slope dq/dww (cubic Hermite interpolation).
+  static constexpr int kClockNodes = 64;
+  struct ClockTable {
+    double spacing = 0.0;
+    double inv_spacing = 0.0;
+    double q[kClockNodes + 1] = {};
+    double dq[kClockNodes + 1] = {};
+  };
+  ClockTable clock_table_[2];  // end half (xi <= 1/2), start half
+  // Newton on the small variable of a half from the start q (near the root, either side); the
+  // slope dq/dww at the root if asked.
+  double SolveSmoothClock(bool end_half, double ww, double q, double* slope) const;
+  void BuildSmoothClockTable();
 };
 
 }  // namespace rollout::core
