@@ -173,6 +173,7 @@ int Run(const std::string& id, const std::vector<std::string>& sets, const RunOu
                               {"params", rollout::api::ToJson(resolved)},
                               {"seed", model->seed},
                               {"status", rollout::api::ToJson(status)},
+                              {"cpu_time_s", status.cpu_time_s},
                               {"summary", rollout::api::ToJson(sink.summary)},
                               {"samples", sink.rows},
                               {"events", events}};

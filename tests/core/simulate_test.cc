@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "recording_sink.h"
+#include "rollout/core/scenario.h"
 #include "rollout/core/simulate.h"
 #include "rollout/core/summary.h"
 
@@ -158,4 +159,22 @@ TEST_CASE("a cancelled run stops between steps with kCancelled") {
   const auto st = core::Simulate(DecayModel(1.0), sink, &token);
   CHECK(st.reason == core::EndReason::kCancelled);
   CHECK(sink.rows.size() == 1);
+}
+
+// The run's own CPU time reaches the sink with the final status (rollout run --json shows it).
+TEST_CASE("core: a run reports its CPU time to the sink and the caller", "[simulate]") {
+  for (const char* id : {"unicycle.straight", "ball_plate.position"}) {
+    auto model = core::BuildScenario(id, {});
+    REQUIRE(model.ok());
+    test::RecordingSink sink;
+    const core::SimStatus status = core::Simulate(*model, sink);
+    INFO(id);
+    REQUIRE(status.ok());
+    CHECK(status.cpu_time_s > 0.0);
+    CHECK(status.cpu_time_s < 60.0);
+    CHECK(sink.status.cpu_time_s == status.cpu_time_s);
+  }
+  core::SimulationModel invalid;
+  test::RecordingSink sink;
+  CHECK(core::Simulate(invalid, sink).cpu_time_s == 0.0);
 }

@@ -15,12 +15,21 @@
 #include <utility>
 #include <vector>
 
+#include <time.h>
+
 #include <boost/numeric/odeint.hpp>
 
 #include "rollout/core/format.h"
 #include "rollout/core/simulate.h"
 
 namespace rollout::core::detail {
+
+// CPU time of the calling thread [s] (POSIX thread clock; the run happens on one thread).
+inline double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 template <class State>
 State StateFrom(const Eigen::VectorXd& x0) {
@@ -43,7 +52,8 @@ class RunOutput {
         summarizer_(model.controller().MakeSummarizer()),
         state_names_(model.plant->state_names()),
         channels_(model.controller().channels()),
-        row_(static_cast<Eigen::Index>(channels_.size()) + 1) {}
+        row_(static_cast<Eigen::Index>(channels_.size()) + 1),
+        cpu_start_(ThreadCpuSeconds()) {}
 
   void Flush(std::vector<Event>& events) {
     for (const auto& e : events) {
@@ -113,6 +123,7 @@ class RunOutput {
 
   SimStatus Finish(SimStatus status) {
     const Summary summary = summarizer_->Finish(status.t);
+    status.cpu_time_s = ThreadCpuSeconds() - cpu_start_;
     sink_.OnFinish(status, summary);
     return status;
   }
@@ -124,6 +135,7 @@ class RunOutput {
   std::vector<std::string> state_names_;
   std::vector<ChannelInfo> channels_;
   Eigen::VectorXd row_;
+  double cpu_start_;
 };
 
 inline SimStatus Ended(EndReason reason, double t, std::string message) {

@@ -76,6 +76,9 @@ struct SimStatus {
   int state_index = -1;     // kDiverged: the offending component
   std::string state_name;   // kDiverged: its name
   std::string message;      // human-readable reason
+  // CPU time of the calling thread spent in the run, from the loop's start to its end, sink
+  // calls included [s] (0 for an invalid model). Set before Sink::OnFinish sees the status.
+  double cpu_time_s = 0.0;
   bool ok() const { return reason == EndReason::kReachedEnd; }
 };
 
