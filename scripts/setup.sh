@@ -51,7 +51,8 @@ fi
 if [ -f "$here/web/package.json" ] && ! (cd "$here/web" && npm ls --depth=0 >/dev/null 2>&1) ; then
   (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
 fi
-# The interop tests' readers from npm (@mcap/core, apache-arrow, @seriousme/openapi-schema-validator).
-if [ -f "$here/tests/interop/package.json" ] && [ ! -d "$here/tests/interop/node_modules" ] ; then
+# The interop tests' readers and clients from npm (@mcap/core, apache-arrow,
+# @seriousme/openapi-schema-validator, @foxglove/ws-protocol with ws, @foxglove/schemas).
+if [ -f "$here/tests/interop/package.json" ] && ! (cd "$here/tests/interop" && npm ls --depth=0 >/dev/null 2>&1) ; then
   (cd "$here/tests/interop" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
 fi

@@ -14,7 +14,15 @@ if(ROLLOUT_BUILD_SERVER)
   file(GLOB_RECURSE ROLLOUT_SERVER_SOURCES CONFIGURE_DEPENDS
        ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cc
        ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/net/*.cc
-       ${CMAKE_CURRENT_SOURCE_DIR}/handlers/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc)
+       ${CMAKE_CURRENT_SOURCE_DIR}/handlers/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc
+       ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/*.cc)
+  # Foxglove's published JSON Schema of foxglove.SceneUpdate, compiled in as a string.
+  set(scene_schema ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/scene_update.schema.json)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scene_schema})
+  file(READ ${scene_schema} ROLLOUT_SCENE_UPDATE_SCHEMA)
+  configure_file(foxglove/scene_update_schema.cc.in
+                 ${PROJECT_BINARY_DIR}/generated/scene_update_schema.cc @ONLY)
+  list(APPEND ROLLOUT_SERVER_SOURCES ${PROJECT_BINARY_DIR}/generated/scene_update_schema.cc)
   if(ROLLOUT_SERVER_SOURCES)
     add_library(rollout_server_lib STATIC ${ROLLOUT_SERVER_SOURCES})
     target_include_directories(rollout_server_lib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -29,4 +29,8 @@ std::variant<std::shared_ptr<net::WsSource>, net::Problem> StreamRun(RunService&
 std::variant<std::shared_ptr<net::WsSource>, net::Problem> StreamLifecycle(
     RunService& service, const RequestContext& ctx);
 
+// foxglove_handlers.cc
+std::variant<std::shared_ptr<net::WsSource>, net::Problem> StreamFoxglove(
+    RunService& service, const RequestContext& ctx);
+
 }  // namespace rollout::server::handlers

@@ -98,6 +98,8 @@ void AddRoutes(net::HttpApp& app, const Deps& deps) {
                 [&service](const RequestContext& c) { return StreamRun(service, c); });
   app.WebSocket("/api/stream",
                 [&service](const RequestContext& c) { return StreamLifecycle(service, c); });
+  app.WebSocket("/foxglove",
+                [&service](const RequestContext& c) { return StreamFoxglove(service, c); });
 }
 
 bool IsPlausibleRunId(const std::string& id) {

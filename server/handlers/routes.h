@@ -14,6 +14,7 @@
 //   DELETE /api/runs/{id}                   204
 //   WS     /api/runs/{id}/stream            meta, frames, event, status, end; client commands
 //   WS     /api/stream                      run lifecycle announcements
+//   WS     /foxglove                        Foxglove WebSocket protocol v1 (running runs)
 #include <string>
 
 #include "server/jobs/run_service.h"

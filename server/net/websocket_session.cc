@@ -31,9 +31,11 @@ void WebSocketSession::Run(Request upgrade) {
   timeouts.idle_timeout = limits_.ws_idle_timeout;
   timeouts.keep_alive_pings = true;
   ws_.set_option(timeouts);
-  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
-    res.set(http::field::server, "rollout-server");
-  }));
+  ws_.set_option(websocket::stream_base::decorator(
+      [protocol = source_->subprotocol()](websocket::response_type& res) {
+        res.set(http::field::server, "rollout-server");
+        if (!protocol.empty()) res.set(http::field::sec_websocket_protocol, protocol);
+      }));
   ws_.read_message_max(limits_.ws_max_message_bytes);
   ws_.text(true);
   upgrade_ = std::move(upgrade);
@@ -77,7 +79,7 @@ void WebSocketSession::OnRead(beast::error_code ec, std::size_t /*bytes*/) {
   read_buffer_.consume(read_buffer_.size());
   std::optional<std::string> reply;
   if (!ws_.got_text()) {
-    reply = R"({"type":"error","message":"client messages must be JSON text"})";
+    reply = source_->OnClientBinaryMessage(text);
   } else {
     reply = source_->OnClientMessage(text, authorized_);
   }
@@ -106,6 +108,7 @@ void WebSocketSession::OnWake() {
 void WebSocketSession::Pump() {
   if (stopped_ || writing_ || closing_) return;
   std::shared_ptr<const std::string> next;
+  const bool from_replies = !replies_.empty();  // replies are JSON text
   if (!replies_.empty()) {
     next = std::make_shared<const std::string>(std::move(replies_.front()));
     replies_.pop_front();
@@ -115,6 +118,7 @@ void WebSocketSession::Pump() {
   if (next) {
     writing_ = true;
     in_flight_ = std::move(next);
+    ws_.binary(!from_replies && source_->IsBinary(*in_flight_));
     ws_.async_write(asio::buffer(*in_flight_),
                     beast::bind_front_handler(&WebSocketSession::OnWrite, shared_from_this()));
     ArmWriteTimer();

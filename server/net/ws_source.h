@@ -23,6 +23,14 @@ class WsSource {
   // One client text message; the reply (if any) is sent back. `authorized`: the upgrade
   // request carried the bearer token (or none is configured).
   virtual std::optional<std::string> OnClientMessage(const std::string& text, bool authorized) = 0;
+  // One client binary message; the reply (if any, JSON text) is sent back.
+  virtual std::optional<std::string> OnClientBinaryMessage(const std::string& /*data*/) {
+    return R"({"type":"error","message":"client messages must be JSON text"})";
+  }
+  // The WebSocket subprotocol the handshake selects (Sec-WebSocket-Protocol), or "" for none.
+  virtual std::string subprotocol() const { return {}; }
+  // Whether a message TryPop gave is sent as a binary frame (otherwise text).
+  virtual bool IsBinary(const std::string& /*message*/) const { return false; }
   // The socket is gone; release the subscription.
   virtual void Close() = 0;
 };

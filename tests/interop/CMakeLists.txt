@@ -1,5 +1,7 @@
-# rollout's exports read back by the ecosystem's own readers from npm (@mcap/core, apache-arrow)
-# and the OpenAPI document checked by an independent validator
+# rollout's exports read back by the ecosystem's own readers from npm (@mcap/core, apache-arrow),
+# the Foxglove endpoint driven by Foxglove's own client (@foxglove/ws-protocol over ws, the
+# SceneUpdate schema from @foxglove/schemas) and the OpenAPI document checked by an independent
+# validator
 # (@seriousme/openapi-schema-validator): node's test runner over tests/interop/*.test.mjs, one
 # CTest entry per file. The files get the fixture writer, the rollout CLI and rollout-server.
 option(ROLLOUT_INTEROP "Register the interop tests (node readers of MCAP, Arrow, OpenAPI)" ON)

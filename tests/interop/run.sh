@@ -6,7 +6,9 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 test_file="${1:?usage: tests/interop/run.sh FILE.test.mjs}"
 if [ ! -d "$here/node_modules/@mcap/core" ] || [ ! -d "$here/node_modules/apache-arrow" ] ||
-   [ ! -d "$here/node_modules/@seriousme/openapi-schema-validator" ]; then
+   [ ! -d "$here/node_modules/@seriousme/openapi-schema-validator" ] ||
+   [ ! -d "$here/node_modules/@foxglove/ws-protocol" ] || [ ! -d "$here/node_modules/@foxglove/schemas" ] ||
+   [ ! -d "$here/node_modules/ws" ]; then
   (cd "$here" && { npm ci --no-audit --no-fund --loglevel=error || npm install --no-audit --no-fund --loglevel=error; })
 fi
 cd "$here"
