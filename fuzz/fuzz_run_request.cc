@@ -1,15 +1,18 @@
-// libFuzzer target: the body of POST /api/runs, parsed as the handler parses it (nlohmann with
-// exceptions: a parse error is a 400), then api::ParseRunRequest and the checks RunService::Submit
+// libFuzzer target: the body of POST /api/runs, parsed as the handler parses it (api::ParseJson:
+// depth-limited, duplicate keys refused; a parse error is a 400 naming the byte or key), then api::ParseRunRequest and the checks RunService::Submit
 // makes before anything is stored (core::BuildScenario and the model's Validate). Properties:
 // every refusal names a field with a JSON pointer; an accepted request's resolved parameters,
 // sent back as `params`, are accepted again and resolve to the same values (the codec round trip
 // that GET /api/runs/{id} followed by a resubmission relies on).
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "check.h"
 #include "rollout/api/codec.h"
+#include "rollout/api/json_parse.h"
 #include "rollout/api/run_request.h"
 #include "rollout/core/scenario.h"
 #include "rollout/core/simulate.h"
@@ -32,14 +35,18 @@ bool BuildsValid(const rollout::api::RunRequest& request, rollout::core::ParamSe
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace rollout;
-  Json body;
-  try {
-    body = Json::parse(reinterpret_cast<const char*>(data), reinterpret_cast<const char*>(data) + size);
-  } catch (const Json::exception&) {
-    return 0;  // 400 malformed (run_handlers.cc)
+  api::JsonParseError parse_error;
+  const std::optional<Json> body =
+      api::ParseJson(std::string_view(reinterpret_cast<const char*>(data), size), parse_error);
+  if (!body) {
+    // 400 (run_handlers.cc): the error says what and where.
+    FUZZ_CHECK(!parse_error.message.empty(), "a refused body without a message");
+    FUZZ_CHECK(parse_error.pointer.empty() || parse_error.pointer.front() == '/',
+               "bad pointer " + parse_error.pointer);
+    return 0;
   }
   std::vector<api::FieldError> errors;
-  auto request = api::ParseRunRequest(body, errors);
+  auto request = api::ParseRunRequest(*body, errors);
   if (!request) {
     FUZZ_CHECK(!errors.empty(), "a refused run request without a field error");
     for (const auto& e : errors) {

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds with warnings as errors, runs the whole suite, then builds the
 # core, the codec and the server again under ASan+UBSan and runs their tests (and the README tour)
-# once more. Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer pass)
+# once more, builds the server under ThreadSanitizer and runs the server tests, and fuzzes every
+# input parser for a fixed total time (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 120).
+# Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer and fuzzing passes)
+# Each stage prints the time it starts at; the total must stay under 50 minutes on 2 cores.
 #
 # Both builds are unity builds (CMAKE_UNITY_BUILD): on a 2-core CI machine they take about half
 # the time, because Boost.Beast/Asio and Eigen headers and their templates are compiled once per
@@ -42,5 +45,21 @@ if [ "${1:-}" != "--quick" ]; then
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$jobs" --output-on-failure \
           -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise|^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full"
+
+  stage "build (TSan)"
+  # Only the server, its tests and what they start: the core and the codec are single-threaded
+  # (their code runs here too, inside the server). -O1, as ThreadSanitizer's documentation advises.
+  cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
+        -DROLLOUT_WERROR=ON -DROLLOUT_SANITIZE=thread -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_E2E=OFF \
+        -DCMAKE_UNITY_BUILD=ON > /dev/null
+  cmake --build build/tsan -j "$jobs" --target rollout_server_tests rollout-server rollout
+  stage "server tests under TSan"
+  # The full-disk tests are left out for the reason given for the ASan pass.
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+    ctest --test-dir build/tsan -j "$jobs" --output-on-failure -R "^server:" \
+          -E "^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full"
+
+  stage "fuzzing (${ROLLOUT_FUZZ_SECONDS:-120} s in total)"
+  bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-120}"
 fi
 stage "done"
