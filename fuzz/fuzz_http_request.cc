@@ -99,6 +99,9 @@ void CheckResponse(const std::string& wire, bool head) {
   http::response_parser<http::string_body> parser;
   parser.body_limit(1ull << 30);
   parser.skip(head);  // a HEAD response has a Content-Length but no body
+  // Header and body in one put(): a non-eager parser stops after the header, and the put_eof
+  // below would then call a whole response "partial".
+  parser.eager(true);
   boost::beast::error_code ec;
   parser.put(boost::asio::buffer(wire), ec);
   if (!ec && !parser.is_done()) parser.put_eof(ec);

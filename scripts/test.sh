@@ -54,10 +54,13 @@ if [ "${1:-}" != "--quick" ]; then
         -DCMAKE_UNITY_BUILD=ON > /dev/null
   cmake --build build/tsan -j "$jobs" --target rollout_server_tests rollout-server rollout
   stage "server tests under TSan"
-  # The full-disk tests are left out for the reason given for the ASan pass.
+  # Left out (all ran in the Release pass): the full-disk tests, for the reason given for the ASan
+  # pass; three tests of volume and pace, not of concurrency, whose bounds are Release figures
+  # (two 159 MB downloads against a health deadline, 60 batches per second of a paced run, and a
+  # byte-for-byte comparison of 2.4 M streamed rows, 75 s alone under TSan).
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
     ctest --test-dir build/tsan -j "$jobs" --output-on-failure -R "^server:" \
-          -E "^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full"
+          -E "^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full|^server:samples: two large downloads do not delay|^server:run sink: a live run with 100 Hz rows publishes 60 batches|^server:streamed samples are byte for byte"
 
   stage "fuzzing (${ROLLOUT_FUZZ_SECONDS:-120} s in total)"
   bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-120}"

@@ -147,13 +147,14 @@ void ActiveRun::SetPaused(bool paused) {
 void ActiveRun::AddResets(const std::vector<std::pair<std::string, double>>& set) {
   std::lock_guard lock(mutex_);
   // The latest value per state (the policy at resets_).
-  for (const auto& [name, value] : set) {
+  // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+  for (const auto& reset : set) {
     auto it = std::find_if(resets_.begin(), resets_.end(),
-                           [&](const auto& r) { return r.first == name; });
+                           [&](const auto& r) { return r.first == reset.first; });
     if (it != resets_.end()) {
-      it->second = value;
+      it->second = reset.second;
     } else {
-      resets_.emplace_back(name, value);
+      resets_.push_back(reset);
     }
   }
 }
