@@ -3,18 +3,9 @@
 #include <algorithm>
 #include <cctype>
 
+#include "server/net/ascii.h"
+
 namespace rollout::server::net {
-namespace {
-
-bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
-         });
-}
-
-}  // namespace
 
 bool TokenMatches(const AccessPolicy& policy, std::string_view presented) {
   if (policy.token.empty()) return true;

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "server/net/ascii.h"
+
 namespace rollout::server::net {
 namespace {
 
@@ -13,16 +15,6 @@ std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
   return s;
-}
-
-bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) {
-      return false;
-    }
-  }
-  return true;
 }
 
 // The weight of one element's parameters ";q=0.5" (RFC 9110, 12.4.2: qvalue = 0[.ddd] /
