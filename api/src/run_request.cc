@@ -3,6 +3,8 @@
 #include <cmath>
 #include <set>
 
+#include "request_fields.h"
+
 namespace rollout::api {
 namespace {
 
@@ -61,19 +63,7 @@ std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldErr
   }
 
   RunRequest request;
-  const core::Scenario* scenario = nullptr;
-  if (auto it = body.find("scenario"); it == body.end()) {
-    errors.push_back({"/scenario", "is required"});
-  } else if (!it->is_string()) {
-    errors.push_back({"/scenario", "must be a string"});
-  } else {
-    request.scenario = it->get<std::string>();
-    scenario = core::FindScenario(request.scenario);
-    if (scenario == nullptr) {
-      errors.push_back({"/scenario", "unknown scenario '" + request.scenario +
-                                         "' (see GET /api/scenarios)"});
-    }
-  }
+  const core::Scenario* scenario = ParseScenarioField(body, request.scenario, errors);
 
   if (auto it = body.find("mode"); it != body.end()) {
     if (*it == "batch") {
@@ -98,16 +88,7 @@ std::optional<RunRequest> ParseRunRequest(const Json& body, std::vector<FieldErr
     }
   }
 
-  if (auto it = body.find("label"); it != body.end()) {
-    if (!it->is_string()) {
-      errors.push_back({"/label", "must be a string"});
-    } else if (CodePointCount(it->get_ref<const std::string&>()) > kMaxLabelLength) {
-      errors.push_back({"/label", "must be at most " + std::to_string(kMaxLabelLength) +
-                                      " characters (Unicode code points)"});
-    } else {
-      request.label = it->get<std::string>();
-    }
-  }
+  ParseLabelField(body, request.label, errors);
 
   std::optional<double> seed_value;
   if (auto it = body.find("seed"); it != body.end()) {

@@ -5,6 +5,7 @@
 
 #include "rollout/api/run_request.h"
 #include "rollout/api/study_members.h"
+#include "request_fields.h"
 
 namespace rollout::api {
 namespace {
@@ -367,29 +368,8 @@ std::optional<StudySpec> ParseStudySpec(const Json& body, std::vector<FieldError
   }
   UnknownKeys(body, {"scenario", "params", "vary", "seeds", "seed", "keep", "label"}, "", errors);
   StudySpec spec;
-  const core::Scenario* scenario = nullptr;
-  if (auto it = body.find("scenario"); it == body.end()) {
-    errors.push_back({"/scenario", "is required"});
-  } else if (!it->is_string()) {
-    errors.push_back({"/scenario", "must be a string"});
-  } else {
-    spec.scenario = it->get<std::string>();
-    scenario = core::FindScenario(spec.scenario);
-    if (scenario == nullptr) {
-      errors.push_back({"/scenario", "unknown scenario '" + spec.scenario +
-                                         "' (see GET /api/scenarios)"});
-    }
-  }
-  if (auto it = body.find("label"); it != body.end()) {
-    if (!it->is_string()) {
-      errors.push_back({"/label", "must be a string"});
-    } else if (CodePointCount(it->get_ref<const std::string&>()) > kMaxLabelLength) {
-      errors.push_back({"/label", "must be at most " + std::to_string(kMaxLabelLength) +
-                                      " characters (Unicode code points)"});
-    } else {
-      spec.label = it->get<std::string>();
-    }
-  }
+  const core::Scenario* scenario = ParseScenarioField(body, spec.scenario, errors);
+  ParseLabelField(body, spec.label, errors);
   if (auto it = body.find("keep"); it != body.end()) {
     if (*it == "summary") spec.keep = StudyKeep::kSummary;
     else if (*it == "decimated") spec.keep = StudyKeep::kDecimated;
