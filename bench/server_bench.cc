@@ -42,7 +42,6 @@ RunRecord Run(const std::string& id) {
   r.scenario = "bench";
   r.system = "bench";
   r.created_ms = 1;
-  r.layout = {{"channels", Json::array()}};
   return r;
 }
 

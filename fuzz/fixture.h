@@ -10,6 +10,8 @@
 #include <string>
 #include <thread>
 
+#include "rollout/api/run_request.h"
+#include "server/handlers/run_requests.h"
 #include "server/jobs/run_service.h"
 #include "server/store/sqlite_run_store.h"
 
@@ -55,7 +57,7 @@ class ServiceFixture {
     std::vector<api::FieldError> errors;
     auto request = api::ParseRunRequest(api::Json::parse(request_json), errors);
     if (!request) FixtureFailed("fixture request refused: " + request_json);
-    auto run = service_->Submit(*request);
+    auto run = service_->Submit(server::handlers::ToSubmitRequest(std::move(*request)));
     if (!run.ok()) FixtureFailed("submit: " + run.error().message);
     return run->id;
   }

@@ -6,7 +6,8 @@ target_include_directories(rollout PRIVATE ${PROJECT_SOURCE_DIR})
 rollout_target_defaults(rollout)
 
 # -- SERVER TARGETS --
-# rollout_server_lib: everything of the service but main() (store, jobs, stream, net, handlers).
+# rollout_server_lib: everything of the service but main() (store, jobs, stream, net, handlers,
+# codec).
 if(ROLLOUT_BUILD_SERVER)
   find_package(SQLiteCpp REQUIRED)
   find_package(spdlog REQUIRED)
@@ -15,7 +16,8 @@ if(ROLLOUT_BUILD_SERVER)
        ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cc
        ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/net/*.cc
        ${CMAKE_CURRENT_SOURCE_DIR}/handlers/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc
-       ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/*.cc)
+       ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/*.cc
+       ${CMAKE_CURRENT_SOURCE_DIR}/codec/*.cc)
   # Foxglove's published JSON Schema of foxglove.SceneUpdate, compiled in as a string.
   set(scene_schema ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/scene_update.schema.json)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scene_schema})

@@ -1,7 +1,9 @@
 // The REST endpoints of runs (API.md, REST): parse, call one RunService function, format.
 #include "rollout/api/json_parse.h"
 #include "rollout/api/run_request.h"
+#include "server/codec/run_json.h"
 #include "server/handlers/handlers.h"
+#include "server/handlers/run_requests.h"
 #include "server/handlers/samples_stream.h"
 #include "server/handlers/service_problem.h"
 #include "server/jobs/run_query.h"
@@ -54,9 +56,9 @@ message_generator SubmitRun(RunService& service, const RequestContext& ctx) {
     if (!errors.empty()) detail += ": " + errors.front().pointer + " " + errors.front().message;
     return Fail(ctx, MakeProblem(ProblemKind::kInvalid, detail, std::move(errors)));
   }
-  auto run = service.Submit(*request);
+  auto run = service.Submit(ToSubmitRequest(std::move(*request)));
   if (!run.ok()) return Fail(ctx, run.error());
-  auto res = net::JsonResponse(ctx.request, status::accepted, run->ToJson());
+  auto res = net::JsonResponse(ctx.request, status::accepted, ToJson(*run));
   res.set(net::http::field::location, "/api/runs/" + run->id);
   return res;
 }
@@ -67,7 +69,7 @@ message_generator ListRuns(RunService& service, const RequestContext& ctx) {
   auto page = service.List(*filter);
   if (!page.ok()) return Fail(ctx, page.error());
   api::Json runs = api::Json::array();
-  for (const auto& r : page->runs) runs.push_back(r.ToJson());
+  for (const auto& r : page->runs) runs.push_back(ToJson(r));
   api::Json next = page->next_cursor.empty() ? api::Json() : api::Json(page->next_cursor);
   return net::JsonResponse(ctx.request, status::ok, {{"runs", runs}, {"next_cursor", next}});
 }
@@ -146,7 +148,7 @@ message_generator CancelRun(RunService& service, const RequestContext& ctx) {
   if (!run.ok()) return Fail(ctx, run.error());
   // A running run stops within one step: 202 says the cancel is under way.
   const bool pending = run->status == RunStatus::kRunning;
-  return net::JsonResponse(ctx.request, pending ? status::accepted : status::ok, run->ToJson());
+  return net::JsonResponse(ctx.request, pending ? status::accepted : status::ok, ToJson(*run));
 }
 
 message_generator DeleteRun(RunService& service, const RequestContext& ctx) {

@@ -3,9 +3,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "rollout/api/codec.h"
 #include "server/jobs/samples_format.h"
 
 namespace rollout::server::handlers {
+
+using api::Json;
 
 const double* SampleCursor::NextRow(std::int64_t* index) {
   while (!done_) {

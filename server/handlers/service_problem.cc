@@ -12,7 +12,10 @@ net::Problem ToProblem(const ServiceError& error) {
     case ServiceError::Kind::kUnavailable: kind = net::ProblemKind::kUnavailable; break;
     case ServiceError::Kind::kInternal: kind = net::ProblemKind::kInternal; break;
   }
-  net::Problem problem = net::MakeProblem(kind, error.message, error.errors);
+  std::vector<api::FieldError> errors;
+  errors.reserve(error.errors.size());
+  for (const FieldError& e : error.errors) errors.push_back({e.pointer, e.message});
+  net::Problem problem = net::MakeProblem(kind, error.message, std::move(errors));
   if (kind == net::ProblemKind::kQueueFull || kind == net::ProblemKind::kUnavailable) {
     problem.headers.emplace_back(net::http::field::retry_after, "1");
   }

@@ -7,7 +7,7 @@ namespace rollout::server::handlers {
 namespace {
 
 std::string ErrorMessage(const std::string& code, const std::string& message,
-                         const std::vector<api::FieldError>& errors = {}) {
+                         const std::vector<FieldError>& errors = {}) {
   api::Json errs = api::Json::array();
   for (const auto& e : errors) errs.push_back({{"pointer", e.pointer}, {"message", e.message}});
   return api::Json{{"type", "error"}, {"code", code}, {"message", message}, {"errors", errs}}

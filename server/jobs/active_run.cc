@@ -17,8 +17,11 @@ ActiveRun::Clock::duration Seconds(double s) {
 }
 }  // namespace
 
-ActiveRun::ActiveRun(RunRecord record)
-    : id_(record.id), live_(record.mode == api::RunMode::kLive), record_(std::move(record)) {
+ActiveRun::ActiveRun(RunRecord record, core::SimulationModel model)
+    : id_(record.id),
+      live_(record.mode == RunMode::kLive),
+      model_(std::move(model)),
+      record_(std::move(record)) {
   speed_ = record_.speed;
 }
 

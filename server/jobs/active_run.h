@@ -1,8 +1,8 @@
 #pragma once
-// A queued or running run as the job runner holds it: its record and its live control. It is the
-// core's RunControl (cancel, live resets through TakeResets) and paces live runs at speed x wall
-// clock (jobs/run_service.h). Shared between a worker and the request threads; every member is
-// guarded by `mutex` or atomic.
+// A queued or running run as the job runner holds it: its model, its record and its live
+// control. It is the core's RunControl (cancel, live resets through TakeResets) and paces live
+// runs at speed x wall clock (jobs/run_service.h). Shared between a worker and the request
+// threads; every member is const, guarded by `mutex` or atomic.
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -22,7 +22,10 @@ class ActiveRun final : public core::RunControl {
  public:
   using Clock = std::chrono::steady_clock;
 
-  explicit ActiveRun(RunRecord record);
+  // `model` is the run's, built from `record.params` when the run was accepted (or recovered).
+  ActiveRun(RunRecord record, core::SimulationModel model);
+
+  const core::SimulationModel& model() const { return model_; }
 
   // --- core::RunControl (worker thread) ---
   bool cancel_requested() const override;
@@ -75,6 +78,7 @@ class ActiveRun final : public core::RunControl {
 
   const std::string id_;
   const bool live_;
+  const core::SimulationModel model_;  // immutable: read by the worker without the lock
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::atomic<bool> cancel_{false};

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <set>
 
+#include "rollout/api/codec.h"
+
 namespace rollout::server {
 namespace {
 
@@ -41,7 +43,7 @@ std::optional<std::int64_t> ParseInteger(const std::string& text) {
 }
 
 void CheckKnown(const QueryParams& query, const std::set<std::string>& known,
-                std::vector<api::FieldError>& errors) {
+                std::vector<FieldError>& errors) {
   for (const auto& [name, value] : query) {
     if (known.count(name) == 0) {
       std::string list;
@@ -51,7 +53,7 @@ void CheckKnown(const QueryParams& query, const std::set<std::string>& known,
   }
 }
 
-ServiceError Errors(std::vector<api::FieldError> errors) {
+ServiceError Errors(std::vector<FieldError> errors) {
   std::string detail = "invalid query";
   if (!errors.empty()) detail += ": " + errors.front().pointer + " " + errors.front().message;
   return ServiceError::Invalid(std::move(detail), std::move(errors));
@@ -63,7 +65,7 @@ ServiceResult<RunFilter> ParseRunFilter(const QueryParams& query) {
   static const std::set<std::string> known = {
       "scenario", "system",      "status",      "label",       "created_from", "created_to",
       "summary_key", "summary_min", "summary_max", "limit",    "cursor"};
-  std::vector<api::FieldError> errors;
+  std::vector<FieldError> errors;
   CheckKnown(query, known, errors);
   RunFilter f;
   auto get = [&](const char* name) -> const std::string* {
@@ -147,7 +149,7 @@ ServiceResult<RunFilter> ParseRunFilter(const QueryParams& query) {
 
 ServiceResult<SamplesQuery> ParseSamplesQuery(const QueryParams& query) {
   static const std::set<std::string> known = {"channels", "every", "from", "to", "format"};
-  std::vector<api::FieldError> errors;
+  std::vector<FieldError> errors;
   CheckKnown(query, known, errors);
   SamplesQuery q;
   if (auto it = query.find("channels"); it != query.end()) q.channels = SplitComma(it->second);

@@ -10,9 +10,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include "rollout/api/codec.h"
 #include "rollout/api/json_parse.h"
+#include "rollout/api/run_request.h"
 #include "rollout/core/scenario.h"
+#include "server/codec/run_json.h"
 #include "server/jobs/active_run.h"
+#include "server/jobs/run_end.h"
 #include "server/jobs/run_sink.h"
 
 namespace rollout::server {
@@ -25,10 +29,6 @@ std::string NewRunId(std::int64_t now_ms) {
   std::snprintf(buf, sizeof buf, "r_%013lld_%06x", static_cast<long long>(now_ms),
                 static_cast<unsigned>(counter.fetch_add(1) & 0xffffffu));
   return buf;
-}
-
-Json ErrorJson(const std::string& code, const std::string& message) {
-  return {{"code", code}, {"message", message}};
 }
 
 // A core Status from a scenario factory -> a field error of the request document.
@@ -109,15 +109,7 @@ ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<Ru
   std::unique_ptr<RunService> service(new RunService(std::move(store), options));
   auto queued = service->store_->Recover(NowUnixMs());
   if (!queued.ok()) return queued.error();
-  for (RunRecord& r : *queued) {
-    auto run = std::make_shared<ActiveRun>(r);
-    service->hub_->OpenRun(r);
-    {
-      std::lock_guard lock(service->active_mutex_);
-      service->active_[r.id] = run;
-    }
-    service->QueueFor(run->live()).PushUnbounded(run);
-  }
+  for (RunRecord& r : *queued) service->Requeue(std::move(r));
   if (!queued->empty()) spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
   for (int i = 0; i < options.workers; ++i) {
     service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->queue_); });
@@ -126,6 +118,33 @@ ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<Ru
     service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->live_queue_); });
   }
   return service;
+}
+
+void RunService::Requeue(RunRecord r) {
+  // Its parameters were resolved and validated when it was accepted; this build's registry may
+  // still refuse them (a scenario renamed or a range narrowed since), and then the run fails.
+  auto model = core::BuildScenario(r.scenario, r.params.values());
+  std::optional<RunError> refused;
+  if (!model.ok()) {
+    refused = RunError{"invalid_params", model.status().field() + ": " + model.status().message()};
+  } else if (core::Status s = model->Validate(); !s.ok()) {
+    refused = RunError{"invalid_params", s.field() + ": " + s.message()};
+  }
+  hub_->OpenRun(r);
+  auto run = std::make_shared<ActiveRun>(r, refused ? core::SimulationModel{} : std::move(*model));
+  if (refused) {
+    Finalize(run, run->Mutate([&](RunRecord& rec) {
+      rec.status = RunStatus::kFailed;
+      rec.finished_ms = NowUnixMs();
+      rec.error = std::move(refused);
+    }));
+    return;
+  }
+  {
+    std::lock_guard lock(active_mutex_);
+    active_[r.id] = run;
+  }
+  QueueFor(run->live()).PushUnbounded(run);
 }
 
 RunService::~RunService() { Shutdown(); }
@@ -157,7 +176,7 @@ std::size_t RunService::running() {
   return n;
 }
 
-ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
+ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request) {
   {
     std::lock_guard lock(shutdown_mutex_);
     if (shut_down_) return ServiceError::Unavailable("the server is shutting down");
@@ -171,8 +190,9 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
                                                     api::FormatDouble(options_.max_speed) + "]");
   }
   if (api::CodePointCount(request.label) > api::kMaxLabelLength) {
-    return ServiceError::InvalidField("/label",
-                                      "must be at most 200 characters (Unicode code points)");
+    return ServiceError::InvalidField("/label", "must be at most " +
+                                                    std::to_string(api::kMaxLabelLength) +
+                                                    " characters (Unicode code points)");
   }
   core::ParamSet resolved;
   auto model = core::BuildScenario(request.scenario, request.params, &resolved);
@@ -184,7 +204,7 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
   }
 
   // The bound (job_queue.h): refuse before anything is stored.
-  const bool live = request.mode == api::RunMode::kLive;
+  const bool live = request.mode == RunMode::kLive;
   JobQueue<std::shared_ptr<ActiveRun>>& queue = QueueFor(live);
   if (!queue.TryReserve()) {
     return ServiceError::QueueFull(std::string("the ") + (live ? "live" : "batch") +
@@ -196,18 +216,19 @@ ServiceResult<RunRecord> RunService::Submit(const api::RunRequest& request) {
   r.id = NewRunId(r.created_ms);
   r.scenario = scenario->info.id;
   r.system = scenario->info.system;
-  r.params = api::ToJson(resolved);
+  r.params = std::move(resolved);
   // A scenario without a seed parameter keeps the request's seed as the run's (run_request.cc).
   r.seed = request.seed.value_or(model->seed);
   r.mode = request.mode;
   r.speed = request.speed;
   r.status = RunStatus::kQueued;
   r.label = request.label;
-  r.layout = api::ToJson(layout);
+  r.layout = layout;
 
   // Visible to viewers and controls before it is visible in the store, so no request can see
-  // a stored queued run that the runner does not know.
-  auto run = std::make_shared<ActiveRun>(r);
+  // a stored queued run that the runner does not know. The model built here is the one that
+  // runs (Execute).
+  auto run = std::make_shared<ActiveRun>(r, std::move(*model));
   hub_->OpenRun(r);
   {
     std::lock_guard lock(active_mutex_);
@@ -245,8 +266,7 @@ ServiceResult<std::shared_ptr<const std::string>> RunService::GetJson(const std:
   const std::uint64_t generation = run_json_.generation();
   auto run = Get(id);
   if (!run.ok()) return run.error();
-  auto text = std::make_shared<const std::string>(
-      run->ToJson().dump(-1, ' ', false, Json::error_handler_t::replace));
+  auto text = std::make_shared<const std::string>(DumpRunJson(*run));
   // Queued and running runs change with every batch: only terminal ones are kept.
   if (IsFinished(run->status)) run_json_.Insert(id, text, generation);
   return text;
@@ -267,18 +287,13 @@ ServiceResult<SamplesPlan> RunService::PlanSamples(const std::string& id,
   plan.every = query.every;
   plan.from = query.from;
   plan.to = query.to;
-  std::vector<core::ChannelInfo> all;
-  if (auto it = run->layout.find("channels"); it != run->layout.end() && it->is_array()) {
-    for (const Json& c : *it) {
-      all.push_back({c.value("name", ""), c.value("unit", ""), c.value("description", "")});
-    }
-  }
+  const std::vector<core::ChannelInfo>& all = run->layout.channels;
   if (query.channels.empty()) {
     plan.channels = all;
   } else {
     plan.columns.push_back(0);
     plan.channels.push_back(all.empty() ? core::ChannelInfo{"t", "s", "time"} : all[0]);
-    std::vector<api::FieldError> errors;
+    std::vector<FieldError> errors;
     for (size_t q = 0; q < query.channels.size(); ++q) {
       const std::string& name = query.channels[q];
       // A repeated name would repeat its column: 990 copies of one name made a 20 000-row run
@@ -428,7 +443,7 @@ ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
     RunRecord final_record = run->Mutate([](RunRecord& r) {
       r.status = RunStatus::kCancelled;
       r.finished_ms = NowUnixMs();
-      r.error = ErrorJson("cancelled", "cancelled before it started");
+      r.error = RunError{"cancelled", "cancelled before it started"};
     });
     Finalize(run, final_record);
     return final_record;
@@ -507,13 +522,8 @@ ServiceResult<LiveState> RunService::Disturb(const std::string& id,
   if (!run.ok()) return run.error();
   if (set.empty()) return ServiceError::InvalidField("/set", "must name at least one state");
   const RunRecord record = (*run)->record();
-  std::vector<std::string> settable;
-  if (auto it = record.layout.find("settable_states"); it != record.layout.end() && it->is_array()) {
-    for (const Json& n : *it) {
-      if (n.is_string()) settable.push_back(n.get<std::string>());
-    }
-  }
-  std::vector<api::FieldError> errors;
+  const std::vector<std::string>& settable = record.layout.settable_states;
+  std::vector<FieldError> errors;
   std::vector<std::pair<std::string, double>> assignments;
   for (const auto& [name, value] : set) {
     const std::string ptr = "/set/" + api::PointerToken(name);
@@ -538,6 +548,7 @@ ServiceResult<LiveState> RunService::HandleClientMessage(const std::string& id,
   if (text.size() > 64 * 1024) {
     return ServiceError::InvalidField("", "control messages are at most 64 KiB");
   }
+  using api::Json;
   api::JsonParseError parse_error;  // depth-limited, duplicate keys refused (json_parse.h)
   const std::optional<Json> parsed = api::ParseJson(text, parse_error);
   if (!parsed) return ServiceError::InvalidField(parse_error.pointer, parse_error.message);
@@ -565,7 +576,7 @@ ServiceResult<LiveState> RunService::HandleClientMessage(const std::string& id,
       return ServiceError::InvalidField("/set", "must be an object {state: value}");
     }
     std::map<std::string, double> values;
-    std::vector<api::FieldError> errors;
+    std::vector<FieldError> errors;
     for (const auto& [name, value] : set->items()) {
       if (!value.is_number()) {
         errors.push_back({"/set/" + api::PointerToken(name), "must be a number"});
@@ -622,40 +633,17 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
     Finalize(run, run->Mutate([](RunRecord& r) {
       r.status = RunStatus::kCancelled;
       r.finished_ms = NowUnixMs();
-      r.error = ErrorJson("cancelled", "cancelled before it started");
+      r.error = RunError{"cancelled", "cancelled before it started"};
     }));
     return;
   }
-  const RunRecord queued = run->record();
-  // Rebuild from the STORED resolved parameters: what runs is what a repeat would run.
-  const core::Scenario* scenario = core::FindScenario(queued.scenario);
-  std::map<std::string, core::ParamValue> params;
-  std::string build_error;
-  if (scenario == nullptr) {
-    build_error = "scenario '" + queued.scenario + "' is not in this build's registry";
-  } else {
-    std::vector<api::FieldError> errors;
-    params = api::ParamsFromJson(queued.params, scenario->info, errors);
-    if (!errors.empty()) build_error = errors.front().pointer + ": " + errors.front().message;
-  }
-  std::optional<core::SimulationModel> model;
-  if (build_error.empty()) {
-    auto built = core::BuildScenario(queued.scenario, params);
-    if (built.ok()) {
-      model = std::move(*built);
-    } else {
-      build_error = built.status().field() + ": " + built.status().message();
-    }
-  }
-  if (!model) {
-    Finalize(run, run->Mutate([&](RunRecord& r) {
-      r.status = RunStatus::kFailed;
-      r.finished_ms = NowUnixMs();
-      r.error = ErrorJson("invalid_params", build_error);
-    }));
-    return;
-  }
+  if (!MarkRunning(run)) return;
+  RunSink sink(*store_, *hub_, *run, options_);
+  const RunEndFacts facts = Simulate(*run, sink);
+  Finalize(run, FinalRecord(*run, sink, facts));
+}
 
+bool RunService::MarkRunning(const std::shared_ptr<ActiveRun>& run) {
   RunRecord running = run->Mutate([](RunRecord& r) {
     r.status = RunStatus::kRunning;
     r.started_ms = NowUnixMs();
@@ -664,67 +652,51 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
     Finalize(run, run->Mutate([&](RunRecord& r) {
       r.status = RunStatus::kFailed;
       r.finished_ms = NowUnixMs();
-      r.error = ErrorJson("store", s.error().message);
+      r.error = RunError{"store", s.error().message};
     }));
-    return;
+    return false;
   }
   hub_->PublishRunChanged(running);
   hub_->PublishStatus(running.id, run->state());
   run->StartWallClock(options_.max_run_wall_s);
+  return true;
+}
 
-  RunSink sink(*store_, *hub_, *run, options_);
-  core::SimStatus status;
-  std::string exception;
+RunEndFacts RunService::Simulate(ActiveRun& run, RunSink& sink) {
+  RunEndFacts facts;
   try {
-    status = core::Simulate(*model, sink, run.get());
+    facts.sim = core::Simulate(run.model(), sink, &run);
   } catch (const std::exception& e) {
-    exception = e.what();
+    facts.exception = e.what();
   } catch (...) {
-    exception = "unknown exception";
+    facts.exception = "unknown exception";
   }
-  if (!exception.empty() && !sink.finished()) sink.OnFinish(status, {});
+  if (facts.exception && !sink.finished()) sink.OnFinish(facts.sim, {});
+  if (run.store_failed()) facts.store_error = run.store_error().message;
+  if (run.limit_reached()) facts.limit = run.limit_message();
+  facts.cancelled = run.cancelled();
+  facts.shutting_down = run.shutting_down();
+  return facts;
+}
 
-  // Read before Mutate: store_error() takes the run's mutex, which Mutate holds while `f` runs.
-  const bool store_failed = run->store_failed();
-  const std::string store_error = store_failed ? run->store_error().message : std::string();
-  RunRecord final_record = run->Mutate([&](RunRecord& r) {
+RunRecord RunService::FinalRecord(ActiveRun& run, const RunSink& sink, const RunEndFacts& facts) {
+  const RunEnd end = ClassifyRunEnd(facts);
+  const double t_end = run.model().t_end;
+  RunRecord final_record = run.Mutate([&](RunRecord& r) {
     r.finished_ms = NowUnixMs();
     r.t = sink.t();
-    const double t_end = model->t_end;
     r.progress = t_end > 0 ? std::clamp(sink.t() / t_end, 0.0, 1.0) : 0.0;
-    r.summary = api::ToJson(sink.summary());
-    r.end = api::ToJson(status);
-    r.error = nullptr;
-    if (!exception.empty()) {
-      r.status = RunStatus::kFailed;
-      r.error = ErrorJson("internal", "the simulation threw: " + exception);
-    } else if (store_failed) {
-      r.status = RunStatus::kFailed;
-      r.error = ErrorJson("store", "storage failed: " + store_error);
-    } else if (run->limit_reached() && !run->cancelled() && !run->shutting_down()) {
-      r.status = RunStatus::kFailed;
-      r.error = ErrorJson("limit", run->limit_message());
-    } else if (status.reason == core::EndReason::kCancelled) {
-      if (run->shutting_down() && !run->cancelled()) {
-        r.status = RunStatus::kInterrupted;
-        r.error = ErrorJson("interrupted", "the server shut down while the run was running");
-      } else {
-        r.status = RunStatus::kCancelled;
-        r.error = ErrorJson("cancelled", status.message);
-      }
-    } else if (status.ok()) {
-      r.status = RunStatus::kSucceeded;
-    } else {
-      r.status = RunStatus::kFailed;
-      r.error = ErrorJson(core::ToString(status.reason), status.message);
-    }
+    r.summary = sink.summary();
+    r.end = facts.sim;
+    r.status = end.status;
+    r.error = end.error;
   });
   // Counters come from the store (AppendBatch owns them).
   if (auto stored = store_->Get(final_record.id); stored.ok()) {
     final_record.num_samples = stored->num_samples;
     final_record.num_events = stored->num_events;
   }
-  Finalize(run, final_record);
+  return final_record;
 }
 
 }  // namespace rollout::server

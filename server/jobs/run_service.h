@@ -48,11 +48,12 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "rollout/api/run_request.h"
+#include "rollout/core/scenario.h"
 #include "server/jobs/job_queue.h"
 #include "server/jobs/run_json_cache.h"
 #include "server/jobs/sample_pager.h"
@@ -62,6 +63,8 @@
 namespace rollout::server {
 
 class ActiveRun;  // a queued or running run's live control (jobs/active_run.h)
+class RunSink;    // a running run's batches to the store and the hub (jobs/run_sink.h)
+struct RunEndFacts;
 
 struct RunServiceOptions {
   // JOB QUEUE BOUND: at most queue_capacity runs wait (queued, not yet running); one more is
@@ -106,6 +109,17 @@ struct RunServiceOptions {
   std::string Validate() const;
 };
 
+// A run to start: POST /api/runs, parsed and type-checked (api::ParseRunRequest), `duration`
+// already merged into `params`. Submit checks the rest (scenario, ranges, speed, label).
+struct SubmitRequest {
+  std::string scenario;                            // a registry id
+  std::map<std::string, core::ParamValue> params;  // overrides of the scenario's defaults
+  RunMode mode = RunMode::kBatch;
+  double speed = 1.0;                  // live runs: simulated s per wall s, (0, max_speed]
+  std::optional<std::uint64_t> seed;   // the run's seed when the scenario has no "seed" parameter
+  std::string label;                   // free text, at most api::kMaxLabelLength code points
+};
+
 // GET /api/runs/{id}/samples query, parsed (run_query.h parses the query string).
 struct SamplesQuery {
   std::vector<std::string> channels;  // names of layout channels; empty = all ("t" always first)
@@ -135,9 +149,9 @@ class RunService {
   // workers. Idempotent.
   void Shutdown();
 
-  ServiceResult<RunRecord> Submit(const api::RunRequest& request);
+  ServiceResult<RunRecord> Submit(const SubmitRequest& request);
   ServiceResult<RunRecord> Get(const std::string& id);
-  // Get(id)->ToJson() dumped, from the cache for a finished run. Equal, byte for byte, to what
+  // DumpRunJson(Get(id)) (codec/run_json.h), from the cache for a finished run. Equal, byte for byte, to what
   // a fresh Get would give (a finished run does not change until it is deleted).
   ServiceResult<std::shared_ptr<const std::string>> GetJson(const std::string& id);
   ServiceResult<RunPage> List(const RunFilter& filter);
@@ -172,9 +186,18 @@ class RunService {
 
  private:
   RunService(std::shared_ptr<RunStore> store, RunServiceOptions options);
+  // A run found queued at start-up: its model rebuilt from the stored parameters, then queued
+  // (or failed at once when this build refuses them).
+  void Requeue(RunRecord r);
   void WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue);
   JobQueue<std::shared_ptr<ActiveRun>>& QueueFor(bool live) { return live ? live_queue_ : queue_; }
+  // A worker's whole handling of one run: MarkRunning, Simulate, then Finalize the FinalRecord.
   void Execute(const std::shared_ptr<ActiveRun>& run);
+  // Stores and announces the run as running; false (and the run finalized failed) when the
+  // store refuses.
+  bool MarkRunning(const std::shared_ptr<ActiveRun>& run);
+  RunEndFacts Simulate(ActiveRun& run, RunSink& sink);
+  RunRecord FinalRecord(ActiveRun& run, const RunSink& sink, const RunEndFacts& facts);
   std::shared_ptr<ActiveRun> FindActive(const std::string& id);
   ServiceResult<std::shared_ptr<ActiveRun>> FindLive(const std::string& id);
   void Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record);

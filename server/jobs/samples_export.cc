@@ -1,5 +1,7 @@
 #include "server/jobs/samples_export.h"
 
+#include "rollout/api/codec.h"
+
 namespace rollout::server {
 namespace {
 
@@ -19,7 +21,8 @@ std::vector<std::pair<std::string, std::string>> ExportMetadata(const RunRecord&
           {"scenario", run.scenario},
           {"status", ToString(run.status)},
           {"seed", std::to_string(run.seed)},
-          {"params", run.params.dump(-1, ' ', false, Json::error_handler_t::replace)},
+          {"params",
+           api::ToJson(run.params).dump(-1, ' ', false, api::Json::error_handler_t::replace)},
           {"label", run.label},
           {"rollout_version", ROLLOUT_VERSION}};
 }

@@ -3,7 +3,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "rollout/api/codec.h"
+
 namespace rollout::server {
+
+using api::Json;
 
 std::string SamplesToJson(const SampleTable& table, std::int64_t every) {
   Json channels = Json::array();
@@ -47,7 +51,8 @@ std::string SamplesToCsv(const SampleTable& table) {
   out << "# scenario: " << run.scenario << "\n";
   out << "# status: " << ToString(run.status) << "\n";
   out << "# seed: " << run.seed << "\n";
-  out << "# params: " << run.params.dump(-1, ' ', false, Json::error_handler_t::replace) << "\n";
+  out << "# params: " << api::ToJson(run.params).dump(-1, ' ', false, Json::error_handler_t::replace)
+      << "\n";
   out << "# units: ";
   for (size_t i = 0; i < table.channels.size(); ++i) {
     out << (i ? "," : "") << table.channels[i].name << "=" << table.channels[i].unit;

@@ -43,11 +43,11 @@ bool IsFinished(RunStatus status) {
   return status != RunStatus::kQueued && status != RunStatus::kRunning;
 }
 
-const char* ToString(api::RunMode mode) { return mode == api::RunMode::kLive ? "live" : "batch"; }
+const char* ToString(RunMode mode) { return mode == RunMode::kLive ? "live" : "batch"; }
 
-std::optional<api::RunMode> ParseRunMode(std::string_view text) {
-  if (text == "batch") return api::RunMode::kBatch;
-  if (text == "live") return api::RunMode::kLive;
+std::optional<RunMode> ParseRunMode(std::string_view text) {
+  if (text == "batch") return RunMode::kBatch;
+  if (text == "live") return RunMode::kLive;
   return std::nullopt;
 }
 
@@ -133,37 +133,6 @@ std::optional<std::int64_t> ParseTimestamp(std::string_view text) {
   const std::int64_t days =
       DaysFromCivil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d));
   return ((days * 24 + h) * 60 + mi) * 60000 + static_cast<std::int64_t>(s) * 1000 + ms;
-}
-
-Json RunRecord::ToJson() const {
-  auto time = [](std::int64_t ms) { return ms > 0 ? Json(FormatIsoUtc(ms)) : Json(); };
-  auto field = [this](const char* key, Json fallback) {
-    auto it = layout.find(key);
-    return it != layout.end() ? *it : fallback;
-  };
-  return {{"id", id},
-          {"scenario", scenario},
-          {"system", system},
-          {"params", params},
-          {"seed", seed},
-          {"mode", rollout::server::ToString(mode)},
-          {"speed", speed},
-          {"status", rollout::server::ToString(status)},
-          {"label", label},
-          {"created_at", time(created_ms)},
-          {"started_at", time(started_ms)},
-          {"finished_at", time(finished_ms)},
-          {"t", t},
-          {"progress", progress},
-          {"samples", num_samples},
-          {"events", num_events},
-          {"channels", field("channels", Json::array())},
-          {"output_dt", field("output_dt", 0.0)},
-          {"t_end", field("t_end", 0.0)},
-          {"settable_states", field("settable_states", Json::array())},
-          {"summary", summary},
-          {"error", error},
-          {"end", end}};
 }
 
 }  // namespace rollout::server

@@ -11,17 +11,23 @@
 #include <variant>
 #include <vector>
 
-#include "rollout/api/codec.h"
-
 namespace rollout::server {
+
+// One offending input of a call: which one, and why. `pointer` is a JSON pointer (RFC 6901) into
+// the document the call's argument mirrors ("/params/rho_n", "/set/x", "/limit"); the handlers
+// pass it on as the problem's pointer.
+struct FieldError {
+  std::string pointer;
+  std::string message;
+};
 
 struct ServiceError {
   enum class Kind { kInvalid, kNotFound, kConflict, kQueueFull, kUnavailable, kInternal };
   Kind kind = Kind::kInternal;
   std::string message;                  // one human sentence (the problem's `detail`)
-  std::vector<api::FieldError> errors;  // JSON pointers; query parameters as "/limit", "/cursor"
+  std::vector<FieldError> errors;
 
-  static ServiceError Invalid(std::string message, std::vector<api::FieldError> errors = {}) {
+  static ServiceError Invalid(std::string message, std::vector<FieldError> errors = {}) {
     return {Kind::kInvalid, std::move(message), std::move(errors)};
   }
   // Convenience: one offending field.

@@ -14,8 +14,12 @@
 #include <thread>
 #include <utility>
 
+#include "rollout/api/stored_json.h"
+
 namespace rollout::server {
 namespace {
+
+using api::Json;
 
 // Migrations, applied in order; migration i brings the file to schema version i + 1. Never edit
 // a published one: add a new one.
@@ -92,13 +96,32 @@ const std::vector<const char*>& Migrations() {
   return m;
 }
 
+// The JSON columns (params, layout, summary, error, end_status) hold the API codec's forms of
+// the record's core values (api/codec.h), so that sqlite3's json_* functions (the run_summaries
+// view, the summary filter of List) and people reading the file see the documents the API shows.
 std::string Dump(const Json& j) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-Json ParseOr(const std::string& text, Json fallback) {
-  Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return j.is_discarded() ? fallback : j;
+// A column's document; null for SQL NULL or text that is not JSON (the typed reader of each
+// column then gives its defaults).
+Json ParseColumn(const SQLite::Column& column) {
+  if (column.isNull()) return Json();
+  Json j = Json::parse(column.getString(), nullptr, /*allow_exceptions=*/false);
+  return j.is_discarded() ? Json() : j;
+}
+
+Json ErrorColumn(const RunError& error) { return {{"code", error.code}, {"message", error.message}}; }
+
+std::optional<RunError> ReadErrorColumn(const SQLite::Column& column) {
+  const Json j = ParseColumn(column);
+  if (!j.is_object()) return std::nullopt;
+  RunError e;
+  if (auto it = j.find("code"); it != j.end() && it->is_string()) e.code = it->get<std::string>();
+  if (auto it = j.find("message"); it != j.end() && it->is_string()) {
+    e.message = it->get<std::string>();
+  }
+  return e;
 }
 
 // CRC-32 (zlib's crc32, the ISO 3309 / ITU-T V.42 polynomial) of a chunk blob.
@@ -154,9 +177,9 @@ RunRecord ReadRun(SQLite::Statement& q) {
   r.id = q.getColumn(1).getString();
   r.scenario = q.getColumn(2).getString();
   r.system = q.getColumn(3).getString();
-  r.params = ParseOr(q.getColumn(4).getString(), Json::object());
+  r.params = api::ParamSetFromJson(ParseColumn(q.getColumn(4)));
   r.seed = static_cast<std::uint64_t>(q.getColumn(5).getInt64());
-  r.mode = ParseRunMode(q.getColumn(6).getString()).value_or(api::RunMode::kBatch);
+  r.mode = ParseRunMode(q.getColumn(6).getString()).value_or(RunMode::kBatch);
   r.speed = q.getColumn(7).getDouble();
   r.status = ParseRunStatus(q.getColumn(8).getString()).value_or(RunStatus::kFailed);
   r.label = q.getColumn(9).getString();
@@ -167,22 +190,29 @@ RunRecord ReadRun(SQLite::Statement& q) {
   r.progress = q.getColumn(14).getDouble();
   r.num_samples = q.getColumn(15).getInt64();
   r.num_events = q.getColumn(16).getInt64();
-  r.layout = ParseOr(q.getColumn(17).getString(), Json::object());
-  auto nullable = [&](int c) {
-    return q.getColumn(c).isNull() ? Json() : ParseOr(q.getColumn(c).getString(), Json());
-  };
-  r.summary = nullable(18);
-  r.error = nullable(19);
-  r.end = nullable(20);
+  r.layout = api::RunLayoutFromJson(ParseColumn(q.getColumn(17)));
+  if (const Json summary = ParseColumn(q.getColumn(18)); summary.is_object()) {
+    r.summary = api::SummaryFromJson(summary);
+  }
+  r.error = ReadErrorColumn(q.getColumn(19));
+  if (const Json end = ParseColumn(q.getColumn(20)); end.is_object()) {
+    r.end = api::SimStatusFromJson(end);
+  }
   return r;
 }
 
-void BindNullable(SQLite::Statement& q, int index, const Json& j) {
-  if (j.is_null()) {
-    q.bind(index);
-  } else {
-    q.bind(index, Dump(j));
-  }
+// The three nullable columns: SQL NULL while unset.
+void BindFinalColumns(SQLite::Statement& q, int first, const RunRecord& run) {
+  auto bind = [&](int index, const auto& value, auto to_json) {
+    if (value) {
+      q.bind(index, Dump(to_json(*value)));
+    } else {
+      q.bind(index);
+    }
+  };
+  bind(first, run.summary, [](const core::Summary& s) { return api::ToJson(s); });
+  bind(first + 1, run.error, ErrorColumn);
+  bind(first + 2, run.end, [](const core::SimStatus& s) { return api::ToJson(s); });
 }
 
 bool ValidSummaryKey(const std::string& key) {
@@ -475,7 +505,7 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
     q.bind(1, run.id);
     q.bind(2, run.scenario);
     q.bind(3, run.system);
-    q.bind(4, Dump(run.params));
+    q.bind(4, Dump(api::ToJson(run.params)));
     q.bind(5, static_cast<std::int64_t>(run.seed));
     q.bind(6, ToString(run.mode));
     q.bind(7, run.speed);
@@ -488,10 +518,8 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
     q.bind(14, run.progress);
     q.bind(15, run.num_samples);
     q.bind(16, run.num_events);
-    q.bind(17, Dump(run.layout));
-    BindNullable(q, 18, run.summary);
-    BindNullable(q, 19, run.error);
-    BindNullable(q, 20, run.end);
+    q.bind(17, Dump(api::ToJson(run.layout)));
+    BindFinalColumns(q, 18, run);
     q.exec();
     run.seq = db.getLastInsertRowid();
     return Done{};
@@ -528,9 +556,7 @@ ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
       q.bind(4, run.finished_ms);
       q.bind(5, run.t);
       q.bind(6, run.progress);
-      BindNullable(q, 7, run.summary);
-      BindNullable(q, 8, run.error);
-      BindNullable(q, 9, run.end);
+      BindFinalColumns(q, 7, run);
       q.bind(10, run.id);
       changed = q.exec();
     });
@@ -840,7 +866,7 @@ ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::st
                    e.t = q.getColumn(0).getDouble();
                    e.type = q.getColumn(1).getString();
                    e.detail = q.getColumn(2).getString();
-                   const Json vals = ParseOr(q.getColumn(3).getString(), Json::array());
+                   const Json vals = ParseColumn(q.getColumn(3));
                    if (vals.is_array()) {
                      for (const Json& kv : vals) {
                        if (kv.is_array() && kv.size() == 2 && kv[0].is_string() &&
@@ -865,10 +891,9 @@ ServiceResult<std::vector<RunRecord>> SqliteRunStore::Recover(std::int64_t now_m
                           "UPDATE runs SET status = 'interrupted', finished_ms = ?, error = ? "
                           "WHERE status = 'running'");
       u.bind(1, now_ms);
-      u.bind(2, Dump({{"code", "interrupted"},
-                      {"message",
-                       "the server stopped while the run was running; its samples up to the "
-                       "last stored batch are kept"}}));
+      u.bind(2, Dump(ErrorColumn({"interrupted",
+                                  "the server stopped while the run was running; its samples "
+                                  "up to the last stored batch are kept"})));
       u.exec();
       SQLite::Statement q(db, std::string("SELECT ") + kRunColumns +
                                   " FROM runs WHERE status = 'queued' ORDER BY seq");

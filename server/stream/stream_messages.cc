@@ -2,8 +2,13 @@
 
 #include <cmath>
 
+#include "rollout/api/codec.h"
+#include "server/codec/run_json.h"
+
 namespace rollout::server {
 namespace {
+
+using api::Json;
 
 Message Share(const Json& j) {
   return std::make_shared<const std::string>(j.dump(-1, ' ', false, Json::error_handler_t::replace));
@@ -20,16 +25,13 @@ void AppendNumber(std::string& out, double v) {
 }  // namespace
 
 Message MakeMeta(const RunRecord& run) {
-  auto field = [&](const char* key, Json fallback) {
-    auto it = run.layout.find(key);
-    return it != run.layout.end() ? *it : fallback;
-  };
+  const Json j = ToJson(run);
   return Share({{"type", "meta"},
-                {"run", run.ToJson()},
-                {"channels", field("channels", Json::array())},
-                {"output_dt", field("output_dt", 0.0)},
-                {"t_end", field("t_end", 0.0)},
-                {"settable_states", field("settable_states", Json::array())}});
+                {"run", j},
+                {"channels", j.at("channels")},
+                {"output_dt", j.at("output_dt")},
+                {"t_end", j.at("t_end")},
+                {"settable_states", j.at("settable_states")}});
 }
 
 Message MakeFrames(std::int64_t first_index, int width, const double* values, std::int64_t rows) {
@@ -67,9 +69,9 @@ Message MakeStatus(const LiveState& s) {
 Message MakeEnd(const RunRecord& run) {
   return Share({{"type", "end"},
                 {"status", ToString(run.status)},
-                {"summary", run.summary},
-                {"end", run.end},
-                {"error", run.error},
+                {"summary", run.summary ? api::ToJson(*run.summary) : Json()},
+                {"end", run.end ? api::ToJson(*run.end) : Json()},
+                {"error", run.error ? ToJson(*run.error) : Json()},
                 {"t", run.t},
                 {"progress", run.progress}});
 }
@@ -79,7 +81,7 @@ Message MakeDropped(const std::string& reason) {
 }
 
 Message MakeRunChanged(const RunRecord& run) {
-  return Share({{"type", "run"}, {"run", run.ToJson()}});
+  return Share({{"type", "run"}, {"run", ToJson(run)}});
 }
 
 Message MakeRunDeleted(const std::string& id) { return Share({{"type", "deleted"}, {"id", id}}); }

@@ -11,7 +11,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "rollout/api/run_request.h"
+#include "server/jobs/run_service.h"
 #include "rollout/core/scenario.h"
 #include "server/store/sqlite_run_store.h"
 #include "temp_dir.h"
@@ -35,8 +35,8 @@ inline std::string FastScenario() {
 
 // A request for `id` lasting `duration` s (if the scenario has that parameter), with samples at
 // every control period when `dense` (if it has output_dt).
-inline api::RunRequest MakeRequest(const std::string& id, double duration, bool dense = false) {
-  api::RunRequest r;
+inline server::SubmitRequest MakeRequest(const std::string& id, double duration, bool dense = false) {
+  server::SubmitRequest r;
   r.scenario = id;
   const core::Scenario* s = core::FindScenario(id);
   if (s != nullptr && s->info.FindParam("duration") != nullptr) r.params["duration"] = duration;

@@ -29,8 +29,8 @@ std::unique_ptr<RunService> LimitsService(const std::shared_ptr<RunStore>& store
   return std::move(*s);
 }
 
-rollout::api::RunRequest UnicycleRequest(double t_f, double output_dt, double duration = 0) {
-  rollout::api::RunRequest r;
+rollout::server::SubmitRequest UnicycleRequest(double t_f, double output_dt, double duration = 0) {
+  rollout::server::SubmitRequest r;
   r.scenario = "unicycle.straight";
   r.params["t_f"] = t_f;
   r.params["output_dt"] = output_dt;
@@ -38,9 +38,9 @@ rollout::api::RunRequest UnicycleRequest(double t_f, double output_dt, double du
   return r;
 }
 
-rollout::api::RunRequest LiveUnicycle(double speed) {
-  rollout::api::RunRequest r = UnicycleRequest(4, 0);
-  r.mode = rollout::api::RunMode::kLive;
+rollout::server::SubmitRequest LiveUnicycle(double speed) {
+  rollout::server::SubmitRequest r = UnicycleRequest(4, 0);
+  r.mode = rollout::server::RunMode::kLive;
   r.speed = speed;
   return r;
 }
@@ -98,8 +98,8 @@ TEST_CASE("jobs: a run stops at the wall-clock limit and keeps its rows", "[jobs
     const RunRecord done = WaitFinished(*service, id, 20);
     CHECK(std::chrono::duration<double>(LimitsClock::now() - t0).count() < 5);
     CHECK(done.status == RunStatus::kFailed);
-    CHECK(done.error["code"] == "limit");
-    CHECK(done.error["message"] == "wall-clock limit of 0.4 s reached");
+    CHECK(done.error->code == "limit");
+    CHECK(done.error->message == "wall-clock limit of 0.4 s reached");
     CHECK(done.finished_ms - done.started_ms >= 390);  // not before the limit (1 ms clock)
     auto rows = store->ReadSamples(id, {});
     REQUIRE(rows.ok());
@@ -170,8 +170,8 @@ TEST_CASE("jobs: a run that reaches the row cap ends failed with exactly the cap
     auto busy = service->Submit(LiveUnicycle(0.01));
     REQUIRE(busy.ok());
     REQUIRE(WaitRunStatusIs(*service, busy->id, RunStatus::kRunning));
-    rollout::api::RunRequest big = UnicycleRequest(4, 1e-3);  // 4801 rows
-    big.mode = rollout::api::RunMode::kLive;
+    rollout::server::SubmitRequest big = UnicycleRequest(4, 1e-3);  // 4801 rows
+    big.mode = rollout::server::RunMode::kLive;
     big.speed = 1000;
     auto queued = service->Submit(big);
     REQUIRE(queued.ok());
@@ -186,8 +186,8 @@ TEST_CASE("jobs: a run that reaches the row cap ends failed with exactly the cap
   auto service = LimitsService(store, o);
   const RunRecord done = WaitFinished(*service, id);
   CHECK(done.status == RunStatus::kFailed);
-  CHECK(done.error["code"] == "limit");
-  CHECK(done.error["message"] == "row cap of 1000 rows reached");
+  CHECK(done.error->code == "limit");
+  CHECK(done.error->message == "row cap of 1000 rows reached");
   CHECK(done.num_samples == 1000);
   auto rows = store->ReadSamples(id, {});
   REQUIRE(rows.ok());
@@ -200,7 +200,7 @@ TEST_CASE("jobs: a run that reaches the row cap ends failed with exactly the cap
 TEST_CASE("jobs: a disturb flood keeps the latest value per state", "[jobs][limits]") {
   RunRecord record;
   record.id = "r_flood";
-  record.mode = rollout::api::RunMode::kLive;
+  record.mode = rollout::server::RunMode::kLive;
   ActiveRun run(record);
   for (int i = 0; i < 100'000; ++i) {
     run.AddResets({{"x", static_cast<double>(i)}});
@@ -217,7 +217,7 @@ TEST_CASE("jobs: a disturb flood keeps the latest value per state", "[jobs][limi
 TEST_CASE("jobs: pacing at a speed of 1e-13 waits, and stops on cancel", "[jobs][limits]") {
   RunRecord record;
   record.id = "r_tiny_speed";
-  record.mode = rollout::api::RunMode::kLive;
+  record.mode = rollout::server::RunMode::kLive;
   record.speed = 1e-13;  // 1 ms of simulated time is due after 1e10 s: 1e19 ns > 2^63 ns
   ActiveRun run(record);
   run.Pace(0.0, {});  // anchors

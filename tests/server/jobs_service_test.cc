@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "run_service_test_support.h"
 #include "recording_sink.h"
@@ -18,6 +19,7 @@
 namespace {
 
 using namespace rollout::server;
+using rollout::api::Json;
 using rollout::test::FastScenario;
 using rollout::test::MakeRequest;
 using rollout::test::OpenStore;
@@ -44,10 +46,7 @@ bool WaitRunningAt(RunService& service, const std::string& id, double t) {
 rollout::test::RecordingSink SimulateDirectly(const RunRecord& run) {
   const rollout::core::Scenario* scenario = rollout::core::FindScenario(run.scenario);
   REQUIRE(scenario != nullptr);
-  std::vector<rollout::api::FieldError> errors;
-  auto params = rollout::api::ParamsFromJson(run.params, scenario->info, errors);
-  REQUIRE(errors.empty());
-  auto model = rollout::core::BuildScenario(run.scenario, params);
+  auto model = rollout::core::BuildScenario(run.scenario, run.params.values());
   REQUIRE(model.ok());
   rollout::test::RecordingSink sink;
   rollout::core::Simulate(*model, sink);
@@ -75,8 +74,9 @@ TEST_CASE("jobs: a submitted run succeeds and stores exactly what Simulate produ
   CHECK(done.started_ms >= done.created_ms);
   CHECK(done.finished_ms >= done.started_ms);
   CHECK(done.progress == Approx(1.0).margin(0.02));  // the last sample is within one output_dt
-  CHECK(done.end["reason"] == "reached_end");
-  CHECK(done.summary.is_object());
+  REQUIRE(done.end.has_value());
+  CHECK(done.end->reason == rollout::core::EndReason::kReachedEnd);
+  CHECK(done.summary.has_value());
 
   const rollout::test::RecordingSink direct = SimulateDirectly(done);
   auto rows = store->ReadSamples(done.id, {});
@@ -95,7 +95,10 @@ TEST_CASE("jobs: a submitted run succeeds and stores exactly what Simulate produ
     CHECK((*events)[i].t == direct.events[i].t);
     CHECK((*events)[i].type == direct.events[i].type);
   }
-  CHECK(done.summary == rollout::api::ToJson(direct.summary));
+  // The store keeps the figures by name (a JSON object): compare them as a map.
+  using SummaryByKey = std::map<std::string, double>;
+  CHECK(SummaryByKey(done.summary->begin(), done.summary->end()) ==
+        SummaryByKey(direct.summary.begin(), direct.summary.end()));
 
   // Samples as CSV: metadata, header (first column t), rows that re-read to the same doubles.
   auto query = ParseSamplesQuery({{"every", "10"}, {"format", "csv"}});
@@ -150,7 +153,7 @@ TEST_CASE("jobs: invalid requests name the field and store nothing", "[jobs]") {
   TempDir dir;
   auto store = OpenStore(dir.file("invalid.db"));
   auto service = MakeService(store);
-  rollout::api::RunRequest bad = MakeRequest(scenario, 1.0);
+  rollout::server::SubmitRequest bad = MakeRequest(scenario, 1.0);
   bad.scenario = "no.such";
   auto r = service->Submit(bad);
   REQUIRE_FALSE(r.ok());
@@ -176,11 +179,11 @@ TEST_CASE("jobs: a full queue refuses before storing and queued or running runs 
   o.queue_capacity = 2;
   auto service = MakeService(store, o);
   // A slow live run occupies the only live worker; live runs queue behind it.
-  rollout::api::RunRequest slow = MakeRequest(scenario, 1.0);
-  slow.mode = rollout::api::RunMode::kLive;
+  rollout::server::SubmitRequest slow = MakeRequest(scenario, 1.0);
+  slow.mode = rollout::server::RunMode::kLive;
   slow.speed = 0.5;  // 2 s of wall time
-  rollout::api::RunRequest fast = MakeRequest(scenario, 1.0);
-  fast.mode = rollout::api::RunMode::kLive;
+  rollout::server::SubmitRequest fast = MakeRequest(scenario, 1.0);
+  fast.mode = rollout::server::RunMode::kLive;
   fast.speed = 1000;
   auto running = service->Submit(slow);
   REQUIRE(running.ok());
@@ -216,7 +219,8 @@ TEST_CASE("jobs: a full queue refuses before storing and queued or running runs 
   const RunRecord cancelled = WaitFinished(*service, running->id);
   CHECK(std::chrono::duration<double>(Clock::now() - t0).count() < 1.0);
   CHECK(cancelled.status == RunStatus::kCancelled);
-  CHECK(cancelled.end["reason"] == "cancelled");
+  REQUIRE(cancelled.end.has_value());
+  CHECK(cancelled.end->reason == rollout::core::EndReason::kCancelled);
   CHECK(cancelled.num_samples > 0);
   CHECK(cancelled.t < 0.9);  // stopped well before the 1 s end (it was at ~0.05 s at 0.5x)
   auto kept = store->ReadSamples(running->id, {});
@@ -243,8 +247,8 @@ TEST_CASE("jobs: live runs are paced at speed x wall clock, pause holds them", "
   const double batch_s = static_cast<double>(batch_done.finished_ms - batch_done.started_ms) / 1e3;
 
   SECTION("speed 10 on a 1 s run takes ~0.1 s") {
-    rollout::api::RunRequest req = MakeRequest(scenario, 1.0);
-    req.mode = rollout::api::RunMode::kLive;
+    rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0);
+    req.mode = rollout::server::RunMode::kLive;
     req.speed = 10;
     auto live = service->Submit(req);
     REQUIRE(live.ok());
@@ -259,8 +263,8 @@ TEST_CASE("jobs: live runs are paced at speed x wall clock, pause holds them", "
   }
 
   SECTION("pause holds the simulated time, resume continues, pace changes speed") {
-    rollout::api::RunRequest req = MakeRequest(scenario, 1.0);
-    req.mode = rollout::api::RunMode::kLive;
+    rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0);
+    req.mode = rollout::server::RunMode::kLive;
     req.speed = 2;
     auto live = service->Submit(req);
     REQUIRE(live.ok());
@@ -289,8 +293,8 @@ TEST_CASE("jobs: live runs are paced at speed x wall clock, pause holds them", "
   }
 
   SECTION("cancel works while paused") {
-    rollout::api::RunRequest req = MakeRequest(scenario, 1.0);
-    req.mode = rollout::api::RunMode::kLive;
+    rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0);
+    req.mode = rollout::server::RunMode::kLive;
     auto live = service->Submit(req);
     REQUIRE(live.ok());
     REQUIRE(WaitRunningAt(*service, live->id, 0.02));
@@ -308,14 +312,14 @@ TEST_CASE("jobs: a live disturbance sets the state now and shows in the samples"
   TempDir dir;
   auto store = OpenStore(dir.file("disturb.db"));
   auto service = MakeService(store);
-  rollout::api::RunRequest req = MakeRequest(scenario, 1.0);
-  req.mode = rollout::api::RunMode::kLive;
+  rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0);
+  req.mode = rollout::server::RunMode::kLive;
   req.speed = 1;
   auto live = service->Submit(req);
   REQUIRE(live.ok());
-  const Json settable = live->layout["settable_states"];
+  const std::vector<std::string>& settable = live->layout.settable_states;
   REQUIRE(!settable.empty());
-  const std::string state = settable[0].get<std::string>();
+  const std::string state = settable[0];
 
   // Validation first: unknown names, non-numbers, batch runs.
   auto bad = service->HandleClientMessage(live->id, R"({"type":"disturb","set":{"nope":1}})");
@@ -386,10 +390,10 @@ TEST_CASE("jobs: start-up recovery marks running runs interrupted and re-runs qu
     RunServiceOptions o;
     o.live_workers = 1;
     auto service = MakeService(store, o);
-    rollout::api::RunRequest slow = MakeRequest(scenario, 1.0);
-    slow.mode = rollout::api::RunMode::kLive;
+    rollout::server::SubmitRequest slow = MakeRequest(scenario, 1.0);
+    slow.mode = rollout::server::RunMode::kLive;
     slow.speed = 0.25;
-    rollout::api::RunRequest fast = slow;  // waits behind `slow` for the only live worker
+    rollout::server::SubmitRequest fast = slow;  // waits behind `slow` for the only live worker
     fast.speed = 1000;
     auto r1 = service->Submit(slow);
     auto r2 = service->Submit(fast);
@@ -411,6 +415,6 @@ TEST_CASE("jobs: start-up recovery marks running runs interrupted and re-runs qu
   const RunRecord interrupted = *store->Get(running_id);
   CHECK(interrupted.status == RunStatus::kInterrupted);
   CHECK(interrupted.num_samples == partial);
-  CHECK(interrupted.error["code"] == "interrupted");
+  CHECK(interrupted.error->code == "interrupted");
   CHECK(*store->IntegrityCheck() == "ok");
 }

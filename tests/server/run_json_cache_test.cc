@@ -3,6 +3,7 @@
 // follows its status, the bound holds, and a read that raced with a delete cannot re-insert.
 #include <catch2/catch.hpp>
 
+#include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "run_service_test_support.h"
 #include "server/jobs/run_json_cache.h"
@@ -11,6 +12,7 @@
 namespace {
 
 using namespace rollout::server;
+using rollout::api::Json;
 using rollout::test::FastScenario;
 using rollout::test::MakeRequest;
 using rollout::test::OpenStore;
@@ -31,7 +33,7 @@ std::string CacheFreshText(RunStore& store, const std::string& id) {
   return r->ToJson().dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-std::string CacheFinishedRun(RunService& service, const rollout::api::RunRequest& request) {
+std::string CacheFinishedRun(RunService& service, const rollout::server::SubmitRequest& request) {
   return rollout::test::SubmitAndWaitFinished(service, request);
 }
 
@@ -82,7 +84,7 @@ TEST_CASE("run json cache: the text follows the status and unfinished runs are n
   auto service = CacheTestService(store);
   // A live run paced at 1/20 of real time lasts long enough to be read while it runs.
   auto request = MakeRequest(scenario, 5.0);
-  request.mode = rollout::api::RunMode::kLive;
+  request.mode = rollout::server::RunMode::kLive;
   request.speed = 0.05;
   auto run = service->Submit(request);
   REQUIRE(run.ok());

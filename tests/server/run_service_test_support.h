@@ -23,7 +23,7 @@ inline server::RunRecord WaitFinished(server::RunService& service, const std::st
 
 // Submits `request` and waits for the run to finish; REQUIREs both.
 inline std::string SubmitAndWaitFinished(server::RunService& service,
-                                         const api::RunRequest& request) {
+                                         const server::SubmitRequest& request) {
   auto run = service.Submit(request);
   REQUIRE(run.ok());
   const std::string id = run->id;

@@ -27,7 +27,7 @@ std::vector<std::int64_t> StoredChunkSizes(const std::string& db_path) {
   return sizes;
 }
 
-std::string SinkRunToEnd(RunService& service, const rollout::api::RunRequest& request) {
+std::string SinkRunToEnd(RunService& service, const rollout::server::SubmitRequest& request) {
   const std::string id = rollout::test::SubmitAndWaitFinished(service, request);
   REQUIRE(service.Get(id)->status == RunStatus::kSucceeded);
   return id;
@@ -40,7 +40,7 @@ TEST_CASE("run sink: the first row is stored and published alone", "[sink]") {
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = RunService::Create(store).value();
-  rollout::api::RunRequest request;
+  rollout::server::SubmitRequest request;
   request.scenario = "ball_plate.position";
   request.params["duration"] = 20.0;  // 2001 rows at the default 10 ms output
   const std::string id = SinkRunToEnd(*service, request);
@@ -64,10 +64,10 @@ TEST_CASE("run sink: a live run with 100 Hz rows publishes 60 batches per second
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
   auto service = RunService::Create(store).value();
-  rollout::api::RunRequest request;
+  rollout::server::SubmitRequest request;
   request.scenario = "ball_plate.position";
   request.params["duration"] = 2.0;  // rows every 10 ms for 2 s of wall time at speed 1
-  request.mode = rollout::api::RunMode::kLive;
+  request.mode = rollout::server::RunMode::kLive;
   request.speed = 1.0;
   SinkRunToEnd(*service, request);
   const auto sizes = StoredChunkSizes(dir.file("runs.db"));

@@ -31,7 +31,7 @@ RunRecord StoreChecksumRun(SqliteRunStore& store, const std::string& id) {
   r.system = "unicycle";
   r.status = RunStatus::kRunning;
   r.created_ms = 1;
-  r.layout = {{"channels", Json::array({{{"name", "t"}}, {{"name", "x"}}, {{"name", "y"}}})}};
+  r.layout.channels = {{"t", "", ""}, {"x", "", ""}, {"y", "", ""}};
   REQUIRE(store.Insert(r).ok());
   for (int chunk = 0; chunk < 3; ++chunk) {
     SampleBatch b;

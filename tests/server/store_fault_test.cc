@@ -148,8 +148,8 @@ std::unique_ptr<RunService> MakeFaultService(const std::shared_ptr<RunStore>& st
 }
 
 // 2001 rows of arm3.no_subtask (2 s at 1 kHz output).
-rollout::api::RunRequest FaultRunRequest() {
-  rollout::api::RunRequest r;
+rollout::server::SubmitRequest FaultRunRequest() {
+  rollout::server::SubmitRequest r;
   r.scenario = "arm3.no_subtask";
   r.params["duration"] = 2.0;
   r.params["output_dt"] = 1e-3;
@@ -195,8 +195,8 @@ TEST_CASE("regression: a failed batch write ends the run failed instead of deadl
   REQUIRE(store->fired());
   REQUIRE(store->injected() == 1);
   CHECK(failed.status == RunStatus::kFailed);
-  CHECK(failed.error["code"] == "store");
-  CHECK_THAT(failed.error["message"].get<std::string>(),
+  CHECK(failed.error->code == "store");
+  CHECK_THAT(failed.error->message,
              Catch::StartsWith("storage failed: database or disk is full"));
   CHECK(failed.num_samples > 0);  // the batches before the failed one are kept
   StoredRowsOf(*sqlite, failed.id);
@@ -288,8 +288,8 @@ TEST_CASE("store faults: every fault at every moment leaves a clear status and a
               moment == FaultMoment::kFirstBatch || moment == FaultMoment::kMidBatch;
           if (batch_moment && store->injected() > 0) {
             CHECK(run.status == RunStatus::kFailed);
-            CHECK(run.error["code"] == "store");
-            CHECK_THAT(run.error["message"].get<std::string>(),
+            CHECK(run.error->code == "store");
+            CHECK_THAT(run.error->message,
                        Catch::StartsWith(std::string("storage failed: ") + fault.reason));
             // The failed batch is not there, the ones before it are: none, or some (the first
             // row alone, then batches of at most 100).

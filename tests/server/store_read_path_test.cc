@@ -22,7 +22,6 @@ RunRecord ReadPathRun(const std::string& id) {
   r.scenario = "test";
   r.system = "test";
   r.created_ms = 1;
-  r.layout = {{"channels", Json::array()}};
   return r;
 }
 

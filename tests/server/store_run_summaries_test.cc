@@ -17,15 +17,13 @@ namespace {
 using namespace rollout::server;
 
 RunRecord SummaryRun(const std::string& id, const std::string& scenario, std::int64_t created_ms,
-                     rollout::api::Json summary) {
+                     std::optional<rollout::core::Summary> summary) {
   RunRecord r;
   r.id = id;
   r.scenario = scenario;
   r.system = scenario.substr(0, scenario.find('.'));
-  r.params = rollout::api::Json::object();
   r.seed = 7;
   r.created_ms = created_ms;
-  r.layout = {{"channels", rollout::api::Json::array()}};
   r.summary = std::move(summary);
   return r;
 }
@@ -37,13 +35,18 @@ TEST_CASE("store: run_summaries lists each run's summary figures, one row per ke
   const std::string path = dir.file("rollout.db");
   auto store = rollout::test::OpenStore(path);
   REQUIRE(store->schema_version() >= 4);
-  auto a = SummaryRun("r_a", "unicycle.straight", 10, {{"arrival_error", 1.5e-11}, {"peak_v", 24.8}});
+  using rollout::core::Summary;
+  auto a = SummaryRun("r_a", "unicycle.straight", 10,
+                      Summary{{"arrival_error", 1.5e-11}, {"peak_v", 24.8}});
+  // A non-finite figure is stored as JSON null.
   auto b = SummaryRun("r_b", "ball_plate.position", 20,
-                      {{"final_error", 0.002}, {"reversals", 3}, {"overshoot", nullptr}});
-  auto queued = SummaryRun("r_q", "unicycle.straight", 30, nullptr);  // no summary yet
+                      Summary{{"final_error", 0.002},
+                              {"reversals", 3},
+                              {"overshoot", std::numeric_limits<double>::quiet_NaN()}});
+  auto queued = SummaryRun("r_q", "unicycle.straight", 30, std::nullopt);  // no summary yet
   for (RunRecord* r : {&a, &b, &queued}) REQUIRE(store->Insert(*r).ok());
   a.status = RunStatus::kSucceeded;
-  a.summary = {{"arrival_error", 1.5e-11}, {"peak_v", 24.8}};
+  a.summary = Summary{{"arrival_error", 1.5e-11}, {"peak_v", 24.8}};
   REQUIRE(store->Update(a).ok());
   store.reset();
 

@@ -113,7 +113,7 @@ TEST_CASE("jobs: a run stopped by the database size limit ends failed with the l
   auto created = RunService::Create(store, {});
   REQUIRE(created.ok());
   auto& service = **created;
-  rollout::api::RunRequest big;
+  rollout::server::SubmitRequest big;
   big.scenario = "arm3.no_subtask";
   big.params["duration"] = 100.0;
   big.params["output_dt"] = 1e-4;
@@ -121,12 +121,12 @@ TEST_CASE("jobs: a run stopped by the database size limit ends failed with the l
   REQUIRE(submitted.ok());
   const RunRecord failed = WaitFinished(service, submitted->id, 60);
   CHECK(failed.status == RunStatus::kFailed);
-  CHECK(failed.error["code"] == "store");
-  CHECK_THAT(failed.error["message"].get<std::string>(),
+  CHECK(failed.error->code == "store");
+  CHECK_THAT(failed.error->message,
              Catch::StartsWith("storage failed: database size limit of 2097152 bytes reached"));
   CHECK(failed.num_samples > 0);
   REQUIRE(service.Delete(failed.id).ok());
-  rollout::api::RunRequest small = big;
+  rollout::server::SubmitRequest small = big;
   small.params["duration"] = 1.0;
   small.params["output_dt"] = 1e-3;
   auto next = service.Submit(small);

@@ -11,13 +11,16 @@
 #include <limits>
 #include <set>
 
+#include "rollout/api/codec.h"
 #include "domain_test_support.h"
+#include "server/codec/run_json.h"
 #include "server/jobs/run_query.h"
 #include "server/store/sqlite_run_store.h"
 
 namespace {
 
 using namespace rollout::server;
+using rollout::api::Json;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;
 
@@ -26,18 +29,18 @@ RunRecord MakeRun(const std::string& id, std::int64_t created_ms) {
   r.id = id;
   r.scenario = "unicycle.straight";
   r.system = "unicycle";
-  r.params = {{"k", 1.5}, {"gamma_mode", "exact"}, {"q0", {0.1, 0.2}}};
+  r.params.Set("k", 1.5);
+  r.params.Set("gamma_mode", std::string("exact"));
+  r.params.Set("q0", std::vector<double>{0.1, 0.2});
   r.seed = 42;
-  r.mode = rollout::api::RunMode::kLive;
+  r.mode = rollout::server::RunMode::kLive;
   r.speed = 2.5;
   r.label = "bench \xce\xbb";  // UTF-8 survives
   r.created_ms = created_ms;
-  r.layout = {{"channels", {{{"name", "t"}, {"unit", "s"}, {"description", "time"}},
-                            {{"name", "x"}, {"unit", "m"}, {"description", "x"}},
-                            {{"name", "y"}, {"unit", "m"}, {"description", "y"}}}},
-              {"settable_states", {"x", "y"}},
-              {"output_dt", 0.001},
-              {"t_end", 1.0}};
+  r.layout.channels = {{"t", "s", "time"}, {"x", "m", "x"}, {"y", "m", "y"}};
+  r.layout.settable_states = {"x", "y"};
+  r.layout.output_dt = 0.001;
+  r.layout.t_end = 1.0;
   return r;
 }
 
@@ -99,8 +102,9 @@ TEST_CASE("store: runs, samples and events round-trip exactly", "[store]") {
   r.progress = 1.0;
   r.started_ms = 1714564800200;
   r.finished_ms = 1714564801200;
-  r.summary = {{"final_error", 1e-9}, {"reversals", 2}};
-  r.end = {{"reason", "reached_end"}, {"t", 1.0}, {"message", "reached the end"}};
+  r.summary = rollout::core::Summary{{"final_error", 1e-9}, {"reversals", 2}};
+  r.end = rollout::core::SimStatus{rollout::core::EndReason::kReachedEnd, 1.0, -1, "",
+                                   "reached the end"};
   REQUIRE(store->Update(r).ok());
 
   auto got = store->Get("r_1");
@@ -108,9 +112,11 @@ TEST_CASE("store: runs, samples and events round-trip exactly", "[store]") {
   CHECK(got->seq == r.seq);
   CHECK(got->scenario == r.scenario);
   CHECK(got->system == r.system);
-  CHECK(got->params == r.params);
+  // Core values compared through the API codec (the core types have no operator==).
+  using rollout::api::ToJson;
+  CHECK(ToJson(got->params) == ToJson(r.params));
   CHECK(got->seed == 42u);
-  CHECK(got->mode == rollout::api::RunMode::kLive);
+  CHECK(got->mode == rollout::server::RunMode::kLive);
   CHECK(got->speed == 2.5);
   CHECK(got->label == r.label);
   CHECK(got->status == RunStatus::kSucceeded);
@@ -120,11 +126,13 @@ TEST_CASE("store: runs, samples and events round-trip exactly", "[store]") {
   CHECK(got->num_samples == 1001);
   CHECK(got->num_events == 2);
   CHECK(got->t == 1.0);
-  CHECK(got->layout == r.layout);
-  CHECK(got->summary == r.summary);
-  CHECK(got->end == r.end);
-  CHECK(got->error.is_null());
-  const Json j = got->ToJson();
+  CHECK(ToJson(got->layout) == ToJson(r.layout));
+  REQUIRE(got->summary.has_value());
+  CHECK(ToJson(*got->summary) == ToJson(*r.summary));
+  REQUIRE(got->end.has_value());
+  CHECK(ToJson(*got->end) == ToJson(*r.end));
+  CHECK_FALSE(got->error.has_value());
+  const Json j = rollout::server::ToJson(*got);
   CHECK(j["created_at"] == "2024-05-01T12:00:00.123Z");
   CHECK(j["status"] == "succeeded");
   CHECK(j["channels"].size() == 3);
@@ -190,7 +198,7 @@ TEST_CASE("store: list filters and cursor pages, newest first, no gaps", "[store
     r.label = i % 2 ? "odd" : "even";
     REQUIRE(store->Insert(r).ok());
     r.status = i % 4 == 0 ? RunStatus::kSucceeded : (i % 4 == 1 ? RunStatus::kFailed : RunStatus::kCancelled);
-    r.summary = {{"final_error", i * 0.1}};
+    r.summary = rollout::core::Summary{{"final_error", i * 0.1}};
     REQUIRE(store->Update(r).ok());
   }
 
@@ -354,7 +362,7 @@ TEST_CASE("store: a crash mid-run leaves an interrupted run with its committed s
   REQUIRE(r.ok());
   CHECK(r->status == RunStatus::kInterrupted);
   CHECK(r->finished_ms == 12345);
-  CHECK(r->error["code"] == "interrupted");
+  CHECK(r->error->code == "interrupted");
   CHECK(r->num_samples == 600);  // the uncommitted third batch is gone, the two others kept
   auto rows = store->ReadSamples("r_crash", {});
   REQUIRE(rows.ok());

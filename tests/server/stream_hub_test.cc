@@ -7,6 +7,7 @@
 #include <set>
 #include <thread>
 
+#include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "synthetic_run.h"
 #include "server/stream/stream_hub.h"
@@ -14,6 +15,7 @@
 namespace {
 
 using namespace rollout::server;
+using rollout::api::Json;
 using rollout::test::SyntheticRunRecord;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;
@@ -150,7 +152,7 @@ TEST_CASE("stream: late joiners get the stored history, then live frames, no gap
   publisher.join();
   RunRecord final_run = *store->Get("r_live");
   final_run.status = RunStatus::kSucceeded;
-  final_run.summary = {{"final_error", 0.0}};
+  final_run.summary = rollout::core::Summary{{"final_error", 0.0}};
   REQUIRE(store->Update(final_run).ok());
   hub.CloseRun(final_run);
   CHECK(hub.open_runs() == 0);

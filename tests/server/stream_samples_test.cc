@@ -151,7 +151,7 @@ TEST_CASE("samples: the value cap is decided from the row count before reading",
   o.max_sample_values = 1000;
   auto service = rollout::server::RunService::Create(store, o);
   REQUIRE(service.ok());
-  rollout::api::RunRequest request;
+  rollout::server::SubmitRequest request;
   request.scenario = "unicycle.straight";
   request.params["t_f"] = 4.0;
   request.params["output_dt"] = 0.01;  // 481 rows

@@ -7,12 +7,14 @@
 #include <mutex>
 #include <thread>
 
+#include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "server/jobs/run_service.h"
 
 namespace {
 
 using namespace rollout::server;
+using rollout::api::Json;
 using rollout::test::FastScenario;
 using rollout::test::MakeRequest;
 using rollout::test::OpenStore;
@@ -70,8 +72,8 @@ TEST_CASE("stream: a live run's viewers, early and late, see every stored sample
   TempDir dir;
   auto store = OpenStore(dir.file("live_stream.db"));
   auto service = RunService::Create(store).value();
-  rollout::api::RunRequest req = MakeRequest(scenario, 1.0, /*dense=*/true);
-  req.mode = rollout::api::RunMode::kLive;
+  rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0, /*dense=*/true);
+  req.mode = rollout::server::RunMode::kLive;
   req.speed = 2;
   auto run = service->Submit(req);
   REQUIRE(run.ok());
@@ -115,8 +117,8 @@ TEST_CASE("stream: a stalled viewer of a real run is dropped and the run and oth
   RunServiceOptions o;
   o.hub.subscriber_capacity = 16;  // ~0.25 s of 60 Hz frames: the stalled one overflows soon
   auto service = RunService::Create(store, o).value();
-  rollout::api::RunRequest req = MakeRequest(scenario, 1.0, /*dense=*/true);
-  req.mode = rollout::api::RunMode::kLive;
+  rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0, /*dense=*/true);
+  req.mode = rollout::server::RunMode::kLive;
   req.speed = 1;
   auto run = service->Submit(req);
   REQUIRE(run.ok());

@@ -3,6 +3,7 @@
 // says it is finished once its last message was popped.
 #include <catch2/catch.hpp>
 
+#include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "synthetic_run.h"
 #include "http_client.h"
@@ -12,6 +13,7 @@
 namespace {
 
 using namespace rollout::server;
+using rollout::api::Json;
 using rollout::test::SyntheticRunRecord;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;

@@ -14,11 +14,10 @@ inline rollout::server::RunRecord SyntheticRunRecord(const std::string& id,
   r.scenario = scenario;
   r.system = "test";
   r.created_ms = 1;
-  r.layout = {{"channels", {{{"name", "t"}, {"unit", "s"}, {"description", "time"}},
-                            {{"name", "x"}, {"unit", "m"}, {"description", "x"}}}},
-              {"settable_states", {"x"}},
-              {"output_dt", 0.01},
-              {"t_end", 10.0}};
+  r.layout.channels = {{"t", "s", "time"}, {"x", "m", "x"}};
+  r.layout.settable_states = {"x"};
+  r.layout.output_dt = 0.01;
+  r.layout.t_end = 10.0;
   return r;
 }
 
