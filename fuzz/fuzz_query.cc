@@ -9,8 +9,8 @@
 
 #include "check.h"
 #include "fixture.h"
-#include "server/jobs/run_query.h"
-#include "server/jobs/samples_format.h"
+#include "server/handlers/run_requests.h"
+#include "server/handlers/samples_format.h"
 #include "server/net/target.h"
 
 namespace {
@@ -49,7 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
 
-  auto filter = server::ParseRunFilter(target->query);
+  auto filter = server::handlers::ParseRunFilter(target->query);
   if (!filter.ok()) {
     fuzz::CheckClientError(filter.error());
   } else {
@@ -61,7 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
 
-  auto query = server::ParseSamplesQuery(target->query);
+  auto query = server::handlers::ParseSamplesQuery(target->query);
   if (!query.ok()) {
     fuzz::CheckClientError(query.error());
     return 0;
@@ -82,9 +82,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t i = 1; i < table->rows.indices.size(); ++i) {
     FUZZ_CHECK(table->rows.indices[i] > table->rows.indices[i - 1], "indices not increasing");
   }
-  const std::string json = server::SamplesToJson(*table, query->every);
+  const std::string json = server::handlers::SamplesToJson(*table, query->every);
   FUZZ_CHECK(api::Json::accept(json), "the samples JSON does not parse");
-  const std::string csv = server::SamplesToCsv(*table);
+  const std::string csv = server::handlers::SamplesToCsv(*table);
   FUZZ_CHECK(!csv.empty() && csv.back() == '\n', "the CSV does not end with a line");
   return 0;
 }

@@ -1,6 +1,6 @@
 // libFuzzer target: a WebSocket client message on /api/runs/{id}/stream, through
-// RunService::HandleClientMessage against a real live run (the handler's whole path: JSON parse,
-// type dispatch, pace/pause/resume/disturb/cancel on the run's control). The run is kept paused
+// handlers::ParseLiveCommand and RunService::Control against a real live run (the handler's
+// whole path: JSON parse, type dispatch, pace/pause/resume/disturb/cancel on the run's control). The run is kept paused
 // and slow so that most inputs reach a live run; when an input cancels or finishes it, the next
 // input gets a fresh one. Properties: a refusal names a field with a JSON pointer and is never
 // an internal error; an accepted pace leaves the run at a speed in (0, max_speed].
@@ -45,7 +45,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace rollout;
   const std::string& id = LiveRun();
   const std::string text(reinterpret_cast<const char*>(data), size);
-  auto state = Fixture().service().HandleClientMessage(id, text);
+  auto command = server::handlers::ParseLiveCommand(text);
+  auto state = command.ok() ? Fixture().service().Control(id, *command)
+                            : server::ServiceResult<server::LiveState>(command.error());
   if (!state.ok()) {
     // A finished run (an earlier input cancelled it, or a resume at high speed ran it out) is a
     // conflict, which is a valid answer, not a finding.

@@ -2,7 +2,6 @@
 #include <mutex>
 
 #include "server/handlers/handlers.h"
-#include "server/store/sqlite_run_store.h"
 
 #ifndef ROLLOUT_VERSION
 #define ROLLOUT_VERSION "0.0.0"
@@ -36,10 +35,9 @@ message_generator Health(const Deps& deps, const RequestContext& ctx) {
   if (deps.service != nullptr) {
     body["queued"] = deps.service->queued();
     body["running"] = deps.service->running();
-    // What the store's reads found (no I/O here; only the SQLite store keeps this record). A
-    // damaged database still serves its other runs, so the answer stays 200, "degraded".
-    auto* sqlite = dynamic_cast<SqliteRunStore*>(&deps.service->store());
-    const StoreHealth db = sqlite != nullptr ? sqlite->Health() : StoreHealth{};
+    // What the store's reads found (no I/O here). A damaged database still serves its other
+    // runs, so the answer stays 200, "degraded".
+    const StoreHealth db = deps.service->store().Health();
     body["database"] = {{"status", db.damaged ? "damaged" : "ok"},
                         {"damaged_reads", db.damaged_reads}};
     if (db.damaged) {

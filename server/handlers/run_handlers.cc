@@ -6,8 +6,7 @@
 #include "server/handlers/run_requests.h"
 #include "server/handlers/samples_stream.h"
 #include "server/handlers/service_problem.h"
-#include "server/jobs/run_query.h"
-#include "server/jobs/samples_export.h"
+#include "server/handlers/samples_export.h"
 #include "server/net/content_coding.h"
 
 namespace rollout::server::handlers {
@@ -67,10 +66,11 @@ message_generator ListRuns(RunService& service, const RequestContext& ctx) {
   auto filter = ParseRunFilter(ctx.target.query);
   if (!filter.ok()) return Fail(ctx, filter.error());
   auto page = service.List(*filter);
-  if (!page.ok()) return Fail(ctx, page.error());
+  if (!page.ok()) return Fail(ctx, ForRunsQuery(page.error()));
   api::Json runs = api::Json::array();
   for (const auto& r : page->runs) runs.push_back(ToJson(r));
-  api::Json next = page->next_cursor.empty() ? api::Json() : api::Json(page->next_cursor);
+  api::Json next =
+      page->next_before_seq ? api::Json(EncodeCursor(*page->next_before_seq)) : api::Json();
   return net::JsonResponse(ctx.request, status::ok, {{"runs", runs}, {"next_cursor", next}});
 }
 

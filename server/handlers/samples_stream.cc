@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "rollout/api/codec.h"
-#include "server/jobs/samples_format.h"
+#include "server/handlers/samples_format.h"
 
 namespace rollout::server::handlers {
 

@@ -3,7 +3,7 @@
 // format is a ChunkSource that formats the pages of a SamplePager (jobs/sample_pager.h) as they
 // are read, about net::kChunkBytes of text per piece. Memory per response: one page of values
 // (OpenSamples' page_values) plus one piece. The bytes are those of SamplesToJson /
-// SamplesToCsv (jobs/samples_format.h) for the same selection; a test compares them.
+// SamplesToCsv (samples_format.h) for the same selection; a test compares them.
 //
 // A new format is one more ChunkSource over a SampleCursor, registered in MakeSamplesSource.
 #include <memory>

@@ -1,6 +1,7 @@
 // WS /api/runs/{id}/stream and /api/stream: adapt a Subscription (and the run's live controls)
 // to the WebSocket session's WsSource.
 #include "server/handlers/handlers.h"
+#include "server/handlers/run_requests.h"
 #include "server/handlers/service_problem.h"
 
 namespace rollout::server::handlers {
@@ -46,7 +47,12 @@ class RunSource final : public SubscriptionSource {
       return ErrorMessage("unauthorized",
                           "commands need the bearer token (Authorization header or ?token=)");
     }
-    auto state = service_.HandleClientMessage(id_, text);
+    auto command = ParseLiveCommand(text);
+    if (!command.ok()) {
+      return ErrorMessage(ToString(command.error().kind), command.error().message,
+                          command.error().errors);
+    }
+    auto state = service_.Control(id_, *command);
     if (!state.ok()) {
       return ErrorMessage(ToString(state.error().kind), state.error().message,
                           state.error().errors);

@@ -1,5 +1,5 @@
 #pragma once
-// The serialized REST object (RunRecord::ToJson, dumped) of runs in a terminal status, so that
+// The serialized REST object (DumpRunJson, codec/run_json.h) of runs in a terminal status, so that
 // GET /api/runs/{id} of a finished run costs neither a SQLite read nor five JSON parses and a
 // dump. A finished run is immutable until it is deleted, so a body stays valid until Invalidate.
 // Queued and running runs are never put here (their progress changes with every batch).

@@ -11,7 +11,6 @@
 #include <spdlog/spdlog.h>
 
 #include "rollout/api/codec.h"
-#include "rollout/api/json_parse.h"
 #include "rollout/api/run_request.h"
 #include "rollout/core/scenario.h"
 #include "server/codec/run_json.h"
@@ -543,59 +542,17 @@ ServiceResult<LiveState> RunService::Disturb(const std::string& id,
   return (*run)->state();
 }
 
-ServiceResult<LiveState> RunService::HandleClientMessage(const std::string& id,
-                                                         const std::string& text) {
-  if (text.size() > 64 * 1024) {
-    return ServiceError::InvalidField("", "control messages are at most 64 KiB");
+ServiceResult<LiveState> RunService::Control(const std::string& id, const LiveCommand& command) {
+  if (const auto* pace = std::get_if<PaceCommand>(&command)) return Pace(id, pace->speed);
+  if (const auto* pause = std::get_if<PauseCommand>(&command)) {
+    return pause->paused ? Pause(id) : Resume(id);
   }
-  using api::Json;
-  api::JsonParseError parse_error;  // depth-limited, duplicate keys refused (json_parse.h)
-  const std::optional<Json> parsed = api::ParseJson(text, parse_error);
-  if (!parsed) return ServiceError::InvalidField(parse_error.pointer, parse_error.message);
-  const Json& msg = *parsed;
-  if (!msg.is_object()) {
-    return ServiceError::InvalidField("", "must be a JSON object with a \"type\"");
-  }
-  auto type_it = msg.find("type");
-  if (type_it == msg.end() || !type_it->is_string()) {
-    return ServiceError::InvalidField("/type", "must be one of pace, pause, resume, disturb, cancel");
-  }
-  const std::string type = type_it->get<std::string>();
-  if (type == "pace") {
-    auto speed = msg.find("speed");
-    if (speed == msg.end() || !speed->is_number()) {
-      return ServiceError::InvalidField("/speed", "must be a number");
-    }
-    return Pace(id, speed->get<double>());
-  }
-  if (type == "pause") return Pause(id);
-  if (type == "resume") return Resume(id);
-  if (type == "disturb") {
-    auto set = msg.find("set");
-    if (set == msg.end() || !set->is_object()) {
-      return ServiceError::InvalidField("/set", "must be an object {state: value}");
-    }
-    std::map<std::string, double> values;
-    std::vector<FieldError> errors;
-    for (const auto& [name, value] : set->items()) {
-      if (!value.is_number()) {
-        errors.push_back({"/set/" + api::PointerToken(name), "must be a number"});
-      } else {
-        values[name] = value.get<double>();
-      }
-    }
-    if (!errors.empty()) return ServiceError::Invalid("invalid disturbance", std::move(errors));
-    return Disturb(id, values);
-  }
-  if (type == "cancel") {
-    auto run = FindLive(id);
-    if (!run.ok()) return run.error();
-    auto cancelled = Cancel(id);
-    if (!cancelled.ok()) return cancelled.error();
-    return (*run)->state();
-  }
-  return ServiceError::InvalidField("/type", "unknown message type '" + type +
-                                                 "' (pace, pause, resume, disturb, cancel)");
+  if (const auto* disturb = std::get_if<DisturbCommand>(&command)) return Disturb(id, disturb->set);
+  auto run = FindLive(id);
+  if (!run.ok()) return run.error();
+  auto cancelled = Cancel(id);
+  if (!cancelled.ok()) return cancelled.error();
+  return (*run)->state();
 }
 
 ServiceResult<std::shared_ptr<Subscription>> RunService::SubscribeRun(const std::string& id) {

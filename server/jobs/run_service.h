@@ -13,11 +13,11 @@
 //   Get(id)                -> RunRecord                        404 kNotFound
 //   GetJson(id)            -> the run object's JSON text (what GET /api/runs/{id} sends);
 //                             finished runs' texts are cached (run_json_cache.h)
-//   List(filter)           -> RunPage {runs newest first, next_cursor}; see run_query.h for the
-//                             query-string parser (bad values: kInvalid with "/limit", "/cursor")
+//   List(filter)           -> RunPage {runs newest first, next_before_seq}; the store's
+//                             refusals name the RunFilter member (ServiceError::argument)
 //   PlanSamples(id, query) -> SamplesPlan, then OpenSamples(plan) -> pages of rows, streamed
 //                             by handlers/samples_stream.h; Samples(id, query) -> SampleTable
-//                             (all in memory; SamplesToJson / SamplesToCsv, samples_format.h).
+//                             (all in memory; handlers/samples_format.h writes JSON / CSV).
 //                             Unknown or repeated channel -> kInvalid "/channels"; more than
 //                             max_sample_values values -> kInvalid "/every" (before reading)
 //   Events(id)             -> vector<core::Event> (api::ToJson each)
@@ -34,10 +34,9 @@
 //                             as a "disturbance" event
 //       Live controls need a live run that is queued or running, else kConflict 409 (a batch run
 //       or a finished run). Pause/pace/disturb on a queued live run apply when it starts.
-//   HandleClientMessage(id, text) -> LiveState: parses a WS client message
-//       {"type":"pace","speed":2} | {"type":"pause"} | {"type":"resume"} |
-//       {"type":"disturb","set":{"x":8}} | {"type":"cancel"}
-//       bad JSON / unknown type -> kInvalid with pointer "" / "/type".
+//   Control(id, command)   -> LiveState: one LiveCommand (Pace, Pause/Resume, Disturb, or a
+//                             Cancel of a live run); handlers/run_requests.h parses the
+//                             WebSocket's text into one.
 //   SubscribeRun(id), SubscribeLifecycle() -> Subscription (stream/subscription.h)
 //
 // Threads: all methods are thread-safe and never block on a simulation; workers simulate and
@@ -51,6 +50,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include "rollout/core/scenario.h"
@@ -120,7 +120,20 @@ struct SubmitRequest {
   std::string label;                   // free text, at most api::kMaxLabelLength code points
 };
 
-// GET /api/runs/{id}/samples query, parsed (run_query.h parses the query string).
+// A live control (the WebSocket commands of API.md), applied by RunService::Control.
+struct PaceCommand {
+  double speed = 1.0;
+};
+struct PauseCommand {
+  bool paused = true;  // false: resume
+};
+struct DisturbCommand {
+  std::map<std::string, double> set;  // settable state -> value
+};
+struct CancelCommand {};
+using LiveCommand = std::variant<PaceCommand, PauseCommand, DisturbCommand, CancelCommand>;
+
+// GET /api/runs/{id}/samples query, parsed (handlers/run_requests.h parses the query string).
 struct SamplesQuery {
   std::vector<std::string> channels;  // names of layout channels; empty = all ("t" always first)
   std::int64_t every = 1;             // >= 1
@@ -171,7 +184,7 @@ class RunService {
   ServiceResult<LiveState> Pause(const std::string& id);
   ServiceResult<LiveState> Resume(const std::string& id);
   ServiceResult<LiveState> Disturb(const std::string& id, const std::map<std::string, double>& set);
-  ServiceResult<LiveState> HandleClientMessage(const std::string& id, const std::string& text);
+  ServiceResult<LiveState> Control(const std::string& id, const LiveCommand& command);
 
   ServiceResult<std::shared_ptr<Subscription>> SubscribeRun(const std::string& id);
   ServiceResult<std::shared_ptr<Subscription>> SubscribeLifecycle();

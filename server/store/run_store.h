@@ -1,6 +1,10 @@
 #pragma once
-// The run store seam (ARCHITECTURE.md, Seams): runs, their samples and their events. The SQLite
-// implementation is sqlite_run_store.h; tests run against a real file (STYLE.md 13).
+// The run store seam (ARCHITECTURE.md, Seams): runs, their samples and their events, in the
+// domain's types. It is storage only: it names no request, query parameter or JSON pointer (a
+// refused argument is ServiceError::InvalidArgument naming the member), and what is above it
+// (jobs/, stream/, handlers/) works with any implementation. The SQLite one is
+// sqlite_run_store.h; every implementation passes the contract suite
+// tests/server/store_contract_test.cc (STYLE.md 13), against a real database.
 //
 // Samples are rows [t, c1, c2, ...] in the order of the run's layout channels, numbered by a
 // per-run index 0, 1, 2, ... They are appended in batches (one transaction per batch, with the
@@ -17,8 +21,7 @@
 
 namespace rollout::server {
 
-// Filters of GET /api/runs (all optional, combined with AND). See jobs/run_query.h for the
-// query-string parser that builds one.
+// Which runs List returns (every member optional, combined with AND).
 struct RunFilter {
   std::optional<std::string> scenario;
   std::optional<std::string> system;
@@ -29,19 +32,14 @@ struct RunFilter {
   std::optional<std::string> summary_key;     // [A-Za-z0-9_]+; with min and/or max
   std::optional<double> summary_min;          // summary[key] >= min
   std::optional<double> summary_max;          // summary[key] <= max
-  int limit = 50;                             // 1..500
-  std::optional<std::int64_t> before_seq;     // the decoded cursor: only runs with seq < this
+  int limit = 50;                             // 1..500 runs per page
+  std::optional<std::int64_t> before_seq;     // only runs with seq < this (the next page)
 };
 
 struct RunPage {
-  std::vector<RunRecord> runs;   // newest first
-  std::string next_cursor;       // empty: no more pages
+  std::vector<RunRecord> runs;              // newest first, at most `limit`
+  std::optional<std::int64_t> next_before_seq;  // the next page's before_seq; none: the last
 };
-
-// Opaque cursor text <-> the seq it continues after. DecodeCursor gives nullopt for anything
-// EncodeCursor did not produce.
-std::string EncodeCursor(std::int64_t before_seq);
-std::optional<std::int64_t> DecodeCursor(const std::string& cursor);
 
 // One batch the simulation produced since the previous one (written in one transaction).
 struct SampleBatch {
@@ -65,7 +63,7 @@ struct SampleRange {
   std::optional<double> t_to;    // t <= to
   std::int64_t every = 1;        // >= 1
   std::vector<int> columns;
-  // Refuse (kInvalid, pointer "/every") rather than build a response larger than this many
+  // Refuse (InvalidArgument "max_values") rather than build a result larger than this many
   // values: the caller should decimate or narrow the time range.
   std::int64_t max_values = 20'000'000;
 };
@@ -77,10 +75,20 @@ struct SampleRows {
   std::int64_t rows() const { return static_cast<std::int64_t>(indices.size()); }
 };
 
+// What the store knows of its data's soundness (GET /api/health). `damaged` once any read found
+// stored data it could not trust (a sample chunk whose checksum does not match, a corrupt
+// database); `problem` is the first such finding.
+struct StoreHealth {
+  bool damaged = false;
+  std::int64_t damaged_reads = 0;  // reads refused for damage since start-up
+  std::string problem;
+};
+
 // Thread-safe: any method may be called from any thread at any time (see the implementation
-// for how). Every failure is a ServiceError: kNotFound for an unknown id, kConflict for an
-// insert of an existing id, kUnavailable when the database cannot be written (disk full, busy
-// beyond the timeout, read-only), kInternal for a corrupt file.
+// for how). Every failure is a ServiceError: kInvalid (InvalidArgument) for an argument out of
+// its documented range, kNotFound for an unknown id, kConflict for an insert of an existing id,
+// kUnavailable when the database cannot be written (disk full, busy beyond the timeout,
+// read-only), kInternal for a corrupt store.
 class RunStore {
  public:
   virtual ~RunStore() = default;
@@ -95,7 +103,9 @@ class RunStore {
   // Deletes the run, its samples and its events in one transaction.
   virtual ServiceResult<Done> Delete(const std::string& id) = 0;
 
-  // Appends one batch (samples, events, t, progress, counts) in one transaction.
+  // Appends one batch (samples, events, t, progress, counts) in one transaction. A batch whose
+  // first_index is not the run's num_samples is refused (kInternal: the writer broke the
+  // append-only invariant) and changes nothing.
   virtual ServiceResult<Done> AppendBatch(const SampleBatch& batch) = 0;
   virtual ServiceResult<SampleRows> ReadSamples(const std::string& id, const SampleRange& range) = 0;
   // Events with per-run index in [begin, end).
@@ -108,8 +118,10 @@ class RunStore {
   // first, for the job runner to re-queue.
   virtual ServiceResult<std::vector<RunRecord>> Recover(std::int64_t now_ms) = 0;
 
-  // PRAGMA integrity_check: "ok" or the first problem found.
+  // A full check of the stored data: "ok" or the first problem found.
   virtual ServiceResult<std::string> IntegrityCheck() = 0;
+  // What reads so far found, without I/O (GET /api/health).
+  virtual StoreHealth Health() = 0;
 };
 
 }  // namespace rollout::server

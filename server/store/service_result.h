@@ -1,7 +1,7 @@
 #pragma once
 // The server domain's expected failures as values (STYLE.md 3). Every function of store/, jobs/
 // and stream/ that can fail for a reason outside the program returns a ServiceResult; the HTTP
-// layer maps ServiceError::Kind to a status code in ONE place (servernet):
+// layer maps ServiceError::Kind to a status code in ONE place (net/problem.cc):
 //   kInvalid -> 422 (400 for malformed JSON is decided by the parser), kNotFound -> 404,
 //   kConflict -> 409, kQueueFull -> 429 (or 503), kUnavailable -> 503, kInternal -> 500.
 // kInternal is only for broken invariants and store corruption, never for bad input.
@@ -13,9 +13,9 @@
 
 namespace rollout::server {
 
-// One offending input of a call: which one, and why. `pointer` is a JSON pointer (RFC 6901) into
-// the document the call's argument mirrors ("/params/rho_n", "/set/x", "/limit"); the handlers
-// pass it on as the problem's pointer.
+// One offending input of a RunService call: which one, and why. `pointer` is a JSON pointer
+// (RFC 6901) into the request the call's argument was parsed from ("/params/rho_n", "/set/x",
+// "/channels"); the handlers pass it on as the problem's pointer.
 struct FieldError {
   std::string pointer;
   std::string message;
@@ -26,22 +26,32 @@ struct ServiceError {
   Kind kind = Kind::kInternal;
   std::string message;                  // one human sentence (the problem's `detail`)
   std::vector<FieldError> errors;
+  // kInvalid from a RunStore, which knows no request: the member of its argument at fault
+  // ("limit", "summary_key", "every", "max_values"). The handler that built the argument maps it
+  // to the request's pointer.
+  std::string argument;
 
   static ServiceError Invalid(std::string message, std::vector<FieldError> errors = {}) {
-    return {Kind::kInvalid, std::move(message), std::move(errors)};
+    return {Kind::kInvalid, std::move(message), std::move(errors), {}};
+  }
+  // A RunStore's refusal of one argument member: "<argument> <message>".
+  static ServiceError InvalidArgument(std::string argument, const std::string& message) {
+    std::string detail = argument + " " + message;
+    return {Kind::kInvalid, std::move(detail), {}, std::move(argument)};
   }
   // Convenience: one offending field.
   static ServiceError InvalidField(std::string pointer, std::string message) {
     std::string detail = pointer + ": " + message;
-    return {Kind::kInvalid, std::move(detail), {{std::move(pointer), std::move(message)}}};
+    return {Kind::kInvalid, std::move(detail), {{std::move(pointer), std::move(message)}}, {}};
   }
-  static ServiceError NotFound(std::string message) { return {Kind::kNotFound, std::move(message), {}}; }
-  static ServiceError Conflict(std::string message) { return {Kind::kConflict, std::move(message), {}}; }
-  static ServiceError QueueFull(std::string message) { return {Kind::kQueueFull, std::move(message), {}}; }
+  static ServiceError NotFound(std::string message) { return Of(Kind::kNotFound, std::move(message)); }
+  static ServiceError Conflict(std::string message) { return Of(Kind::kConflict, std::move(message)); }
+  static ServiceError QueueFull(std::string message) { return Of(Kind::kQueueFull, std::move(message)); }
   static ServiceError Unavailable(std::string message) {
-    return {Kind::kUnavailable, std::move(message), {}};
+    return Of(Kind::kUnavailable, std::move(message));
   }
-  static ServiceError Internal(std::string message) { return {Kind::kInternal, std::move(message), {}}; }
+  static ServiceError Internal(std::string message) { return Of(Kind::kInternal, std::move(message)); }
+  static ServiceError Of(Kind kind, std::string message) { return {kind, std::move(message), {}, {}}; }
 };
 
 const char* ToString(ServiceError::Kind kind);  // "invalid", "not_found", "conflict", ...

@@ -237,6 +237,12 @@ std::optional<RunCounters> FindCounters(SQLite::Database& db, const std::string&
                      q.getColumn(2).getInt64()};
 }
 
+ServiceError TooManyValues(const SampleRange& range) {
+  return ServiceError::InvalidArgument(
+      "max_values", "of " + std::to_string(range.max_values) +
+                        " is exceeded by the selection; decimate (every) or narrow t_from/t_to");
+}
+
 ServiceError UnknownRun(const std::string& id) {
   return ServiceError::NotFound("no run with id '" + id + "'");
 }
@@ -577,9 +583,12 @@ ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
 }
 
 ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
-  if (f.limit < 1 || f.limit > 500) return ServiceError::InvalidField("/limit", "must be in 1..500");
+  if (f.limit < 1 || f.limit > 500) {
+    return ServiceError::InvalidArgument("limit",
+                                         "must be in 1..500, got " + std::to_string(f.limit));
+  }
   if (f.summary_key && !ValidSummaryKey(*f.summary_key)) {
-    return ServiceError::InvalidField("/summary_key", "must match [A-Za-z0-9_]{1,64}");
+    return ServiceError::InvalidArgument("summary_key", "must match [A-Za-z0-9_]{1,64}");
   }
   return Guarded("store: list runs", [&]() -> ServiceResult<RunPage> {
     std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE 1";
@@ -622,7 +631,7 @@ ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
     while (q.executeStep()) page.runs.push_back(ReadRun(q));
     if (page.runs.size() > static_cast<size_t>(f.limit)) {
       page.runs.pop_back();
-      page.next_cursor = EncodeCursor(page.runs.back().seq);
+      page.next_before_seq = page.runs.back().seq;
     }
     return page;
   });
@@ -718,9 +727,95 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
   });
 }
 
+namespace {
+
+// One stored chunk of rows [first, first + n), `width` values each, as read from its row.
+struct StoredChunk {
+  std::int64_t first = 0;
+  std::int64_t n = 0;
+  int width = 0;
+  const void* blob = nullptr;
+  std::int64_t bytes = 0;
+};
+
+// No time filter, no decimation, every column: the rows of a chunk inside the index range are
+// one contiguous block of its blob, copied at once. (Row by row, a whole 30 s x 1 kHz run took
+// 3.6-26 ms; this way ~1.5-3 ms; BENCHMARKS.md, Store.)
+ServiceResult<Done> AppendWholeRows(const StoredChunk& c, const SampleRange& range,
+                                    SampleRows& out) {
+  const std::int64_t lo = std::max(c.first, range.begin_index);
+  const std::int64_t hi = std::min(c.first + c.n, range.end_index);
+  if (hi <= lo) return Done{};
+  const std::int64_t values = (hi - lo) * c.width;
+  if (static_cast<std::int64_t>(out.values.size()) + values > range.max_values) {
+    return TooManyValues(range);
+  }
+  const size_t at = out.values.size();
+  out.values.resize(at + static_cast<size_t>(values));
+  // memcpy, not a cast of the blob to double*: SQLite does not promise its alignment.
+  std::memcpy(out.values.data() + at,
+              static_cast<const char*>(c.blob) +
+                  static_cast<size_t>((lo - c.first) * c.width) * sizeof(double),
+              static_cast<size_t>(values) * sizeof(double));
+  const size_t first_row = out.indices.size();
+  out.indices.resize(first_row + static_cast<size_t>(hi - lo));
+  std::iota(out.indices.begin() + static_cast<std::ptrdiff_t>(first_row), out.indices.end(), lo);
+  return Done{};
+}
+
+// The general path: the chunk copied (aligned), then each row tested against the index range,
+// `every`, the time range, and its selected columns appended. `chunk` is reused between calls.
+ServiceResult<Done> AppendSelectedRows(const StoredChunk& c, const SampleRange& range,
+                                       std::vector<double>& chunk, SampleRows& out) {
+  chunk.resize(static_cast<size_t>(c.n * c.width));
+  std::memcpy(chunk.data(), c.blob, static_cast<size_t>(c.bytes));
+  for (std::int64_t r = 0; r < c.n; ++r) {
+    const std::int64_t index = c.first + r;
+    if (index < range.begin_index || index >= range.end_index) continue;
+    if (index % range.every != 0) continue;
+    const double* row = chunk.data() + r * c.width;
+    if (range.t_from && row[0] < *range.t_from) continue;
+    if (range.t_to && row[0] > *range.t_to) continue;
+    if (static_cast<std::int64_t>(out.values.size()) + out.width > range.max_values) {
+      return TooManyValues(range);
+    }
+    out.indices.push_back(index);
+    if (range.columns.empty()) {
+      out.values.insert(out.values.end(), row, row + c.width);
+    } else {
+      for (int col : range.columns) out.values.push_back(row[col]);
+    }
+  }
+  return Done{};
+}
+
+// Why a chunk's bytes cannot be used, if they cannot: a size that does not match its rows, or
+// (schema 3 on) a checksum that does not match its blob. Checked before any byte is used, so a
+// damaged chunk is an error, never numbers; the chunk is named by its first row index.
+std::optional<std::string> ChunkProblem(const std::string& id, const StoredChunk& c,
+                                        bool checksummed, std::optional<std::int64_t> crc) {
+  if (c.width <= 0 || c.n <= 0 ||
+      c.bytes != c.n * c.width * static_cast<std::int64_t>(sizeof(double))) {
+    return "sample chunk " + std::to_string(c.first) + " of run " + id + " has the wrong size (" +
+           std::to_string(c.bytes) + " bytes for " + std::to_string(c.n) + " rows of " +
+           std::to_string(c.width) + " values)";
+  }
+  if (checksummed && (!crc || *crc != ChunkCrc(c.blob, static_cast<std::size_t>(c.bytes)))) {
+    return "sample chunk " + std::to_string(c.first) + " of run " + id +
+           " failed its checksum (rows " + std::to_string(c.first) + ".." +
+           std::to_string(c.first + c.n - 1) + "; the database file is damaged)";
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
                                                       const SampleRange& range) {
-  if (range.every < 1) return ServiceError::InvalidField("/every", "must be an integer >= 1");
+  if (range.every < 1) {
+    return ServiceError::InvalidArgument("every",
+                                         "must be >= 1, got " + std::to_string(range.every));
+  }
   return Guarded("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
     ReaderLease lease = AcquireReader();
     SQLite::Database& db = lease.db();
@@ -747,94 +842,30 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
     if (range.t_to) q.bind(":to", *range.t_to);
 
     SampleRows out;
-    // No time filter, no decimation, every column: the rows of a chunk inside the index range
-    // are one contiguous block of its blob, copied at once. (The general path below copies the
-    // blob, then tests and appends row by row: a whole 30 s x 1 kHz run took 3.6-26 ms that
-    // way, ~1.5-3 ms this way; BENCHMARKS.md, Store.)
+    out.width = range.columns.empty() ? 0 : static_cast<int>(range.columns.size());
     const bool whole_rows =
         !range.t_from && !range.t_to && range.every == 1 && range.columns.empty();
     std::vector<double> chunk;
     while (q.executeStep()) {
-      const std::int64_t first = q.getColumn(0).getInt64();
-      const std::int64_t n = q.getColumn(1).getInt64();
-      const int width = q.getColumn(2).getInt();
       const SQLite::Column data = q.getColumn(3);
-      if (width <= 0 || n <= 0 ||
-          static_cast<std::int64_t>(data.getBytes()) != n * width * static_cast<std::int64_t>(sizeof(double))) {
-        const std::string problem = "sample chunk " + std::to_string(first) + " of run " + id +
-                                    " has the wrong size (" + std::to_string(data.getBytes()) +
-                                    " bytes for " + std::to_string(n) + " rows of " +
-                                    std::to_string(width) + " values)";
-        NoteDamage(problem);
-        return ServiceError::Internal(problem);
+      const StoredChunk c{q.getColumn(0).getInt64(), q.getColumn(1).getInt64(),
+                          q.getColumn(2).getInt(), data.getBlob(), data.getBytes()};
+      const SQLite::Column crc = q.getColumn(4);
+      if (auto problem = ChunkProblem(id, c, schema_version_ >= 3,
+                                      crc.isNull() ? std::nullopt
+                                                   : std::optional<std::int64_t>(crc.getInt64()))) {
+        NoteDamage(*problem);
+        return ServiceError::Internal(*problem);
       }
-      // The checksum (schema 3) before any byte is used: a damaged chunk is an error, never
-      // numbers. The chunk is named by its first row index.
-      if (schema_version_ >= 3) {
-        const SQLite::Column crc = q.getColumn(4);
-        if (crc.isNull() ||
-            crc.getInt64() != ChunkCrc(data.getBlob(), static_cast<std::size_t>(data.getBytes()))) {
-          const std::string problem =
-              "sample chunk " + std::to_string(first) + " of run " + id +
-              " failed its checksum (rows " + std::to_string(first) + ".." +
-              std::to_string(first + n - 1) + "; the database file is damaged)";
-          NoteDamage(problem);
-          return ServiceError::Internal(problem);
+      for (int col : range.columns) {
+        if (col < 0 || col >= c.width) {
+          return ServiceError::Internal("store: column " + std::to_string(col) + " out of range");
         }
       }
-      for (int c : range.columns) {
-        if (c < 0 || c >= width) {
-          return ServiceError::Internal("store: column " + std::to_string(c) + " out of range");
-        }
-      }
-      out.width = range.columns.empty() ? width : static_cast<int>(range.columns.size());
-      if (whole_rows) {
-        const std::int64_t lo = std::max(first, range.begin_index);
-        const std::int64_t hi = std::min(first + n, range.end_index);
-        if (hi <= lo) continue;
-        const std::int64_t values = (hi - lo) * width;
-        if (static_cast<std::int64_t>(out.values.size()) + values > range.max_values) {
-          return ServiceError::InvalidField(
-              "/every", "the selection exceeds " + std::to_string(range.max_values) +
-                            " values; decimate with every= or narrow from=/to=");
-        }
-        const size_t at = out.values.size();
-        out.values.resize(at + static_cast<size_t>(values));
-        // memcpy, not a cast of the blob to double*: SQLite does not promise its alignment.
-        std::memcpy(out.values.data() + at,
-                    static_cast<const char*>(data.getBlob()) +
-                        static_cast<size_t>((lo - first) * width) * sizeof(double),
-                    static_cast<size_t>(values) * sizeof(double));
-        const size_t first_row = out.indices.size();
-        out.indices.resize(first_row + static_cast<size_t>(hi - lo));
-        std::iota(out.indices.begin() + static_cast<std::ptrdiff_t>(first_row), out.indices.end(),
-                  lo);
-        continue;
-      }
-      chunk.resize(static_cast<size_t>(n * width));
-      std::memcpy(chunk.data(), data.getBlob(), static_cast<size_t>(data.getBytes()));
-      for (std::int64_t r = 0; r < n; ++r) {
-        const std::int64_t index = first + r;
-        if (index < range.begin_index || index >= range.end_index) continue;
-        if (index % range.every != 0) continue;
-        const double* row = chunk.data() + r * width;
-        if (range.t_from && row[0] < *range.t_from) continue;
-        if (range.t_to && row[0] > *range.t_to) continue;
-        if (static_cast<std::int64_t>(out.values.size()) + out.width > range.max_values) {
-          return ServiceError::InvalidField(
-              "/every", "the selection exceeds " + std::to_string(range.max_values) +
-                            " values; decimate with every= or narrow from=/to=");
-        }
-        out.indices.push_back(index);
-        if (range.columns.empty()) {
-          out.values.insert(out.values.end(), row, row + width);
-        } else {
-          for (int c : range.columns) out.values.push_back(row[c]);
-        }
-      }
-    }
-    if (out.width == 0) {
-      out.width = range.columns.empty() ? 0 : static_cast<int>(range.columns.size());
+      if (range.columns.empty()) out.width = c.width;
+      auto appended = whole_rows ? AppendWholeRows(c, range, out)
+                                 : AppendSelectedRows(c, range, chunk, out);
+      if (!appended.ok()) return appended.error();
     }
     return out;
   });

@@ -32,15 +32,6 @@ class Database;
 
 namespace rollout::server {
 
-// What the store knows of its file's soundness (GET /api/health). `damaged` once any read found
-// a sample chunk whose checksum does not match or SQLite reported corruption; `problem` is the
-// first such finding.
-struct StoreHealth {
-  bool damaged = false;
-  std::int64_t damaged_reads = 0;  // reads refused for damage since start-up
-  std::string problem;
-};
-
 struct SqliteStoreOptions {
   int busy_timeout_ms = 5000;
   int max_readers = 4;  // idle reader connections kept open (more are opened on demand)
@@ -110,7 +101,7 @@ class SqliteRunStore final : public RunStore {
 
   // Cheap (no I/O): what reads so far found. A corrupt chunk is refused with kInternal, "sample
   // chunk N of run X failed its checksum (...)", never served as numbers.
-  StoreHealth Health();
+  StoreHealth Health() override;
 
  private:
   SqliteRunStore(std::string path, SqliteStoreOptions options);

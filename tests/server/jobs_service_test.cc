@@ -12,13 +12,14 @@
 #include "domain_test_support.h"
 #include "run_service_test_support.h"
 #include "recording_sink.h"
-#include "server/jobs/run_query.h"
+#include "server/handlers/run_requests.h"
 #include "server/jobs/run_service.h"
-#include "server/jobs/samples_format.h"
+#include "server/handlers/samples_format.h"
 
 namespace {
 
 using namespace rollout::server;
+using namespace rollout::server::handlers;
 using rollout::api::Json;
 using rollout::test::FastScenario;
 using rollout::test::MakeRequest;
@@ -26,6 +27,7 @@ using rollout::test::OpenStore;
 using rollout::test::TempDir;
 using rollout::test::WaitFinished;
 using rollout::test::WaitFor;
+using rollout::test::SendLiveCommand;
 using Clock = std::chrono::steady_clock;
 
 std::unique_ptr<RunService> MakeService(const std::shared_ptr<RunStore>& store,
@@ -278,11 +280,11 @@ TEST_CASE("jobs: live runs are paced at speed x wall clock, pause holds them", "
     // Nothing advances while paused (at 2x, 0.4 s of wall would be 0.8 s of simulation).
     CHECK(service->Get(live->id)->t == t_paused);
     CHECK(service->Get(live->id)->status == RunStatus::kRunning);
-    auto paced = service->HandleClientMessage(live->id, R"({"type":"pace","speed":20})");
+    auto paced = SendLiveCommand(*service, live->id, R"({"type":"pace","speed":20})");
     REQUIRE(paced.ok());
     CHECK(paced->speed == 20);
     const auto resumed_at = Clock::now();
-    REQUIRE(service->HandleClientMessage(live->id, R"({"type":"resume"})").ok());
+    REQUIRE(SendLiveCommand(*service, live->id, R"({"type":"resume"})").ok());
     const RunRecord done = WaitFinished(*service, live->id);
     REQUIRE(done.status == RunStatus::kSucceeded);
     // The rest (<= 0.9 s of simulation) at 20x takes <= 45 ms plus slack.
@@ -300,7 +302,7 @@ TEST_CASE("jobs: live runs are paced at speed x wall clock, pause holds them", "
     REQUIRE(WaitRunningAt(*service, live->id, 0.02));
     REQUIRE(service->Pause(live->id).ok());
     const auto t0 = Clock::now();
-    REQUIRE(service->HandleClientMessage(live->id, R"({"type":"cancel"})").ok());
+    REQUIRE(SendLiveCommand(*service, live->id, R"({"type":"cancel"})").ok());
     const RunRecord done = WaitFinished(*service, live->id);
     CHECK(done.status == RunStatus::kCancelled);
     CHECK(std::chrono::duration<double>(Clock::now() - t0).count() < 1.0);
@@ -322,16 +324,16 @@ TEST_CASE("jobs: a live disturbance sets the state now and shows in the samples"
   const std::string state = settable[0];
 
   // Validation first: unknown names, non-numbers, batch runs.
-  auto bad = service->HandleClientMessage(live->id, R"({"type":"disturb","set":{"nope":1}})");
+  auto bad = SendLiveCommand(*service, live->id, R"({"type":"disturb","set":{"nope":1}})");
   REQUIRE_FALSE(bad.ok());
   CHECK(bad.error().errors.at(0).pointer == "/set/nope");
-  bad = service->HandleClientMessage(live->id, R"({"type":"disturb","set":{")" + state + R"(":"x"}})");
+  bad = SendLiveCommand(*service, live->id, R"({"type":"disturb","set":{")" + state + R"(":"x"}})");
   CHECK(bad.error().errors.at(0).pointer == "/set/" + state);
-  CHECK(service->HandleClientMessage(live->id, "{not json").error().kind ==
+  CHECK(SendLiveCommand(*service, live->id, "{not json").error().kind ==
         ServiceError::Kind::kInvalid);
-  CHECK(service->HandleClientMessage(live->id, R"({"type":"jump"})").error().errors.at(0).pointer ==
+  CHECK(SendLiveCommand(*service, live->id, R"({"type":"jump"})").error().errors.at(0).pointer ==
         "/type");
-  CHECK(service->HandleClientMessage(live->id, R"({"type":"pace","speed":-1})")
+  CHECK(SendLiveCommand(*service, live->id, R"({"type":"pace","speed":-1})")
             .error().errors.at(0).pointer == "/speed");
 
   REQUIRE(WaitRunningAt(*service, live->id, 0.2));

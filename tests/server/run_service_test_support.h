@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "domain_test_support.h"
+#include "server/handlers/run_requests.h"
 #include "server/jobs/run_service.h"
 
 namespace rollout::test {
@@ -19,6 +20,15 @@ inline server::RunRecord WaitFinished(server::RunService& service, const std::st
     return r.ok() && server::IsFinished(r->status);
   }, timeout_s);
   return last;
+}
+
+// A WebSocket command's text, parsed as the run stream's handler does, applied to run `id`.
+inline server::ServiceResult<server::LiveState> SendLiveCommand(server::RunService& service,
+                                                                const std::string& id,
+                                                                const std::string& text) {
+  auto command = server::handlers::ParseLiveCommand(text);
+  if (!command.ok()) return command.error();
+  return service.Control(id, *command);
 }
 
 // Submits `request` and waits for the run to finish; REQUIREs both.

@@ -103,6 +103,7 @@ class FaultAtMomentStore final : public RunStore {
     return At(FaultMoment::kRecover, [&] { return inner_->Recover(now_ms); });
   }
   ServiceResult<std::string> IntegrityCheck() override { return inner_->IntegrityCheck(); }
+  StoreHealth Health() override { return inner_->Health(); }
 
  private:
   template <class F>

@@ -139,5 +139,5 @@ TEST_CASE("store: the block copy read equals the row-by-row read", "[store]") {
   auto refused = store->ReadSamples("r_1", capped);
   REQUIRE(!refused.ok());
   CHECK(refused.error().kind == ServiceError::Kind::kInvalid);
-  CHECK(refused.error().errors.at(0).pointer == "/every");
+  CHECK(refused.error().argument == "max_values");
 }

@@ -1,4 +1,6 @@
-// The SQLite run store against a real file (STYLE.md 13, 14).
+// The SQLite run store against a real file (STYLE.md 13, 14): what is particular to it (its
+// migrations, crash safety, open errors, the rows of its file); what every store must do is the
+// contract suite, store_contract_test.cc.
 #include <catch2/catch.hpp>
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -14,13 +16,14 @@
 #include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "server/codec/run_json.h"
-#include "server/jobs/run_query.h"
+#include "server/handlers/run_requests.h"
 #include "server/store/sqlite_run_store.h"
 
 namespace {
 
 using namespace rollout::server;
 using rollout::api::Json;
+using namespace rollout::server::handlers;
 using rollout::test::OpenStore;
 using rollout::test::TempDir;
 
@@ -74,211 +77,6 @@ std::int64_t CountRows(const std::string& path, const std::string& sql) {
 }
 
 }  // namespace
-
-TEST_CASE("store: runs, samples and events round-trip exactly", "[store]") {
-  TempDir dir;
-  auto store = OpenStore(dir.file("rollout.db"));
-  CHECK(store->schema_version() == SqliteRunStore::LatestSchemaVersion());
-
-  RunRecord r = MakeRun("r_1", 1714564800123);
-  REQUIRE(store->Insert(r).ok());
-  CHECK(r.seq > 0);
-  RunRecord dup = MakeRun("r_1", 1);
-  auto again = store->Insert(dup);
-  REQUIRE_FALSE(again.ok());
-  CHECK(again.error().kind == ServiceError::Kind::kConflict);
-
-  rollout::core::Event e1{0.25, "reversal", "time-scale reversal", {{"tau", 0.5}, {"k", 2}}};
-  rollout::core::Event e2{0.75, "disturbance", "live state reset", {{"x", 8}}};
-  REQUIRE(store->AppendBatch(StoredBatch("r_1", 0, 500, {e1})).ok());
-  REQUIRE(store->AppendBatch(StoredBatch("r_1", 500, 500, {e2})).ok());
-  REQUIRE(store->AppendBatch(StoredBatch("r_1", 1000, 1)).ok());
-  // A batch that does not continue the run is refused and changes nothing.
-  CHECK_FALSE(store->AppendBatch(StoredBatch("r_1", 2000, 10)).ok());
-  CHECK(store->AppendBatch(StoredBatch("nope", 0, 10)).error().kind == ServiceError::Kind::kNotFound);
-
-  r.status = RunStatus::kSucceeded;
-  r.t = 1.0;  // Update replaces t and progress; the sample and event counters stay the store's
-  r.progress = 1.0;
-  r.started_ms = 1714564800200;
-  r.finished_ms = 1714564801200;
-  r.summary = rollout::core::Summary{{"final_error", 1e-9}, {"reversals", 2}};
-  r.end = rollout::core::SimStatus{rollout::core::EndReason::kReachedEnd, 1.0, -1, "",
-                                   "reached the end"};
-  REQUIRE(store->Update(r).ok());
-
-  auto got = store->Get("r_1");
-  REQUIRE(got.ok());
-  CHECK(got->seq == r.seq);
-  CHECK(got->scenario == r.scenario);
-  CHECK(got->system == r.system);
-  // Core values compared through the API codec (the core types have no operator==).
-  using rollout::api::ToJson;
-  CHECK(ToJson(got->params) == ToJson(r.params));
-  CHECK(got->seed == 42u);
-  CHECK(got->mode == rollout::server::RunMode::kLive);
-  CHECK(got->speed == 2.5);
-  CHECK(got->label == r.label);
-  CHECK(got->status == RunStatus::kSucceeded);
-  CHECK(got->created_ms == r.created_ms);
-  CHECK(got->started_ms == r.started_ms);
-  CHECK(got->finished_ms == r.finished_ms);
-  CHECK(got->num_samples == 1001);
-  CHECK(got->num_events == 2);
-  CHECK(got->t == 1.0);
-  CHECK(ToJson(got->layout) == ToJson(r.layout));
-  REQUIRE(got->summary.has_value());
-  CHECK(ToJson(*got->summary) == ToJson(*r.summary));
-  REQUIRE(got->end.has_value());
-  CHECK(ToJson(*got->end) == ToJson(*r.end));
-  CHECK_FALSE(got->error.has_value());
-  const Json j = rollout::server::ToJson(*got);
-  CHECK(j["created_at"] == "2024-05-01T12:00:00.123Z");
-  CHECK(j["status"] == "succeeded");
-  CHECK(j["channels"].size() == 3);
-  CHECK(ParseTimestamp("2024-05-01T12:00:00.123Z") == std::optional<std::int64_t>(r.created_ms));
-
-  auto all = store->ReadSamples("r_1", {});
-  REQUIRE(all.ok());
-  REQUIRE(all->rows() == 1001);
-  REQUIRE(all->width == 3);
-  const std::vector<double> expected = Rows(0, 1001);
-  REQUIRE(all->values.size() == expected.size());
-  // Bit-exact, including -0.0 and the smallest denormal.
-  CHECK(std::memcmp(all->values.data(), expected.data(), expected.size() * sizeof(double)) == 0);
-  for (std::int64_t i = 0; i < all->rows(); ++i) REQUIRE(all->indices[static_cast<size_t>(i)] == i);
-
-  SampleRange sub;
-  sub.t_from = 0.1;
-  sub.t_to = 0.6;
-  sub.every = 10;
-  sub.columns = {0, 2};
-  auto part = store->ReadSamples("r_1", sub);
-  REQUIRE(part.ok());
-  CHECK(part->width == 2);
-  // Indices 100..600 that are multiples of 10: the bounds compare stored doubles, and
-  // 100 * 1e-3 == 0.1 and 600 * 1e-3 == 0.6 in binary64, so both ends are included.
-  REQUIRE(part->rows() == 51);
-  CHECK(part->indices.front() == 100);
-  CHECK(part->indices.back() == 600);
-  CHECK(part->values[1] == expected[100 * 3 + 2]);
-
-  SampleRange huge;
-  huge.max_values = 100;
-  auto refused = store->ReadSamples("r_1", huge);
-  REQUIRE_FALSE(refused.ok());
-  CHECK(refused.error().kind == ServiceError::Kind::kInvalid);
-  CHECK(refused.error().errors.at(0).pointer == "/every");
-
-  auto events = store->ReadEvents("r_1", 0, std::numeric_limits<std::int64_t>::max());
-  REQUIRE(events.ok());
-  REQUIRE(events->size() == 2);
-  CHECK((*events)[0].t == 0.25);
-  CHECK((*events)[0].type == "reversal");
-  CHECK((*events)[0].detail == "time-scale reversal");
-  CHECK((*events)[0].values == e1.values);
-  CHECK((*events)[1].values == e2.values);
-  auto tail = store->ReadEvents("r_1", 1, 2);
-  REQUIRE(tail.ok());
-  REQUIRE(tail->size() == 1);
-  CHECK(tail->front().type == "disturbance");
-
-  CHECK(store->Get("nope").error().kind == ServiceError::Kind::kNotFound);
-  CHECK(*store->IntegrityCheck() == "ok");
-}
-
-TEST_CASE("store: list filters and cursor pages, newest first, no gaps", "[store]") {
-  TempDir dir;
-  auto store = OpenStore(dir.file("list.db"));
-  const std::vector<std::string> scenarios = {"a.one", "b.two", "a.three"};
-  for (int i = 0; i < 37; ++i) {
-    RunRecord r = MakeRun("r_" + std::to_string(i), 1000 + i * 10);
-    r.scenario = scenarios[static_cast<size_t>(i % 3)];
-    r.system = r.scenario.substr(0, 1);
-    r.label = i % 2 ? "odd" : "even";
-    REQUIRE(store->Insert(r).ok());
-    r.status = i % 4 == 0 ? RunStatus::kSucceeded : (i % 4 == 1 ? RunStatus::kFailed : RunStatus::kCancelled);
-    r.summary = rollout::core::Summary{{"final_error", i * 0.1}};
-    REQUIRE(store->Update(r).ok());
-  }
-
-  for (int limit : {1, 5, 36, 37, 50}) {
-    RunFilter f;
-    f.limit = limit;
-    std::vector<std::int64_t> seqs;
-    std::set<std::string> ids;
-    for (int page = 0; page < 100; ++page) {
-      auto p = store->List(f);
-      REQUIRE(p.ok());
-      CHECK(p->runs.size() <= static_cast<size_t>(limit));
-      for (const auto& r : p->runs) {
-        seqs.push_back(r.seq);
-        ids.insert(r.id);
-      }
-      if (p->next_cursor.empty()) break;
-      f.before_seq = DecodeCursor(p->next_cursor);
-      REQUIRE(f.before_seq);
-    }
-    CHECK(ids.size() == 37);   // no duplicate, no gap
-    REQUIRE(seqs.size() == 37);
-    for (size_t i = 1; i < seqs.size(); ++i) CHECK(seqs[i] < seqs[i - 1]);  // newest first
-  }
-
-  auto count = [&](RunFilter f) {
-    f.limit = 500;
-    auto p = store->List(f);
-    REQUIRE(p.ok());
-    return p->runs.size();
-  };
-  RunFilter f;
-  f.scenario = "b.two";
-  CHECK(count(f) == 12);  // i = 1, 4, ..., 34
-  f = {};
-  f.system = "a";
-  CHECK(count(f) == 25);
-  f = {};
-  f.statuses = {RunStatus::kSucceeded, RunStatus::kFailed};
-  CHECK(count(f) == 19);  // i % 4 in {0, 1}: 10 + 9
-  f = {};
-  f.label = "odd";
-  CHECK(count(f) == 18);
-  f = {};
-  f.created_from_ms = 1100;  // i >= 10
-  f.created_to_ms = 1200;    // i < 20
-  CHECK(count(f) == 10);
-  f = {};
-  f.summary_key = "final_error";
-  f.summary_min = 1.0;   // i * 0.1 >= 1.0 -> i >= 10 (0.1 * 10 == 1.0 exactly in doubles)
-  f.summary_max = 2.05;  // i <= 20
-  CHECK(count(f) == 11);
-  f = {};
-  f.summary_key = "no_such_figure";
-  CHECK(count(f) == 0);
-
-  // The query-string parser names the offending parameter.
-  auto bad = ParseRunFilter({{"cursor", "garbage"}});
-  REQUIRE_FALSE(bad.ok());
-  CHECK(bad.error().kind == ServiceError::Kind::kInvalid);
-  CHECK(bad.error().errors.at(0).pointer == "/cursor");
-  CHECK(ParseRunFilter({{"limit", "0"}}).error().errors.at(0).pointer == "/limit");
-  CHECK(ParseRunFilter({{"limit", "501"}}).error().errors.at(0).pointer == "/limit");
-  CHECK(ParseRunFilter({{"limit", "5x"}}).error().errors.at(0).pointer == "/limit");
-  CHECK(ParseRunFilter({{"status", "done"}}).error().errors.at(0).pointer == "/status");
-  CHECK(ParseRunFilter({{"created_from", "yesterday"}}).error().errors.at(0).pointer ==
-        "/created_from");
-  CHECK(ParseRunFilter({{"summary_key", "a'b"}}).error().errors.at(0).pointer == "/summary_key");
-  CHECK(ParseRunFilter({{"bogus", "1"}}).error().errors.at(0).pointer == "/bogus");
-  auto good = ParseRunFilter({{"scenario", "b.two"}, {"status", "failed,cancelled"},
-                              {"limit", "7"}, {"created_from", "1970-01-01T00:00:01.100Z"},
-                              {"cursor", EncodeCursor(30)}});
-  REQUIRE(good.ok());
-  CHECK(good->limit == 7);
-  CHECK(good->statuses.size() == 2);
-  CHECK(good->created_from_ms == std::optional<std::int64_t>(1100));
-  CHECK(good->before_seq == std::optional<std::int64_t>(30));
-  CHECK_FALSE(DecodeCursor("c1.-5"));
-  CHECK_FALSE(DecodeCursor("c1.99999999999999999999"));
-}
 
 TEST_CASE("store: an older schema is migrated in place at open", "[store]") {
   TempDir dir;
@@ -370,24 +168,6 @@ TEST_CASE("store: a crash mid-run leaves an interrupted run with its committed s
   const std::vector<double> expected = Rows(0, 600);
   CHECK(std::memcmp(rows->values.data(), expected.data(), expected.size() * sizeof(double)) == 0);
   CHECK(*store->IntegrityCheck() == "ok");
-}
-
-TEST_CASE("store: recovery re-queues queued runs oldest first", "[store]") {
-  TempDir dir;
-  auto store = OpenStore(dir.file("q.db"));
-  for (const char* id : {"r_a", "r_b", "r_c"}) {
-    RunRecord r = MakeRun(id, 1);
-    REQUIRE(store->Insert(r).ok());
-  }
-  RunRecord b = *store->Get("r_b");
-  b.status = RunStatus::kRunning;
-  REQUIRE(store->Update(b).ok());
-  auto queued = store->Recover(99);
-  REQUIRE(queued.ok());
-  REQUIRE(queued->size() == 2);
-  CHECK((*queued)[0].id == "r_a");
-  CHECK((*queued)[1].id == "r_c");
-  CHECK(store->Get("r_b")->status == RunStatus::kInterrupted);
 }
 
 TEST_CASE("store: a failed open says which path and why", "[store]") {

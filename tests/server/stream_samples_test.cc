@@ -12,8 +12,8 @@
 
 #include "domain_test_support.h"
 #include "http_client.h"
-#include "server/jobs/run_query.h"
-#include "server/jobs/samples_format.h"
+#include "server/handlers/run_requests.h"
+#include "server/handlers/samples_format.h"
 #include "test_server.h"
 
 using namespace rollout::testing;
@@ -47,7 +47,7 @@ std::string WholeTableSamples(rollout::server::RunService& service, const std::s
     params[item.substr(0, eq)] = eq == std::string::npos ? "" : item.substr(eq + 1);
     start = amp + 1;
   }
-  auto query = rollout::server::ParseSamplesQuery(params);
+  auto query = rollout::server::handlers::ParseSamplesQuery(params);
   REQUIRE(query.ok());
   auto run = service.store().Get(id);
   REQUIRE(run.ok());
@@ -81,8 +81,8 @@ std::string WholeTableSamples(rollout::server::RunService& service, const std::s
   REQUIRE(rows.ok());
   table.rows = std::move(*rows);
   if (table.rows.width == 0) table.rows.width = static_cast<int>(table.channels.size());
-  return format == "csv" ? rollout::server::SamplesToCsv(table)
-                         : rollout::server::SamplesToJson(table, query->every);
+  return format == "csv" ? rollout::server::handlers::SamplesToCsv(table)
+                         : rollout::server::handlers::SamplesToJson(table, query->every);
 }
 
 }  // namespace

@@ -15,9 +15,9 @@
 
 #include "server/jobs/run_service.h"
 
-namespace rollout::server {
+namespace rollout::server::handlers {
 
 std::string SamplesToJson(const SampleTable& table, std::int64_t every = 1);
 std::string SamplesToCsv(const SampleTable& table);
 
-}  // namespace rollout::server
+}  // namespace rollout::server::handlers

@@ -12,7 +12,7 @@
 #include "rollout/api/mcap_writer.h"
 #include "server/jobs/run_service.h"
 
-namespace rollout::server {
+namespace rollout::server::handlers {
 
 inline constexpr const char* kMcapMediaType = "application/x-mcap";
 inline constexpr const char* kArrowMediaType = api::ArrowStreamWriter::kMediaType;
@@ -25,4 +25,4 @@ api::ArrowOptions ArrowExportOptions(const RunRecord& run);
 std::string SamplesToMcap(const SampleTable& table);
 std::string SamplesToArrow(const SampleTable& table);
 
-}  // namespace rollout::server
+}  // namespace rollout::server::handlers

@@ -1,8 +1,8 @@
-#include "server/jobs/samples_export.h"
+#include "server/handlers/samples_export.h"
 
 #include "rollout/api/codec.h"
 
-namespace rollout::server {
+namespace rollout::server::handlers {
 namespace {
 
 template <class Writer>
@@ -47,4 +47,4 @@ std::string SamplesToArrow(const SampleTable& table) {
   return Encode(api::ArrowStreamWriter(table.channels, ArrowExportOptions(table.run)), table);
 }
 
-}  // namespace rollout::server
+}  // namespace rollout::server::handlers

@@ -1,11 +1,11 @@
-#include "server/jobs/samples_format.h"
+#include "server/handlers/samples_format.h"
 
 #include <cmath>
 #include <sstream>
 
 #include "rollout/api/codec.h"
 
-namespace rollout::server {
+namespace rollout::server::handlers {
 
 using api::Json;
 
@@ -67,4 +67,4 @@ std::string SamplesToCsv(const SampleTable& table) {
   return out.str();
 }
 
-}  // namespace rollout::server
+}  // namespace rollout::server::handlers
