@@ -10,6 +10,7 @@
 
 #include "rollout/api/mcap_writer.h"
 #include "rollout/core/scenario.h"
+#include "server/codec/run_json.h"
 
 namespace rollout::server::foxglove {
 namespace {
@@ -109,10 +110,9 @@ ServiceResult<std::shared_ptr<FoxgloveSource>> FoxgloveSource::Create(RunService
   for (int page = 0; page < 64; ++page) {  // bounded: the live and batch workers run < 200 runs
     auto runs = service.List(filter);
     if (!runs.ok()) break;
-    for (const RunRecord& r : runs->runs) source->OnRunJson(r.ToJson());
-    if (runs->next_cursor.empty()) break;
-    filter.before_seq = DecodeCursor(runs->next_cursor);
-    if (!filter.before_seq) break;
+    for (const RunRecord& r : runs->runs) source->OnRunJson(ToJson(r));
+    if (!runs->next_before_seq) break;
+    filter.before_seq = runs->next_before_seq;
   }
   if (source->control_.size() == 1) source->control_.push_back(AdvertiseMessage({}));
   return source;

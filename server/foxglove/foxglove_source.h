@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "rollout/api/codec.h"
 #include "server/foxglove/foxglove_protocol.h"
 #include "server/jobs/run_service.h"
 #include "server/net/ws_source.h"

@@ -201,7 +201,7 @@ TEST_CASE("jobs: a disturb flood keeps the latest value per state", "[jobs][limi
   RunRecord record;
   record.id = "r_flood";
   record.mode = rollout::server::RunMode::kLive;
-  ActiveRun run(record);
+  ActiveRun run(record, rollout::core::SimulationModel{});  // no model needed: nothing is simulated
   for (int i = 0; i < 100'000; ++i) {
     run.AddResets({{"x", static_cast<double>(i)}});
     if (i % 2 == 0) run.AddResets({{"y", -static_cast<double>(i)}, {"x", i + 0.5}});
@@ -219,7 +219,7 @@ TEST_CASE("jobs: pacing at a speed of 1e-13 waits, and stops on cancel", "[jobs]
   record.id = "r_tiny_speed";
   record.mode = rollout::server::RunMode::kLive;
   record.speed = 1e-13;  // 1 ms of simulated time is due after 1e10 s: 1e19 ns > 2^63 ns
-  ActiveRun run(record);
+  ActiveRun run(record, rollout::core::SimulationModel{});  // no model needed: nothing is simulated
   run.Pace(0.0, {});  // anchors
   auto paced = std::async(std::launch::async, [&] { run.Pace(1e-3, {}); });
   CHECK(paced.wait_for(std::chrono::milliseconds(200)) == std::future_status::timeout);

@@ -6,6 +6,7 @@
 #include "rollout/api/codec.h"
 #include "domain_test_support.h"
 #include "run_service_test_support.h"
+#include "server/codec/run_json.h"
 #include "server/jobs/run_json_cache.h"
 #include "server/jobs/run_service.h"
 
@@ -30,7 +31,7 @@ std::unique_ptr<RunService> CacheTestService(const std::shared_ptr<RunStore>& st
 std::string CacheFreshText(RunStore& store, const std::string& id) {
   auto r = store.Get(id);
   REQUIRE(r.ok());
-  return r->ToJson().dump(-1, ' ', false, Json::error_handler_t::replace);
+  return DumpRunJson(*r);
 }
 
 std::string CacheFinishedRun(RunService& service, const rollout::server::SubmitRequest& request) {

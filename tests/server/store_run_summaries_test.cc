@@ -90,7 +90,7 @@ TEST_CASE("store: a version-2 file gets the run_summaries view when opened", "[s
     SqliteStoreOptions v2;
     v2.migrate_to = 2;
     auto store = rollout::test::OpenStore(path, v2);
-    auto r = SummaryRun("r_old", "arm3.no_subtask", 5, {{"final_error", 0.25}});
+    auto r = SummaryRun("r_old", "arm3.no_subtask", 5, rollout::core::Summary{{"final_error", 0.25}});
     REQUIRE(store->Insert(r).ok());
   }
   auto count = [&](const std::string& sql) {

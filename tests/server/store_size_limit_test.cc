@@ -80,7 +80,7 @@ TEST_CASE("store: writes past max_db_bytes fail with the limit, and the final re
   RunRecord other = SizeLimitRun("r_other");
   CHECK_FALSE(store->AppendBatch(SizeLimitBatch(run.id, rows)).ok());
   run.status = RunStatus::kFailed;
-  run.error = {{"code", "store"}, {"message", appended.error().message}};
+  run.error = RunError{"store", appended.error().message};
   REQUIRE(store->Update(run).ok());
   CHECK(store->Get(run.id)->status == RunStatus::kFailed);
 

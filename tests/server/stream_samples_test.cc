@@ -37,7 +37,7 @@ std::string StreamedSamplesRun(HttpClient& client, double output_dt) {
 // one ReadSamples with the query's filters, then formatted in memory.
 std::string WholeTableSamples(rollout::server::RunService& service, const std::string& id,
                               const std::string& query_text, const std::string& format) {
-  rollout::server::QueryParams params;
+  rollout::server::handlers::QueryParams params;
   size_t start = 0;
   while (start < query_text.size()) {
     size_t amp = query_text.find('&', start);
@@ -53,10 +53,7 @@ std::string WholeTableSamples(rollout::server::RunService& service, const std::s
   REQUIRE(run.ok());
   rollout::server::SampleTable table;
   table.run = *run;
-  std::vector<rollout::core::ChannelInfo> all;
-  for (const auto& c : run->layout.at("channels")) {
-    all.push_back({c.value("name", ""), c.value("unit", ""), c.value("description", "")});
-  }
+  const std::vector<rollout::core::ChannelInfo>& all = run->layout.channels;
   rollout::server::SampleRange range;
   range.t_from = query->from;
   range.t_to = query->to;
