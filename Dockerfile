@@ -23,7 +23,7 @@ RUN apt-get update -qq \
       build-essential cmake pkg-config ca-certificates \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev \
       libsqlite3-dev libsqlitecpp-dev zlib1g-dev \
-      libspdlog-dev libcli11-dev \
+      libspdlog-dev libcli11-dev libpqxx-dev \
       nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 
@@ -55,11 +55,16 @@ ARG DEBIAN_FRONTEND=noninteractive
 # The runtime packages of the shared libraries rollout-server and rollout link (SQLiteCpp, Eigen,
 # Boost, nlohmann-json and CLI11 are static or header-only; libstdc++ and libc are in the base).
 # libfmt9 is linked directly, not only through spdlog; zlib1g (in the base too) is linked by the
-# api library for the MCAP/Arrow checksums.
+# api library for the MCAP/Arrow checksums. libpqxx-6.4 (the PostgreSQL store) links libpq5, which
+# brings TLS (libssl3, GnuTLS through LDAP) and Kerberos: every package of those libraries is
+# listed, so the check below sees each one installed.
 # tests/packaging/docker_packages.sh checks this list against the built binaries' ldd.
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
       libsqlite3-0 libspdlog1.10 libfmt9 zlib1g \
+      libpqxx-6.4 libpq5 libssl3 libgssapi-krb5-2 libkrb5-3 libk5crypto3 libkrb5support0 \
+      libcom-err2 libkeyutils1 libldap-2.5-0 libsasl2-2 libgnutls30 libp11-kit0 libidn2-0 \
+      libunistring2 libtasn1-6 libnettle8 libhogweed6 libgmp10 libffi8 \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log \
  && useradd --system --create-home --home-dir /home/rollout --shell /usr/sbin/nologin rollout \
  && mkdir -p /data \

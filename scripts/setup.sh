@@ -11,13 +11,14 @@ BUILD_PACKAGES=(
   build-essential cmake pkg-config ca-certificates
   libeigen3-dev libboost1.81-dev nlohmann-json3-dev
   libsqlite3-dev libsqlitecpp-dev zlib1g-dev
-  libspdlog-dev libcli11-dev
+  libspdlog-dev libcli11-dev libpqxx-dev
 )
 # What only the tests, benchmarks and CI need: git, the sqlite3 shell, Catch2, Google Benchmark,
 # Chromium (viewer tests), curl and python3-websockets (the README tour), clang with its runtime
-# libraries (libFuzzer and the sanitizers' runtimes for scripts/fuzz.sh).
+# libraries (libFuzzer and the sanitizers' runtimes for scripts/fuzz.sh), PostgreSQL 15 (the
+# store tests start a throwaway server of their own: tests/support/pg_temp.sh).
 TEST_PACKAGES=(
-  git sqlite3 catch2 libbenchmark-dev
+  git sqlite3 catch2 libbenchmark-dev postgresql
   chromium curl python3 python3-websockets
   clang-14 libclang-rt-14-dev
 )

@@ -12,6 +12,9 @@ if(ROLLOUT_BUILD_SERVER)
   find_package(SQLiteCpp REQUIRED)
   find_package(spdlog REQUIRED)
   find_package(ZLIB REQUIRED)  # crc32 of the stored sample chunks
+  # The PostgreSQL store: libpqxx 6.4 and libpq from Debian (libpqxx-dev).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx libpq)
   file(GLOB_RECURSE ROLLOUT_SERVER_SOURCES CONFIGURE_DEPENDS
        ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cc
        ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/net/*.cc
@@ -29,7 +32,7 @@ if(ROLLOUT_BUILD_SERVER)
     add_library(rollout_server_lib STATIC ${ROLLOUT_SERVER_SOURCES})
     target_include_directories(rollout_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(rollout_server_lib PUBLIC rollout_api SQLiteCpp spdlog::spdlog
-                          Boost::headers Threads::Threads ZLIB::ZLIB)
+                          Boost::headers Threads::Threads ZLIB::ZLIB PkgConfig::PQXX)
     target_compile_definitions(rollout_server_lib PUBLIC BOOST_ASIO_NO_DEPRECATED)
     rollout_target_defaults(rollout_server_lib)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)

@@ -8,6 +8,7 @@
 
 #include "server/app/config.h"
 #include "server/app/server.h"
+#include "server/store/db_uri.h"
 
 int main(int argc, char** argv) {
   // A peer (or a parent that closed our stdout pipe) going away must not kill the server:
@@ -25,7 +26,9 @@ int main(int argc, char** argv) {
   // One line on stdout that scripts and tests read to learn the port (with --port 0).
   std::cout << "rollout-server listening on http://" << config.host << ":" << (*server)->port()
             << std::endl;
-  spdlog::info("database {}, web root {}, {} workers{}", config.db, config.web, config.workers,
+  const auto db = rollout::server::ParseDbUri(config.db);  // valid: ParseCommandLine checked it
+  spdlog::info("database {}, web root {}, {} workers{}", db.ok() ? db->display : "?", config.web,
+               config.workers,
                config.token.empty() ? "" : ", token required for changes");
 
   boost::asio::io_context signals_ioc;

@@ -30,9 +30,29 @@ function(rollout_test_binary name dir)
   rollout_target_defaults(${name})
   # -w NoAssertions: a test case (or leaf SECTION) that executes no assertion fails, so a test
   # whose checks are all skipped by an early return or an empty loop cannot pass silently.
+  # ${name}_PROPERTIES: more CTest properties of every test case of the binary.
   catch_discover_tests(${name} TEST_PREFIX "${dir}: " EXTRA_ARGS -w NoAssertions
-                       PROPERTIES TIMEOUT 600)
+                       PROPERTIES TIMEOUT 600 ${${name}_PROPERTIES})
 endfunction()
+
+# The server tests' PostgreSQL (tests/support/postgres_server.h, pg_temp.sh): ONE throwaway server
+# for a whole CTest run, started and stopped by the two fixture tests below (the stop runs also
+# when tests failed); every test case gets its URI in ROLLOUT_TEST_PG and makes its own database.
+# The folder is short and under /tmp: a Unix socket path holds at most 107 bytes.
+string(MD5 rollout_pg_hash "${PROJECT_BINARY_DIR}")
+string(SUBSTRING "${rollout_pg_hash}" 0 12 rollout_pg_hash)
+set(ROLLOUT_TEST_PG_DIR "/tmp/rollout-pg-${rollout_pg_hash}")
+add_test(NAME "postgres: start the tests' PostgreSQL server"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/pg_temp.sh start ${ROLLOUT_TEST_PG_DIR})
+add_test(NAME "postgres: stop the tests' PostgreSQL server"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/pg_temp.sh stop ${ROLLOUT_TEST_PG_DIR})
+set_tests_properties("postgres: start the tests' PostgreSQL server" PROPERTIES
+                     FIXTURES_SETUP rollout_pg TIMEOUT 60)
+set_tests_properties("postgres: stop the tests' PostgreSQL server" PROPERTIES
+                     FIXTURES_CLEANUP rollout_pg TIMEOUT 60)
+set(ROLLOUT_TEST_PG_URI "postgresql://rollout@/rollout_test?host=${ROLLOUT_TEST_PG_DIR}")
+set(rollout_server_tests_PROPERTIES ENVIRONMENT "ROLLOUT_TEST_PG=${ROLLOUT_TEST_PG_URI}"
+    FIXTURES_REQUIRED rollout_pg)
 
 rollout_test_binary(rollout_core_tests core rollout_core)
 # tests/core/core_allocation_test.cc counts heap blocks: the core's own malloc calls (Eigen's
@@ -54,6 +74,11 @@ if(ROLLOUT_BUILD_SERVER AND TARGET rollout_server_lib)
     add_test(NAME "tour: the README tour runs against a real server"
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tour/readme_tour.sh $<TARGET_FILE:rollout-server>)
     set_tests_properties("tour: the README tour runs against a real server" PROPERTIES TIMEOUT 120)
+    add_test(NAME "tour: the README tour runs against a real server on PostgreSQL"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tour/readme_tour.sh $<TARGET_FILE:rollout-server> --postgres)
+    set_tests_properties("tour: the README tour runs against a real server on PostgreSQL" PROPERTIES
+                         TIMEOUT 120 FIXTURES_REQUIRED rollout_pg
+                         ENVIRONMENT "ROLLOUT_TEST_PG=${ROLLOUT_TEST_PG_URI}")
   endif()
 endif()
 set(rollout_shipped_binaries $<TARGET_FILE:rollout>)

@@ -2,8 +2,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+
+#include "server/store/db_uri.h"
 #include "rollout_build_paths.h"
 
 namespace rollout::server::app {
@@ -12,6 +18,9 @@ std::string Config::Validate() const {
   if (host.empty()) return "--host must not be empty";
   if (port < 0 || port > 65535) return "--port must be in 0..65535";
   if (db.empty()) return "--db must not be empty";
+  if (auto uri = ParseDbUri(db, db_file.empty() ? "--db" : "--db-file " + db_file); !uri.ok()) {
+    return uri.error().message;
+  }
   if (workers < 1 || workers > 64) return "--workers must be in 1..64";
   if (io_threads < 1 || io_threads > 64) return "--io-threads must be in 1..64";
   if (live_workers < 1 || live_workers > 64) return "--live-workers must be in 1..64";
@@ -36,14 +45,35 @@ std::string Config::OpenApiPath() const {
   return std::string(ROLLOUT_API_DIR) + "/openapi.json";
 }
 
+std::string ReadDbFile(Config& config) {
+  if (config.db_file.empty()) return {};
+  std::ifstream in(config.db_file, std::ios::binary);
+  if (!in) return "--db-file " + config.db_file + ": cannot read it (" + std::strerror(errno) + ")";
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string value = text.str();
+  const auto first = value.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return "--db-file " + config.db_file + ": the file is empty";
+  value = value.substr(first, value.find_last_not_of(" \t\r\n") - first + 1);
+  if (value.find_first_of("\r\n") != std::string::npos) {
+    return "--db-file " + config.db_file + ": the file must hold one line (the --db value)";
+  }
+  config.db = std::move(value);
+  return {};
+}
+
 int ParseCommandLine(int argc, const char* const* argv, Config& config) {
   CLI::App cli{"rollout-server: the rollout simulation service (HTTP + WebSocket)"};
   cli.add_option("--host", config.host, "address to bind")->envname("ROLLOUT_HOST")
       ->capture_default_str();
   cli.add_option("--port", config.port, "TCP port (0: any free port)")->envname("ROLLOUT_PORT")
       ->capture_default_str();
-  cli.add_option("--db", config.db, "SQLite database file")->envname("ROLLOUT_DB")
-      ->capture_default_str();
+  cli.add_option("--db", config.db,
+                 "SQLite database file, or postgresql://user:password@host:port/database")
+      ->envname("ROLLOUT_DB")->capture_default_str();
+  cli.add_option("--db-file", config.db_file,
+                 "file holding the --db value (keeps a password out of ps); wins over --db")
+      ->envname("ROLLOUT_DB_FILE");
   cli.add_option("--web", config.web, "static viewer directory")->envname("ROLLOUT_WEB")
       ->capture_default_str();
   cli.add_option("--openapi", config.openapi, "OpenAPI document served at /api/openapi.json")
@@ -101,6 +131,10 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
     config.limits.ws_write_timeout = std::chrono::milliseconds(ws_write_timeout_ms);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
+  }
+  if (std::string problem = ReadDbFile(config); !problem.empty()) {
+    std::cerr << "rollout-server: " << problem << "\n";
+    return 2;
   }
   if (std::string problem = config.Validate(); !problem.empty()) {
     std::cerr << "rollout-server: " << problem << "\n";

@@ -13,7 +13,14 @@ namespace rollout::server::app {
 struct Config {
   std::string host = "127.0.0.1";       // --host, ROLLOUT_HOST; 0.0.0.0 to listen on all
   int port = 8080;                      // --port, ROLLOUT_PORT; 0: the OS chooses
-  std::string db = "./data/rollout.db"; // --db, ROLLOUT_DB (SQLite file, created if missing)
+  // --db, ROLLOUT_DB: a SQLite file (created if missing), or a PostgreSQL URI
+  // postgresql://user:password@host:port/database?param=value (also postgres://; libpq's form).
+  // Anything else of the form scheme://... is refused (store/db_uri.h).
+  std::string db = "./data/rollout.db";
+  // --db-file, ROLLOUT_DB_FILE: a file whose content (surrounding white space dropped) is the
+  // --db value, so a password never shows in `ps` or the environment; wins over --db/ROLLOUT_DB.
+  // ParseCommandLine reads it into `db`.
+  std::string db_file;
   std::string web = "./web";            // --web, ROLLOUT_WEB (static viewer root)
   std::string openapi;                  // --openapi, ROLLOUT_OPENAPI; "" = the built-in path
   int workers = 2;                      // --workers, ROLLOUT_WORKERS: batch simulation threads
@@ -42,6 +49,10 @@ struct Config {
   // Where the OpenAPI document is read from.
   std::string OpenApiPath() const;
 };
+
+// Reads config.db_file (if set) into config.db. Empty if fine, else the problem, which names the
+// file but never shows its content.
+std::string ReadDbFile(Config& config);
 
 // Parses the command line (and the environment). Returns -1 to go on, else the exit code
 // (0 after --help, 2 for a usage error, with the message printed).

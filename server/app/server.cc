@@ -6,6 +6,8 @@
 #include <spdlog/spdlog.h>
 
 #include "server/handlers/routes.h"
+#include "server/store/db_uri.h"
+#include "server/store/postgres_run_store.h"
 #include "server/store/sqlite_run_store.h"
 
 namespace rollout::server::app {
@@ -19,6 +21,26 @@ std::string ReadFile(const std::string& path) {
   return s.str();
 }
 
+// The store --db names (store/db_uri.h): a SQLite file or a PostgreSQL URI.
+ServiceResult<std::shared_ptr<RunStore>> OpenStore(const Config& config) {
+  auto uri = ParseDbUri(config.db);
+  if (!uri.ok()) return uri.error();
+  if (uri->kind == DbUri::Kind::kPostgres) {
+    PostgresStoreOptions options;
+    options.max_db_bytes = config.max_db_bytes;
+    auto store = PostgresRunStore::Open(uri->target, options);
+    if (!store.ok()) return store.error();
+    return std::shared_ptr<RunStore>(std::move(store).value());
+  }
+  SqliteStoreOptions options;
+  // One server per database file (database_lock.h): refused before recovery touches it.
+  options.exclusive = true;
+  options.max_db_bytes = config.max_db_bytes;
+  auto store = SqliteRunStore::Open(uri->target, options);
+  if (!store.ok()) return store.error();
+  return std::shared_ptr<RunStore>(std::move(store).value());
+}
+
 }  // namespace
 
 Server::Server(Config config) : config_(std::move(config)), ioc_(config_.io_threads) {}
@@ -27,11 +49,7 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   if (std::string problem = config.Validate(); !problem.empty()) {
     return ServiceError::Invalid(problem);
   }
-  SqliteStoreOptions store_options;
-  // One server per database file (database_lock.h): refused before recovery touches it.
-  store_options.exclusive = true;
-  store_options.max_db_bytes = config.max_db_bytes;
-  auto store = SqliteRunStore::Open(config.db, store_options);
+  auto store = OpenStore(config);
   if (!store.ok()) return store.error();
   RunServiceOptions options;
   options.workers = config.workers;
@@ -42,7 +60,7 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   options.hub.subscriber_capacity = config.subscriber_queue;
   options.hub.max_subscribers_per_run = config.max_subscribers_per_run;
   auto service =
-      RunService::Create(std::shared_ptr<RunStore>(std::move(store).value()), options);
+      RunService::Create(std::move(store).value(), options);
   if (!service.ok()) return service.error();
 
   std::unique_ptr<Server> server(new Server(config));

@@ -3,23 +3,20 @@
 #include <sqlite3.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <filesystem>
-#include <numeric>
 #include <system_error>
 #include <thread>
 #include <utility>
 
-#include "rollout/api/stored_json.h"
+#include "server/store/run_columns.h"
+#include "server/store/sample_chunk.h"
+#include "server/store/store_arguments.h"
 
 namespace rollout::server {
 namespace {
-
-using api::Json;
 
 // Migrations, applied in order; migration i brings the file to schema version i + 1. Never edit
 // a published one: add a new one.
@@ -76,7 +73,7 @@ const std::vector<const char*>& Migrations() {
         CREATE INDEX runs_by_created  ON runs(created_ms);
       )sql",
       // 3: a CRC-32 of every sample chunk's blob, checked on read; older chunks get theirs now
-      // (rollout_crc32 is registered on the writer connection, ChunkCrc below).
+      // (rollout_crc32 is registered on the writer connection: ChunkCrc of sample_chunk.h).
       R"sql(
         ALTER TABLE sample_chunks ADD COLUMN crc INTEGER;
         UPDATE sample_chunks SET crc = rollout_crc32(data);
@@ -94,48 +91,6 @@ const std::vector<const char*>& Migrations() {
       )sql",
   };
   return m;
-}
-
-// The JSON columns (params, layout, summary, error, end_status) hold the API codec's forms of
-// the record's core values (api/codec.h), so that sqlite3's json_* functions (the run_summaries
-// view, the summary filter of List) and people reading the file see the documents the API shows.
-std::string Dump(const Json& j) {
-  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
-}
-
-// A column's document; null for SQL NULL or text that is not JSON (the typed reader of each
-// column then gives its defaults).
-Json ParseColumn(const SQLite::Column& column) {
-  if (column.isNull()) return Json();
-  Json j = Json::parse(column.getString(), nullptr, /*allow_exceptions=*/false);
-  return j.is_discarded() ? Json() : j;
-}
-
-Json ErrorColumn(const RunError& error) { return {{"code", error.code}, {"message", error.message}}; }
-
-std::optional<RunError> ReadErrorColumn(const SQLite::Column& column) {
-  const Json j = ParseColumn(column);
-  if (!j.is_object()) return std::nullopt;
-  RunError e;
-  if (auto it = j.find("code"); it != j.end() && it->is_string()) e.code = it->get<std::string>();
-  if (auto it = j.find("message"); it != j.end() && it->is_string()) {
-    e.message = it->get<std::string>();
-  }
-  return e;
-}
-
-// CRC-32 (zlib's crc32, the ISO 3309 / ITU-T V.42 polynomial) of a chunk blob.
-std::int64_t ChunkCrc(const void* data, std::size_t bytes) {
-  uLong crc = crc32(0L, Z_NULL, 0);
-  const auto* p = static_cast<const Bytef*>(data);
-  // zlib takes uInt lengths: feed a (theoretical) blob over 4 GiB in pieces.
-  while (bytes > 0) {
-    const uInt n = static_cast<uInt>(std::min<std::size_t>(bytes, 1u << 30));
-    crc = crc32(crc, p, n);
-    p += n;
-    bytes -= n;
-  }
-  return static_cast<std::int64_t>(crc);
 }
 
 // SQL function rollout_crc32(blob) for migration 3's backfill.
@@ -171,13 +126,18 @@ constexpr const char* kRunColumns =
     "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, error, "
     "end_status";
 
+// A column's text; nullopt for SQL NULL.
+std::optional<std::string> SqliteText(const SQLite::Column& column) {
+  if (column.isNull()) return std::nullopt;
+  return column.getString();
+}
+
 RunRecord ReadRun(SQLite::Statement& q) {
   RunRecord r;
   r.seq = q.getColumn(0).getInt64();
   r.id = q.getColumn(1).getString();
   r.scenario = q.getColumn(2).getString();
   r.system = q.getColumn(3).getString();
-  r.params = api::ParamSetFromJson(ParseColumn(q.getColumn(4)));
   r.seed = static_cast<std::uint64_t>(q.getColumn(5).getInt64());
   r.mode = ParseRunMode(q.getColumn(6).getString()).value_or(RunMode::kBatch);
   r.speed = q.getColumn(7).getDouble();
@@ -190,39 +150,23 @@ RunRecord ReadRun(SQLite::Statement& q) {
   r.progress = q.getColumn(14).getDouble();
   r.num_samples = q.getColumn(15).getInt64();
   r.num_events = q.getColumn(16).getInt64();
-  r.layout = api::RunLayoutFromJson(ParseColumn(q.getColumn(17)));
-  if (const Json summary = ParseColumn(q.getColumn(18)); summary.is_object()) {
-    r.summary = api::SummaryFromJson(summary);
-  }
-  r.error = ReadErrorColumn(q.getColumn(19));
-  if (const Json end = ParseColumn(q.getColumn(20)); end.is_object()) {
-    r.end = api::SimStatusFromJson(end);
-  }
+  ReadDocuments(r, SqliteText(q.getColumn(4)), SqliteText(q.getColumn(17)),
+                SqliteText(q.getColumn(18)), SqliteText(q.getColumn(19)),
+                SqliteText(q.getColumn(20)));
   return r;
 }
 
-// The three nullable columns: SQL NULL while unset.
-void BindFinalColumns(SQLite::Statement& q, int first, const RunRecord& run) {
-  auto bind = [&](int index, const auto& value, auto to_json) {
-    if (value) {
-      q.bind(index, Dump(to_json(*value)));
+// The three nullable columns (summary, error, end_status): SQL NULL while unset.
+void BindFinalColumns(SQLite::Statement& q, int first, const RunDocuments& docs) {
+  int index = first;
+  for (const std::optional<std::string>* column : {&docs.summary, &docs.error, &docs.end}) {
+    if (*column) {
+      q.bind(index, **column);
     } else {
       q.bind(index);
     }
-  };
-  bind(first, run.summary, [](const core::Summary& s) { return api::ToJson(s); });
-  bind(first + 1, run.error, ErrorColumn);
-  bind(first + 2, run.end, [](const core::SimStatus& s) { return api::ToJson(s); });
-}
-
-bool ValidSummaryKey(const std::string& key) {
-  if (key.empty() || key.size() > 64) return false;
-  for (char c : key) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '_';
-    if (!ok) return false;
+    ++index;
   }
-  return true;
 }
 
 // (seq, num_samples, num_events) of a run, or nullopt.
@@ -235,16 +179,6 @@ std::optional<RunCounters> FindCounters(SQLite::Database& db, const std::string&
   if (!q.executeStep()) return std::nullopt;
   return RunCounters{q.getColumn(0).getInt64(), q.getColumn(1).getInt64(),
                      q.getColumn(2).getInt64()};
-}
-
-ServiceError TooManyValues(const SampleRange& range) {
-  return ServiceError::InvalidArgument(
-      "max_values", "of " + std::to_string(range.max_values) +
-                        " is exceeded by the selection; decimate (every) or narrow t_from/t_to");
-}
-
-ServiceError UnknownRun(const std::string& id) {
-  return ServiceError::NotFound("no run with id '" + id + "'");
 }
 
 }  // namespace
@@ -503,6 +437,7 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
       q.bind(1, run.id);
       if (q.executeStep()) return ServiceError::Conflict("run '" + run.id + "' already exists");
     }
+    const RunDocuments docs = DocumentsOf(run);
     SQLite::Statement q(db,
                         "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, "
                         "status, label, created_ms, started_ms, finished_ms, t, progress, "
@@ -511,7 +446,7 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
     q.bind(1, run.id);
     q.bind(2, run.scenario);
     q.bind(3, run.system);
-    q.bind(4, Dump(api::ToJson(run.params)));
+    q.bind(4, docs.params);
     q.bind(5, static_cast<std::int64_t>(run.seed));
     q.bind(6, ToString(run.mode));
     q.bind(7, run.speed);
@@ -524,8 +459,8 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
     q.bind(14, run.progress);
     q.bind(15, run.num_samples);
     q.bind(16, run.num_events);
-    q.bind(17, Dump(api::ToJson(run.layout)));
-    BindFinalColumns(q, 18, run);
+    q.bind(17, docs.layout);
+    BindFinalColumns(q, 18, docs);
     q.exec();
     run.seq = db.getLastInsertRowid();
     return Done{};
@@ -549,6 +484,7 @@ ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
 ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
   return Guarded("store: update run " + run.id, [&]() -> ServiceResult<Done> {
     int changed = 0;
+    const RunDocuments docs = DocumentsOf(run);
     // A run's status change is small and must be storable at the size limit (a run stopped by
     // it is stored `failed`): it may use the reserve.
     WithReserve([&](SQLite::Database& db) {
@@ -562,11 +498,11 @@ ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
       q.bind(4, run.finished_ms);
       q.bind(5, run.t);
       q.bind(6, run.progress);
-      BindFinalColumns(q, 7, run);
+      BindFinalColumns(q, 7, docs);
       q.bind(10, run.id);
       changed = q.exec();
     });
-    if (changed == 0) return UnknownRun(run.id);
+    if (changed == 0) return UnknownRunId(run.id);
     return Done{};
   });
 }
@@ -577,19 +513,13 @@ ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
     SQLite::Statement q(lease.db(),
                         std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
     q.bind(1, id);
-    if (!q.executeStep()) return UnknownRun(id);
+    if (!q.executeStep()) return UnknownRunId(id);
     return ReadRun(q);
   });
 }
 
 ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
-  if (f.limit < 1 || f.limit > 500) {
-    return ServiceError::InvalidArgument("limit",
-                                         "must be in 1..500, got " + std::to_string(f.limit));
-  }
-  if (f.summary_key && !ValidSummaryKey(*f.summary_key)) {
-    return ServiceError::InvalidArgument("summary_key", "must match [A-Za-z0-9_]{1,64}");
-  }
+  if (auto refused = RefusedFilter(f)) return *refused;
   return Guarded("store: list runs", [&]() -> ServiceResult<RunPage> {
     std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE 1";
     if (f.scenario) sql += " AND scenario = :scenario";
@@ -655,7 +585,7 @@ ServiceResult<Done> SqliteRunStore::Delete(const std::string& id) {
       }
       tx.commit();
     });
-    if (!found) return UnknownRun(id);
+    if (!found) return UnknownRunId(id);
     return Done{};
   });
 }
@@ -670,7 +600,7 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
     SQLite::Database& db = *writer_;
     SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
     const auto counters = FindCounters(db, b.run_id);
-    if (!counters) return UnknownRun(b.run_id);
+    if (!counters) return UnknownRunId(b.run_id);
     if (counters->num_samples != b.first_index) {
       return ServiceError::Internal("store: run " + b.run_id + " has " +
                                     std::to_string(counters->num_samples) +
@@ -701,14 +631,12 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
                           "VALUES (?,?,?,?,?,?)");
       std::int64_t idx = counters->num_events;
       for (const core::Event& e : b.events) {
-        Json vals = Json::array();
-        for (const auto& [k, v] : e.values) vals.push_back({k, v});
         q.bind(1, counters->seq);
         q.bind(2, idx++);
         q.bind(3, e.t);
         q.bind(4, e.type);
         q.bind(5, e.detail);
-        q.bind(6, Dump(vals));
+        q.bind(6, EventValuesDocument(e));
         q.exec();
         q.reset();
       }
@@ -727,95 +655,9 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
   });
 }
 
-namespace {
-
-// One stored chunk of rows [first, first + n), `width` values each, as read from its row.
-struct StoredChunk {
-  std::int64_t first = 0;
-  std::int64_t n = 0;
-  int width = 0;
-  const void* blob = nullptr;
-  std::int64_t bytes = 0;
-};
-
-// No time filter, no decimation, every column: the rows of a chunk inside the index range are
-// one contiguous block of its blob, copied at once. (Row by row, a whole 30 s x 1 kHz run took
-// 3.6-26 ms; this way ~1.5-3 ms; BENCHMARKS.md, Store.)
-ServiceResult<Done> AppendWholeRows(const StoredChunk& c, const SampleRange& range,
-                                    SampleRows& out) {
-  const std::int64_t lo = std::max(c.first, range.begin_index);
-  const std::int64_t hi = std::min(c.first + c.n, range.end_index);
-  if (hi <= lo) return Done{};
-  const std::int64_t values = (hi - lo) * c.width;
-  if (static_cast<std::int64_t>(out.values.size()) + values > range.max_values) {
-    return TooManyValues(range);
-  }
-  const size_t at = out.values.size();
-  out.values.resize(at + static_cast<size_t>(values));
-  // memcpy, not a cast of the blob to double*: SQLite does not promise its alignment.
-  std::memcpy(out.values.data() + at,
-              static_cast<const char*>(c.blob) +
-                  static_cast<size_t>((lo - c.first) * c.width) * sizeof(double),
-              static_cast<size_t>(values) * sizeof(double));
-  const size_t first_row = out.indices.size();
-  out.indices.resize(first_row + static_cast<size_t>(hi - lo));
-  std::iota(out.indices.begin() + static_cast<std::ptrdiff_t>(first_row), out.indices.end(), lo);
-  return Done{};
-}
-
-// The general path: the chunk copied (aligned), then each row tested against the index range,
-// `every`, the time range, and its selected columns appended. `chunk` is reused between calls.
-ServiceResult<Done> AppendSelectedRows(const StoredChunk& c, const SampleRange& range,
-                                       std::vector<double>& chunk, SampleRows& out) {
-  chunk.resize(static_cast<size_t>(c.n * c.width));
-  std::memcpy(chunk.data(), c.blob, static_cast<size_t>(c.bytes));
-  for (std::int64_t r = 0; r < c.n; ++r) {
-    const std::int64_t index = c.first + r;
-    if (index < range.begin_index || index >= range.end_index) continue;
-    if (index % range.every != 0) continue;
-    const double* row = chunk.data() + r * c.width;
-    if (range.t_from && row[0] < *range.t_from) continue;
-    if (range.t_to && row[0] > *range.t_to) continue;
-    if (static_cast<std::int64_t>(out.values.size()) + out.width > range.max_values) {
-      return TooManyValues(range);
-    }
-    out.indices.push_back(index);
-    if (range.columns.empty()) {
-      out.values.insert(out.values.end(), row, row + c.width);
-    } else {
-      for (int col : range.columns) out.values.push_back(row[col]);
-    }
-  }
-  return Done{};
-}
-
-// Why a chunk's bytes cannot be used, if they cannot: a size that does not match its rows, or
-// (schema 3 on) a checksum that does not match its blob. Checked before any byte is used, so a
-// damaged chunk is an error, never numbers; the chunk is named by its first row index.
-std::optional<std::string> ChunkProblem(const std::string& id, const StoredChunk& c,
-                                        bool checksummed, std::optional<std::int64_t> crc) {
-  if (c.width <= 0 || c.n <= 0 ||
-      c.bytes != c.n * c.width * static_cast<std::int64_t>(sizeof(double))) {
-    return "sample chunk " + std::to_string(c.first) + " of run " + id + " has the wrong size (" +
-           std::to_string(c.bytes) + " bytes for " + std::to_string(c.n) + " rows of " +
-           std::to_string(c.width) + " values)";
-  }
-  if (checksummed && (!crc || *crc != ChunkCrc(c.blob, static_cast<std::size_t>(c.bytes)))) {
-    return "sample chunk " + std::to_string(c.first) + " of run " + id +
-           " failed its checksum (rows " + std::to_string(c.first) + ".." +
-           std::to_string(c.first + c.n - 1) + "; the database file is damaged)";
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
 ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
                                                       const SampleRange& range) {
-  if (range.every < 1) {
-    return ServiceError::InvalidArgument("every",
-                                         "must be >= 1, got " + std::to_string(range.every));
-  }
+  if (auto refused = RefusedRange(range)) return *refused;
   return Guarded("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
     ReaderLease lease = AcquireReader();
     SQLite::Database& db = lease.db();
@@ -823,17 +665,14 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
     {
       SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
       q.bind(1, id);
-      if (!q.executeStep()) return UnknownRun(id);
+      if (!q.executeStep()) return UnknownRunId(id);
       seq = q.getColumn(0).getInt64();
     }
-    std::string sql =
-        std::string("SELECT first_idx, n_rows, width, data, ") +
-        (schema_version_ >= 3 ? "crc" : "NULL") +
-        " FROM sample_chunks WHERE run_seq = :seq "
-        "AND first_idx < :end AND first_idx + n_rows > :begin";
-    if (range.t_from) sql += " AND t_last >= :from";
-    if (range.t_to) sql += " AND t_first <= :to";
-    sql += " ORDER BY first_idx";
+    // Schema 3 added the checksum; a store opened at an older version (tests) reads without.
+    const std::string sql = std::string("SELECT first_idx, n_rows, width, data, ") +
+                            (schema_version_ >= 3 ? "crc" : "NULL") +
+                            " FROM sample_chunks WHERE run_seq = :seq AND " +
+                            ChunkRangeCondition(range) + " ORDER BY first_idx";
     SQLite::Statement q(db, sql);
     q.bind(":seq", seq);
     q.bind(":end", range.end_index);
@@ -843,29 +682,22 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
 
     SampleRows out;
     out.width = range.columns.empty() ? 0 : static_cast<int>(range.columns.size());
-    const bool whole_rows =
-        !range.t_from && !range.t_to && range.every == 1 && range.columns.empty();
-    std::vector<double> chunk;
+    std::vector<double> scratch;
     while (q.executeStep()) {
       const SQLite::Column data = q.getColumn(3);
-      const StoredChunk c{q.getColumn(0).getInt64(), q.getColumn(1).getInt64(),
-                          q.getColumn(2).getInt(), data.getBlob(), data.getBytes()};
       const SQLite::Column crc = q.getColumn(4);
-      if (auto problem = ChunkProblem(id, c, schema_version_ >= 3,
-                                      crc.isNull() ? std::nullopt
-                                                   : std::optional<std::int64_t>(crc.getInt64()))) {
-        NoteDamage(*problem);
-        return ServiceError::Internal(*problem);
+      StoredChunk chunk;
+      chunk.first = q.getColumn(0).getInt64();
+      chunk.rows = q.getColumn(1).getInt64();
+      chunk.width = q.getColumn(2).getInt();
+      chunk.data = data.getBlob();
+      chunk.bytes = static_cast<std::size_t>(std::max(0, data.getBytes()));
+      if (!crc.isNull()) chunk.crc = crc.getInt64();
+      chunk.checked = schema_version_ >= 3;
+      if (auto problem = SelectChunkRows(chunk, range, id, out, scratch)) {
+        if (problem->damage) NoteDamage(problem->error.message);
+        return problem->error;
       }
-      for (int col : range.columns) {
-        if (col < 0 || col >= c.width) {
-          return ServiceError::Internal("store: column " + std::to_string(col) + " out of range");
-        }
-      }
-      if (range.columns.empty()) out.width = c.width;
-      auto appended = whole_rows ? AppendWholeRows(c, range, out)
-                                 : AppendSelectedRows(c, range, chunk, out);
-      if (!appended.ok()) return appended.error();
     }
     return out;
   });
@@ -882,7 +714,7 @@ ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::st
                  {
                    SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
                    q.bind(1, id);
-                   if (!q.executeStep()) return UnknownRun(id);
+                   if (!q.executeStep()) return UnknownRunId(id);
                    seq = q.getColumn(0).getInt64();
                  }
                  SQLite::Statement q(db,
@@ -897,15 +729,7 @@ ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::st
                    e.t = q.getColumn(0).getDouble();
                    e.type = q.getColumn(1).getString();
                    e.detail = q.getColumn(2).getString();
-                   const Json vals = ParseColumn(q.getColumn(3));
-                   if (vals.is_array()) {
-                     for (const Json& kv : vals) {
-                       if (kv.is_array() && kv.size() == 2 && kv[0].is_string() &&
-                           kv[1].is_number()) {
-                         e.values.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
-                       }
-                     }
-                   }
+                   ReadEventValues(e, SqliteText(q.getColumn(3)));
                    out.push_back(std::move(e));
                  }
                  return out;
@@ -922,9 +746,7 @@ ServiceResult<std::vector<RunRecord>> SqliteRunStore::Recover(std::int64_t now_m
                           "UPDATE runs SET status = 'interrupted', finished_ms = ?, error = ? "
                           "WHERE status = 'running'");
       u.bind(1, now_ms);
-      u.bind(2, Dump(ErrorColumn({"interrupted",
-                                  "the server stopped while the run was running; its samples "
-                                  "up to the last stored batch are kept"})));
+      u.bind(2, InterruptedErrorDocument());
       u.exec();
       SQLite::Statement q(db, std::string("SELECT ") + kRunColumns +
                                   " FROM runs WHERE status = 'queued' ORDER BY seq");

@@ -2,16 +2,30 @@
 # Runs the README's tour (the block between <!-- tour:begin --> and <!-- tour:end -->) against a
 # real rollout-server on 127.0.0.1 with an OS-chosen port and a temporary SQLite file, then checks
 # what it printed: the README cannot drift from the service without this test failing.
-# Usage: tests/tour/readme_tour.sh PATH/TO/rollout-server
+# With --postgres, the server keeps its runs in a new database on the PostgreSQL server whose URI
+# ROLLOUT_TEST_PG holds (the CTest fixture's, tests/CMakeLists.txt), dropped afterwards.
+# Usage: tests/tour/readme_tour.sh PATH/TO/rollout-server [--postgres]
 set -euo pipefail
-server="${1:?usage: readme_tour.sh PATH/TO/rollout-server}"
+server="${1:?usage: readme_tour.sh PATH/TO/rollout-server [--postgres]}"
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 tmp="$(mktemp -d)"
 pid=""
-cleanup() { [ -n "$pid" ] && kill "$pid" 2>/dev/null; wait 2>/dev/null || true; rm -rf "$tmp"; }
+pg_db=""
+cleanup() {
+  [ -n "$pid" ] && kill "$pid" 2>/dev/null; wait 2>/dev/null || true; rm -rf "$tmp"
+  [ -z "$pg_db" ] || psql -q "$ROLLOUT_TEST_PG" -c "DROP DATABASE IF EXISTS $pg_db WITH (FORCE)" >/dev/null 2>&1 || true
+}
 trap cleanup EXIT
 
-"$server" --port 0 --db "$tmp/tour.db" --web "$src/web" > "$tmp/server.log" 2>&1 &
+db="$tmp/tour.db"
+if [ "${2:-}" = "--postgres" ]; then
+  [ -n "${ROLLOUT_TEST_PG:-}" ] || { echo "--postgres needs ROLLOUT_TEST_PG (the tests' PostgreSQL server)"; exit 1; }
+  pg_db="tour_$$"
+  psql -q "$ROLLOUT_TEST_PG" -c "CREATE DATABASE $pg_db" || { echo "cannot create database $pg_db"; exit 1; }
+  db="${ROLLOUT_TEST_PG/\/rollout_test\?//$pg_db?}"
+fi
+
+"$server" --port 0 --db "$db" --web "$src/web" > "$tmp/server.log" 2>&1 &
 pid=$!
 port=""
 for _ in $(seq 200); do

@@ -1,0 +1,107 @@
+#include "server/store/postgres_schema.h"
+
+#include <pqxx/pqxx>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rollout::server {
+namespace {
+
+// "rollout\0" as a big-endian integer: the advisory lock key of the migrations (advisory locks
+// are per database, so other applications on the server do not share it).
+constexpr long long kMigrationLock = 0x726f6c6c6f757400LL;
+
+// Migrations, applied in order; migration i brings the database to schema version i + 1. Never
+// edit a published one: add a new one.
+//
+// The JSON columns are text, as in SQLite: the documents are kept as written (jsonb would turn
+// -0.0 into 0 and reformat numbers); the summary filter and the view parse them with ::jsonb.
+// Sample chunk data is stored uncompressed out of line (STORAGE EXTERNAL): doubles do not
+// compress, and PostgreSQL would try for every chunk.
+const std::vector<const char*>& PostgresMigrations() {
+  static const std::vector<const char*> m = {
+      // 1: runs, sample chunks, events, the list filters' indices, the run_summaries view.
+      R"sql(
+        CREATE TABLE runs (
+          seq         BIGSERIAL PRIMARY KEY,
+          id          TEXT NOT NULL UNIQUE,
+          scenario    TEXT NOT NULL,
+          system      TEXT NOT NULL,
+          params      TEXT NOT NULL,
+          seed        BIGINT NOT NULL,
+          mode        TEXT NOT NULL,
+          speed       DOUBLE PRECISION NOT NULL,
+          status      TEXT NOT NULL,
+          label       TEXT NOT NULL DEFAULT '',
+          created_ms  BIGINT NOT NULL,
+          started_ms  BIGINT NOT NULL DEFAULT 0,
+          finished_ms BIGINT NOT NULL DEFAULT 0,
+          t           DOUBLE PRECISION NOT NULL DEFAULT 0,
+          progress    DOUBLE PRECISION NOT NULL DEFAULT 0,
+          num_samples BIGINT NOT NULL DEFAULT 0,
+          num_events  BIGINT NOT NULL DEFAULT 0,
+          layout      TEXT NOT NULL,
+          summary     TEXT,
+          error       TEXT,
+          end_status  TEXT);
+        CREATE TABLE sample_chunks (
+          run_seq   BIGINT NOT NULL REFERENCES runs(seq) ON DELETE CASCADE,
+          first_idx BIGINT NOT NULL,
+          n_rows    BIGINT NOT NULL,
+          width     INTEGER NOT NULL,
+          t_first   DOUBLE PRECISION NOT NULL,
+          t_last    DOUBLE PRECISION NOT NULL,
+          data      BYTEA NOT NULL,
+          crc       BIGINT NOT NULL,
+          PRIMARY KEY (run_seq, first_idx));
+        ALTER TABLE sample_chunks ALTER COLUMN data SET STORAGE EXTERNAL;
+        CREATE TABLE events (
+          run_seq BIGINT NOT NULL REFERENCES runs(seq) ON DELETE CASCADE,
+          idx     BIGINT NOT NULL,
+          t       DOUBLE PRECISION NOT NULL,
+          type    TEXT NOT NULL,
+          detail  TEXT NOT NULL,
+          vals    TEXT NOT NULL,
+          PRIMARY KEY (run_seq, idx));
+        CREATE INDEX runs_by_status   ON runs(status, seq);
+        CREATE INDEX runs_by_scenario ON runs(scenario, seq);
+        CREATE INDEX runs_by_system   ON runs(system, seq);
+        CREATE INDEX runs_by_label    ON runs(label, seq);
+        CREATE INDEX runs_by_created  ON runs(created_ms);
+        CREATE VIEW run_summaries AS
+          SELECT r.id AS run_id, r.scenario, r.system, r.status, r.label, r.seed,
+                 r.created_ms, r.finished_ms, s.key AS key, s.value AS value
+          FROM runs AS r, jsonb_each(r.summary::jsonb) AS s
+          WHERE r.summary IS NOT NULL AND jsonb_typeof(r.summary::jsonb) = 'object';
+      )sql",
+  };
+  return m;
+}
+
+}  // namespace
+
+int LatestPostgresSchemaVersion() { return static_cast<int>(PostgresMigrations().size()); }
+
+int MigratePostgres(pqxx::connection& connection, int target) {
+  const int latest = LatestPostgresSchemaVersion();
+  target = target > 0 ? std::min(target, latest) : latest;
+  pqxx::work tx(connection);
+  tx.exec("SELECT pg_advisory_xact_lock(" + std::to_string(kMigrationLock) + ")");
+  tx.exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
+  const int version = tx.exec1("SELECT COALESCE(MAX(version), 0) FROM schema_version")[0].as<int>();
+  if (version > latest) {
+    throw std::runtime_error("the database has schema version " + std::to_string(version) +
+                             ", newer than this build's " + std::to_string(latest));
+  }
+  for (int v = version; v < target; ++v) {
+    tx.exec(PostgresMigrations()[static_cast<std::size_t>(v)]);
+    tx.exec_params0("INSERT INTO schema_version (version) VALUES ($1)", v + 1);
+  }
+  tx.commit();
+  return std::max(version, target);
+}
+
+}  // namespace rollout::server
