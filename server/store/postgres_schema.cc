@@ -77,6 +77,19 @@ const std::vector<const char*>& PostgresMigrations() {
           FROM runs AS r, jsonb_each(r.summary::jsonb) AS s
           WHERE r.summary IS NOT NULL AND jsonb_typeof(r.summary::jsonb) = 'object';
       )sql",
+      // 2: run_summaries' value as a number (double precision), NULL for a figure that was not
+      // finite (the codec writes those as JSON null), as SQLite's json_each gives them; version
+      // 1 showed the jsonb value itself, which a reader cannot compare or average.
+      R"sql(
+        DROP VIEW run_summaries;
+        CREATE VIEW run_summaries AS
+          SELECT r.id AS run_id, r.scenario, r.system, r.status, r.label, r.seed,
+                 r.created_ms, r.finished_ms, s.key AS key,
+                 CASE WHEN jsonb_typeof(s.value) = 'number' THEN (s.value #>> '{}')::float8
+                 END AS value
+          FROM runs AS r, jsonb_each(r.summary::jsonb) AS s
+          WHERE r.summary IS NOT NULL AND jsonb_typeof(r.summary::jsonb) = 'object';
+      )sql",
   };
   return m;
 }

@@ -174,6 +174,41 @@ TEST_CASE("postgres store: samples, times and parameters come back bit for bit",
   CHECK(chunk[1].as<std::int64_t>() == ChunkCrc(b.values.data(), data.size()));
 }
 
+TEST_CASE("postgres store: run_summaries lists each figure as a number, NULL if not finite",
+          "[store][postgres]") {
+  TempDatabase db;
+  // A database left at schema 1 (the view's value as jsonb) is brought to the latest at open.
+  PostgresStoreOptions old;
+  old.migrate_to = 1;
+  CHECK(OpenPostgresStore(db.uri(), old)->schema_version() == 1);
+  auto store = OpenPostgresStore(db.uri());
+  CHECK(store->schema_version() == PostgresRunStore::LatestSchemaVersion());
+  RunRecord a = PostgresRun("r_a");
+  a.summary = rollout::core::Summary{{"arrival_error", 1.5e-11}, {"peak_v", 24.8}};
+  RunRecord b = PostgresRun("r_b");
+  b.summary = rollout::core::Summary{{"overshoot", std::numeric_limits<double>::quiet_NaN()},
+                                     {"reversals", 3}};
+  RunRecord queued = PostgresRun("r_q");  // no summary yet: no rows
+  for (RunRecord* r : {&a, &b, &queued}) REQUIRE(store->Insert(*r).ok());
+
+  pqxx::connection c(db.uri());
+  pqxx::nontransaction q(c);
+  const pqxx::result rows = q.exec(
+      "SELECT run_id, key, value, pg_typeof(value)::text FROM run_summaries ORDER BY run_id, key");
+  REQUIRE(rows.size() == 4);
+  CHECK(rows[0][0].as<std::string>() == "r_a");
+  CHECK(rows[0][1].as<std::string>() == "arrival_error");
+  CHECK(rows[0][2].as<double>() == 1.5e-11);
+  CHECK(rows[0][3].as<std::string>() == "double precision");
+  CHECK(rows[1][2].as<double>() == 24.8);
+  CHECK(rows[2][1].as<std::string>() == "overshoot");
+  CHECK(rows[2][2].is_null());
+  CHECK(rows[3][2].as<double>() == 3.0);
+  // A GROUP BY over the figures, as the README shows for SQLite.
+  CHECK(q.exec1("SELECT AVG(value) FROM run_summaries WHERE key = 'peak_v'")[0].as<double>() ==
+        24.8);
+}
+
 TEST_CASE("postgres store: a damaged chunk is refused and found by the integrity check",
           "[store][postgres]") {
   TempDatabase db;
