@@ -3,11 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <set>
 
 #include "recording_sink.h"
 #include "rollout/core/scenario.h"
+#include "rollout/core/simulate.h"
 
 using namespace rollout;
 
@@ -96,5 +98,35 @@ TEST_CASE("every scenario is deterministic bit for bit at its defaults", "[regis
     // The layout's first channel is time and the rows are time-ordered.
     CHECK(a.layout.channels.front().name == "t");
     for (size_t i = 1; i < a.rows.size(); ++i) CHECK(a.rows[i][0] > a.rows[i - 1][0]);
+  }
+}
+
+// Controller::CalcOutputs writes its row by index while channels() names the columns: a law that
+// leaves a column unwritten (or whose list grew without its writer) fails here. The row starts
+// as a NaN with a payload no computation produces; the row is the one the simulators log at
+// t = 0 (fresh memory, the initial state). A write past the row's end is caught by the
+// sanitizer builds (the row is exactly channels().size() long).
+TEST_CASE("every scenario's controller writes every output channel it declares", "[registry]") {
+  const std::uint64_t kSentinelBits = 0x7ff8dead0000beefULL;
+  double sentinel = 0.0;
+  std::memcpy(&sentinel, &kSentinelBits, sizeof sentinel);
+  for (const auto& s : core::Scenarios()) {
+    INFO(s.info.id);
+    auto model = core::BuildScenario(s.info.id, {});
+    REQUIRE(model.ok());
+    const core::Controller& controller = model->controller();
+    const auto channels = controller.channels();
+    REQUIRE(!channels.empty());
+    const auto memory = controller.MakeMemory(model->x0);
+    const Eigen::VectorXd u = Eigen::VectorXd::Zero(model->plant->num_inputs());
+    Eigen::VectorXd out = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(channels.size()),
+                                                    sentinel);
+    controller.CalcOutputs(0.0, model->x0, u, *memory, out);
+    for (std::size_t k = 0; k < channels.size(); ++k) {
+      INFO("channel " << k << " " << channels[k].name);
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &out[static_cast<Eigen::Index>(k)], sizeof bits);
+      CHECK(bits != kSentinelBits);
+    }
   }
 }

@@ -1,6 +1,5 @@
-// The built-in scenarios: one line per preset (ARCHITECTURE.md). Each system keeps its
-// schemas and factories next to its controllers; this file only lists them, in the order the
-// API and the viewer show them.
+// The registry of built-in scenarios, in the order of ROLLOUT_BUILTIN_SCENARIOS
+// (builtin_list.h, the one list a new preset is added to).
 #include "rollout/core/scenario.h"
 #include "rollout/core/scenarios/builtin_list.h"
 
@@ -9,26 +8,9 @@ namespace rollout::core {
 const std::vector<Scenario>& Scenarios() {
   static const std::vector<Scenario> all = [] {
     std::vector<Scenario> list;
-    // ball-plate (ball-plate.md section 13)
-    // -- BALL-PLATE SCENARIOS --
-    list.push_back(ball_plate::PositionScenario());
-    list.push_back(ball_plate::OrientationScenario());
-    list.push_back(ball_plate::SimultaneousScenario());
-    list.push_back(ball_plate::SimultaneousRadiusErrorScenario());
-    list.push_back(ball_plate::SimultaneousPerturbedScenario());
-    // arm (tbg-arm-unicycle.md section 7)
-    // -- ARM SCENARIOS --
-    list.push_back(arm::NoSubtaskScenario());
-    list.push_back(arm::JointTargetScenario());
-    list.push_back(arm::ManipulabilityScenario());
-    list.push_back(arm::PolarCircleScenario());
-    // unicycle (tbg-arm-unicycle.md section 7)
-    // -- UNICYCLE SCENARIOS --
-    list.push_back(unicycle::StraightScenario());
-    list.push_back(unicycle::CircleStartScenario());
-    list.push_back(unicycle::TbgShapeScenario());
-    list.push_back(unicycle::CanudasDeWitScenario());
-    list.push_back(unicycle::DisturbanceScenario());
+#define ROLLOUT_LIST_SCENARIO(ns, factory) list.push_back(ns::factory());
+    ROLLOUT_BUILTIN_SCENARIOS(ROLLOUT_LIST_SCENARIO)
+#undef ROLLOUT_LIST_SCENARIO
     return list;
   }();
   return all;

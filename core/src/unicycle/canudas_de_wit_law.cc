@@ -122,16 +122,10 @@ void CanudasDeWitLaw::CalcInput(double /*t*/, const ConstVecRef& x,
 void CanudasDeWitLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                   const ControllerMemory& /*memory*/, VecRef out) const {
   const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
-  out[0] = x[UnicyclePlant::kX];
-  out[1] = x[UnicyclePlant::kY];
-  out[2] = x[UnicyclePlant::kTheta];
-  out[3] = u[0];
-  out[4] = u[1];
-  out[5] = c.r;
-  out[6] = c.alpha;
-  out[7] = c.b1;
-  out[8] = c.r * ArcFactor(c.theta_d);
-  out[9] = 0.0;
+  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], u[0],
+                     u[1], c, &out[0]);
+  out[kPoseAndInputCount] = c.r * ArcFactor(c.theta_d);  // a_arc
+  out[kPoseAndInputCount + 1] = 0.0;                     // phase
 }
 
 std::unique_ptr<Summarizer> CanudasDeWitLaw::MakeSummarizer() const {

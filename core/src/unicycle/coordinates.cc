@@ -51,4 +51,16 @@ std::vector<ChannelInfo> PoseAndInputChannels() {
           {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"}};
 }
 
+void WritePoseAndInputs(double x, double y, double theta, double v, double w,
+                        const Coordinates& c, double* out) {
+  out[0] = x;
+  out[1] = y;
+  out[2] = theta;
+  out[3] = v;
+  out[4] = w;
+  out[5] = c.r;
+  out[6] = c.alpha;
+  out[7] = c.b1;
+}
+
 }  // namespace rollout::core::unicycle

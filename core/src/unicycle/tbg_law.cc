@@ -132,15 +132,9 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
     out[2] = 0.0;
     out[3] = m.s_hold;
   }
-  out[4] = x[UnicyclePlant::kX];
-  out[5] = x[UnicyclePlant::kY];
-  out[6] = x[UnicyclePlant::kTheta];
-  out[7] = u[0];
-  out[8] = u[1];
-  out[9] = c.r;
-  out[10] = c.alpha;
-  out[11] = c.b1;
-  out[12] = m.stage == Stage::kLaw ? 0.0 : 1.0;
+  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], u[0],
+                     u[1], c, &out[4]);
+  out[4 + kPoseAndInputCount] = m.stage == Stage::kLaw ? 0.0 : 1.0;  // phase
 }
 
 std::unique_ptr<Summarizer> UnicycleTbgLaw::MakeSummarizer() const {

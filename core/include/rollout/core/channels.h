@@ -1,7 +1,7 @@
 #pragma once
 // Named output channels, events and run summaries: the vocabulary shared by the core, the API,
-// the store and the viewer. Names and units follow ../shared/models (ball-plate.md section 13,
-// tbg-arm-unicycle.md section 7).
+// the store and the viewer. Names and units follow the model specifications (ball-plate
+// section 13, TBG arm and unicycle section 7).
 #include <string>
 #include <utility>
 #include <vector>

@@ -37,7 +37,12 @@ inline constexpr double kStartB1Min = 1e-9;   // rejected start
 inline constexpr double kFailureB1 = 1e-12;   // "numerical_failure" during a run
 
 // The pose and input channels both unicycle laws log, in order: x, y, theta, v, w, r, alpha, b1
-// (tbg-arm-unicycle.md section 7).
+// (tbg-arm-unicycle.md section 7), and their writer: the one place that knows the order, so a
+// law's row cannot disagree with its channel list for this block.
+inline constexpr int kPoseAndInputCount = 8;
 std::vector<ChannelInfo> PoseAndInputChannels();
+// Writes the kPoseAndInputCount values of PoseAndInputChannels to out[0..7].
+void WritePoseAndInputs(double x, double y, double theta, double v, double w,
+                        const Coordinates& c, double* out);
 
 }  // namespace rollout::core::unicycle
