@@ -67,6 +67,13 @@ ServiceResult<Done> CheckRowCap(const core::Scenario& scenario, const core::RunL
                    std::to_string(max_rows) + " rows; raise output_dt or shorten the run");
 }
 
+// The one speed rule of submits and live pace commands: (0, max_speed].
+std::optional<ServiceError> SpeedProblem(double speed, double max_speed) {
+  if (speed > 0 && speed <= max_speed) return std::nullopt;
+  return ServiceError::InvalidField("/speed",
+                                    "must be in (0, " + api::FormatDouble(max_speed) + "]");
+}
+
 }  // namespace
 
 std::string RunServiceOptions::Validate() const {
@@ -184,10 +191,7 @@ ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request) {
   if (scenario == nullptr) {
     return ServiceError::InvalidField("/scenario", "unknown scenario '" + request.scenario + "'");
   }
-  if (!(request.speed > 0 && request.speed <= options_.max_speed)) {
-    return ServiceError::InvalidField("/speed", "must be in (0, " +
-                                                    api::FormatDouble(options_.max_speed) + "]");
-  }
+  if (auto problem = SpeedProblem(request.speed, options_.max_speed)) return *problem;
   if (api::CodePointCount(request.label) > api::kMaxLabelLength) {
     return ServiceError::InvalidField("/label", "must be at most " +
                                                     std::to_string(api::kMaxLabelLength) +
@@ -485,31 +489,23 @@ ServiceResult<std::shared_ptr<ActiveRun>> RunService::FindLive(const std::string
 }
 
 ServiceResult<LiveState> RunService::Pace(const std::string& id, double speed) {
-  if (!(speed > 0 && speed <= options_.max_speed)) {
-    return ServiceError::InvalidField("/speed", "must be in (0, " +
-                                                    api::FormatDouble(options_.max_speed) + "]");
-  }
-  auto run = FindLive(id);
-  if (!run.ok()) return run.error();
-  (*run)->SetSpeed(speed);
-  LiveState s = (*run)->state();
-  hub_->PublishStatus(id, s);
-  return s;
+  if (auto problem = SpeedProblem(speed, options_.max_speed)) return *problem;
+  return ApplyAndAnnounce(id, [speed](ActiveRun& run) { run.SetSpeed(speed); });
 }
 
 ServiceResult<LiveState> RunService::Pause(const std::string& id) {
-  auto run = FindLive(id);
-  if (!run.ok()) return run.error();
-  (*run)->SetPaused(true);
-  LiveState s = (*run)->state();
-  hub_->PublishStatus(id, s);
-  return s;
+  return ApplyAndAnnounce(id, [](ActiveRun& run) { run.SetPaused(true); });
 }
 
 ServiceResult<LiveState> RunService::Resume(const std::string& id) {
+  return ApplyAndAnnounce(id, [](ActiveRun& run) { run.SetPaused(false); });
+}
+
+ServiceResult<LiveState> RunService::ApplyAndAnnounce(
+    const std::string& id, const std::function<void(ActiveRun&)>& change) {
   auto run = FindLive(id);
   if (!run.ok()) return run.error();
-  (*run)->SetPaused(false);
+  change(**run);
   LiveState s = (*run)->state();
   hub_->PublishStatus(id, s);
   return s;

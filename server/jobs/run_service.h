@@ -45,6 +45,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -213,6 +214,9 @@ class RunService {
   RunRecord FinalRecord(ActiveRun& run, const RunSink& sink, const RunEndFacts& facts);
   std::shared_ptr<ActiveRun> FindActive(const std::string& id);
   ServiceResult<std::shared_ptr<ActiveRun>> FindLive(const std::string& id);
+  // Pace, pause and resume: the change to the live run, then its new state announced.
+  ServiceResult<LiveState> ApplyAndAnnounce(const std::string& id,
+                                            const std::function<void(ActiveRun&)>& change);
   void Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record);
 
   std::shared_ptr<RunStore> store_;
