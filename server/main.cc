@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include <boost/asio/signal_set.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "server/app/config.h"
@@ -14,6 +15,12 @@ int main(int argc, char** argv) {
   // A peer (or a parent that closed our stdout pipe) going away must not kill the server:
   // write errors are handled where they happen.
   std::signal(SIGPIPE, SIG_IGN);
+  // Log lines go to stderr: stdout carries one line, the "listening" line below, and scripts and
+  // tests take the first stdout line as it. spdlog's default logger writes to stdout, where a
+  // line logged while Server::Start recovers the database (re-queued runs, resumed studies) would
+  // come first.
+  spdlog::set_default_logger(
+      std::make_shared<spdlog::logger>("", std::make_shared<spdlog::sinks::stderr_color_sink_mt>()));
   rollout::server::app::Config config;
   if (const int code = rollout::server::app::ParseCommandLine(argc, argv, config); code >= 0) {
     return code;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -53,7 +54,17 @@ class ServerBinary {
     if (rc != 0) throw std::runtime_error("posix_spawn failed");
     out_ = out[0];
     err_ = err[0];
-    fcntl(err_, F_SETFL, fcntl(err_, F_GETFL) | O_NONBLOCK);
+    // The server logs to stderr: read as it comes, so a chatty server never blocks on a full
+    // pipe (64 KiB) however long the test runs. EOF when the process exits.
+    stderr_reader_ = std::thread([this] {
+      char buf[4096];
+      while (true) {
+        const ssize_t n = read(err_, buf, sizeof buf);
+        if (n <= 0) break;
+        std::lock_guard lock(stderr_mutex_);
+        stderr_.append(buf, static_cast<size_t>(n));
+      }
+    });
     // "rollout-server listening on http://127.0.0.1:PORT\n"
     std::string line;
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -82,6 +93,7 @@ class ServerBinary {
       WaitExit(std::chrono::seconds(10));
     }
     if (out_ >= 0) close(out_);
+    if (stderr_reader_.joinable()) stderr_reader_.join();
     if (err_ >= 0) close(err_);
   }
   ServerBinary(const ServerBinary&) = delete;
@@ -103,9 +115,10 @@ class ServerBinary {
 
   // The exit status (128 + signal for a signal), once the process has exited.
   std::optional<int> exit_code() const { return exit_code_; }
-  // Everything the process wrote to stderr so far.
-  const std::string& stderr_text() {
-    DrainStderr();
+  // Everything the process wrote to stderr so far (all of it once it has exited).
+  std::string stderr_text() {
+    if (exit_code_ && stderr_reader_.joinable()) stderr_reader_.join();
+    std::lock_guard lock(stderr_mutex_);
     return stderr_;
   }
 
@@ -114,35 +127,24 @@ class ServerBinary {
     if (exit_code_) return true;
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (true) {
-      DrainStderr();
       int status = 0;
       const pid_t r = waitpid(pid_, &status, WNOHANG);
       if (r == pid_) {
         exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        DrainStderr();
         return true;
       }
       if (std::chrono::steady_clock::now() >= deadline) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
-  // The pipe is drained as we go so a chatty server never blocks on a full stderr pipe.
-  void DrainStderr() {
-    if (err_ < 0) return;
-    char buf[4096];
-    while (true) {
-      const ssize_t n = read(err_, buf, sizeof buf);
-      if (n <= 0) break;
-      stderr_.append(buf, static_cast<size_t>(n));
-    }
-  }
-
   pid_t pid_ = -1;
   int out_ = -1;
   int err_ = -1;
   unsigned short port_ = 0;
   std::optional<int> exit_code_;
-  std::string stderr_;
+  std::mutex stderr_mutex_;
+  std::string stderr_;  // guarded by stderr_mutex_
+  std::thread stderr_reader_;
 };
 
 }  // namespace rollout::testing
