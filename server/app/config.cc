@@ -26,6 +26,9 @@ std::string Config::Validate() const {
   if (live_workers < 1 || live_workers > 64) return "--live-workers must be in 1..64";
   if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) return "--max-run-wall-s must be in (0, 1e7]";
   if (max_run_rows < 1) return "--max-run-rows must be >= 1";
+  if (max_study_members < 1 || max_study_members > 100'000'000) {
+    return "--max-study-members must be in 1..100000000";
+  }
   if (queue_capacity < 1) return "--queue-capacity must be >= 1";
   if (subscriber_queue < 2) return "--subscriber-queue must be >= 2";
   if (max_subscribers_per_run < 1) return "--max-subscribers must be >= 1";
@@ -89,6 +92,9 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
   cli.add_option("--max-run-rows", config.max_run_rows,
                  "sample rows one run may store (422 at submit, or the run fails at the cap)")
       ->envname("ROLLOUT_MAX_RUN_ROWS")->capture_default_str();
+  cli.add_option("--max-study-members", config.max_study_members,
+                 "members one study may have (a larger study is refused with 422)")
+      ->envname("ROLLOUT_MAX_STUDY_MEMBERS")->capture_default_str();
   cli.add_option("--io-threads", config.io_threads, "network threads")
       ->envname("ROLLOUT_IO_THREADS")->capture_default_str();
   cli.add_option("--token", config.token,

@@ -27,6 +27,7 @@ struct Config {
   int live_workers = 4;                 // --live-workers: live simulation threads (RunServiceOptions)
   double max_run_wall_s = 3600;         // --max-run-wall-s: wall-clock limit per run [s]
   std::int64_t max_run_rows = 5'000'000;  // --max-run-rows: sample rows per run at most
+  std::int64_t max_study_members = 100'000;  // --max-study-members: members per study at most
   int io_threads = 2;                   // --io-threads, ROLLOUT_IO_THREADS: socket threads
   std::string token;                    // --token, ROLLOUT_TOKEN: bearer token for changes
   std::vector<std::string> allowed_origins;  // --allowed-origins, ROLLOUT_ALLOWED_ORIGINS

@@ -8,6 +8,7 @@
 #include "server/handlers/routes.h"
 #include "server/store/db_uri.h"
 #include "server/store/postgres_run_store.h"
+#include "server/studies/study_service.h"
 #include "server/store/sqlite_run_store.h"
 
 namespace rollout::server::app {
@@ -65,9 +66,24 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
 
   std::unique_ptr<Server> server(new Server(config));
   server->service_ = std::move(service).value();
+  // Studies are stored in the SQLite file only (server/studies/study_store.h): on PostgreSQL
+  // the server runs without the /api/studies routes (404).
+  if (auto uri = ParseDbUri(config.db); uri.ok() && uri->kind == DbUri::Kind::kSqlite) {
+    auto study_store = StudyStore::Open(uri->target);
+    if (!study_store.ok()) return study_store.error();
+    StudyServiceOptions study_options;
+    study_options.max_members = config.max_study_members;
+    auto studies = StudyService::Create(*server->service_, std::move(study_store).value(),
+                                        study_options);
+    if (!studies.ok()) return studies.error();
+    server->studies_ = std::move(studies).value();
+  } else {
+    spdlog::warn("studies are not available on a PostgreSQL database: /api/studies is not served");
+  }
 
   handlers::Deps deps;
   deps.service = server->service_.get();
+  deps.studies = server->studies_.get();
   deps.openapi_json = ReadFile(config.OpenApiPath());
   if (deps.openapi_json.empty()) {
     spdlog::warn("OpenAPI document not found at {}", config.OpenApiPath());
@@ -102,6 +118,7 @@ void Server::Stop() {
   stopped_ = true;
   if (listener_) listener_->Stop();
   // Simulations first: after this no worker publishes (and so wakes a session) any more.
+  if (studies_) studies_->Shutdown();
   if (service_) service_->Shutdown();
   ioc_.stop();
   for (auto& t : threads_) t.join();

@@ -11,6 +11,7 @@
 #include "server/jobs/run_service.h"
 #include "server/net/beast.h"
 #include "server/net/listener.h"
+#include "server/studies/study_service.h"
 
 namespace rollout::server::app {
 
@@ -25,6 +26,7 @@ class Server {
   unsigned short port() const { return port_; }
   const Config& config() const { return config_; }
   RunService& service() { return *service_; }
+  StudyService* studies() { return studies_.get(); }  // null on PostgreSQL
   // Open HTTP + WebSocket connections (the connection bound, server/net/limits.h).
   std::size_t open_connections() const { return listener_ ? listener_->open_connections() : 0; }
 
@@ -37,6 +39,7 @@ class Server {
 
   Config config_;
   std::unique_ptr<RunService> service_;
+  std::unique_ptr<StudyService> studies_;  // after service_: destroyed (stopped) first
   net::asio::io_context ioc_;
   std::shared_ptr<net::Listener> listener_;
   std::vector<std::thread> threads_;

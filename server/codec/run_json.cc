@@ -32,7 +32,9 @@ Json ToJson(const RunRecord& run) {
           {"settable_states", run.layout.settable_states},
           {"summary", run.summary ? api::ToJson(*run.summary) : Json()},
           {"error", run.error ? ToJson(*run.error) : Json()},
-          {"end", run.end ? api::ToJson(*run.end) : Json()}};
+          {"end", run.end ? api::ToJson(*run.end) : Json()},
+          {"study", run.study ? Json(run.study->study) : Json()},
+          {"member", run.study ? Json(run.study->member) : Json()}};
 }
 
 std::string DumpRunJson(const RunRecord& run) {

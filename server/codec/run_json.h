@@ -13,7 +13,8 @@ api::Json ToJson(const RunError& error);
 // The REST run object, also the `run` of the WebSocket `meta` and /api/stream `run` messages:
 // {id, scenario, system, params, seed, mode, speed, status, label, created_at, started_at,
 //  finished_at (ISO strings or null), t, progress, samples, events, channels, output_dt,
-//  t_end, settable_states, summary, error, end}; summary, error and end are null until set.
+//  t_end, settable_states, summary, error, end, study, member}; summary, error and end are null
+//  until set, study and member null for a run that is not a study's member.
 api::Json ToJson(const RunRecord& run);
 
 // The run's JSON text as GET /api/runs/{id} sends it (invalid UTF-8 replaced, not refused).

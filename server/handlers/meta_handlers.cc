@@ -98,6 +98,7 @@ void AddRoutes(net::HttpApp& app, const Deps& deps) {
                 [&service](const RequestContext& c) { return StreamLifecycle(service, c); });
   app.WebSocket("/foxglove",
                 [&service](const RequestContext& c) { return StreamFoxglove(service, c); });
+  if (deps.studies != nullptr) AddStudyRoutes(app, *deps.studies);
 }
 
 bool IsPlausibleRunId(const std::string& id) {

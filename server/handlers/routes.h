@@ -13,21 +13,29 @@
 //   POST   /api/runs/{id}/cancel            the run (202 while the cancel is pending)
 //   DELETE /api/runs/{id}                   204
 //   WS     /api/runs/{id}/stream            meta, frames, event, status, end; client commands
-//   WS     /api/stream                      run lifecycle announcements
+//   WS     /api/stream                      run (and study) lifecycle announcements
 //   WS     /foxglove                        Foxglove WebSocket protocol v1 (running runs)
+//   /api/studies...                          study_handlers.cc
 #include <string>
 
 #include "server/jobs/run_service.h"
 #include "server/net/http_app.h"
 
+namespace rollout::server {
+class StudyService;
+}
+
 namespace rollout::server::handlers {
 
 struct Deps {
   RunService* service = nullptr;  // not owned; outlives the app
+  StudyService* studies = nullptr;  // not owned; null: no study routes
   std::string openapi_json;       // the document's text ("" -> 404)
 };
 
 void AddRoutes(net::HttpApp& app, const Deps& deps);
+// The study routes (study_handlers.cc); AddRoutes calls it when deps.studies is set.
+void AddStudyRoutes(net::HttpApp& app, StudyService& studies);
 
 // A run id as the store makes them ("r_" + digits + "_" + hex); anything else is a 404 without
 // a store lookup. Exposed for tests.

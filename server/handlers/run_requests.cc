@@ -177,13 +177,14 @@ SubmitRequest ToSubmitRequest(api::RunRequest request) {
 ServiceResult<RunFilter> ParseRunFilter(const QueryParams& query) {
   static const std::set<std::string> known = {
       "scenario", "system",      "status",      "label",       "created_from", "created_to",
-      "summary_key", "summary_min", "summary_max", "limit",    "cursor"};
+      "summary_key", "summary_min", "summary_max", "limit",    "cursor",     "study"};
   std::vector<FieldError> errors;
   CheckKnown(query, known, errors);
   RunFilter f;
   if (auto it = query.find("scenario"); it != query.end()) f.scenario = it->second;
   if (auto it = query.find("system"); it != query.end()) f.system = it->second;
   if (auto it = query.find("label"); it != query.end()) f.label = it->second;
+  if (auto it = query.find("study"); it != query.end()) f.study = it->second;
   if (auto it = query.find("status"); it != query.end()) ParseStatuses(it->second, f, errors);
   ParseCreatedRange(query, f, errors);
   ParseSummaryRange(query, f, errors);

@@ -183,6 +183,16 @@ std::size_t RunService::running() {
 }
 
 ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request) {
+  return Submit(request, RunOrigin{});
+}
+
+void RunService::SetFinishListener(std::function<void(const RunRecord&)> listener) {
+  std::lock_guard lock(listener_mutex_);
+  finish_listener_ = std::move(listener);
+}
+
+ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request,
+                                            const RunOrigin& origin) {
   {
     std::lock_guard lock(shutdown_mutex_);
     if (shut_down_) return ServiceError::Unavailable("the server is shutting down");
@@ -226,6 +236,8 @@ ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request) {
   r.speed = request.speed;
   r.status = RunStatus::kQueued;
   r.label = request.label;
+  r.study = origin.study;
+  r.keep_rows = origin.keep_rows;
   r.layout = layout;
 
   // Visible to viewers and controls before it is visible in the store, so no request can see
@@ -565,19 +577,24 @@ void RunService::WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue) {
 
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
   (void)run;
-  std::lock_guard finish(finish_mutex_);
-  // Invalidated before the final write, not after: no text of an unfinished run is ever cached,
-  // and a reader that sees the stored final status (its generation taken after this bump) must be
-  // able to cache it. Invalidating after the write refused the first reader's text at random.
-  run_json_.Invalidate(final_record.id);
-  auto stored = store_->Update(final_record);
-  if (!stored.ok()) {
-    // The stored status stays running/queued; the next start-up marks it interrupted.
-    spdlog::error("run {}: final status not stored: {}", final_record.id, stored.error().message);
+  {
+    std::lock_guard finish(finish_mutex_);
+    // Invalidated before the final write, not after: no text of an unfinished run is ever cached,
+    // and a reader that sees the stored final status (its generation taken after this bump) must be
+    // able to cache it. Invalidating after the write refused the first reader's text at random.
+    run_json_.Invalidate(final_record.id);
+    auto stored = store_->Update(final_record);
+    if (!stored.ok()) {
+      // The stored status stays running/queued; the next start-up marks it interrupted.
+      spdlog::error("run {}: final status not stored: {}", final_record.id, stored.error().message);
+    }
+    hub_->CloseRun(final_record);
+    std::lock_guard lock(active_mutex_);
+    active_.erase(final_record.id);
   }
-  hub_->CloseRun(final_record);
-  std::lock_guard lock(active_mutex_);
-  active_.erase(final_record.id);
+  // After finish_mutex_ is released: the listener may call back into this service.
+  std::lock_guard listener(listener_mutex_);
+  if (finish_listener_) finish_listener_(final_record);
 }
 
 void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {

@@ -44,6 +44,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <functional>
 #include <memory>
@@ -66,6 +67,12 @@ namespace rollout::server {
 class ActiveRun;  // a queued or running run's live control (jobs/active_run.h)
 class RunSink;    // a running run's batches to the store and the hub (jobs/run_sink.h)
 struct RunEndFacts;
+
+// Where a run comes from when a study submits it (server/studies/): stored with the run.
+struct RunOrigin {
+  std::optional<StudyMembership> study;  // the study and member index
+  std::int64_t keep_rows = -1;           // RunRecord::keep_rows
+};
 
 struct RunServiceOptions {
   // JOB QUEUE BOUND: at most queue_capacity runs wait (queued, not yet running); one more is
@@ -164,6 +171,11 @@ class RunService {
   void Shutdown();
 
   ServiceResult<RunRecord> Submit(const SubmitRequest& request);
+  // A study member: a batch run that records its study, member index and row bound.
+  ServiceResult<RunRecord> Submit(const SubmitRequest& request, const RunOrigin& origin);
+  // Called on the worker thread after each run's final record is stored and announced (no lock
+  // of this service held). One listener (the study service); nullptr removes it.
+  void SetFinishListener(std::function<void(const RunRecord&)> listener);
   ServiceResult<RunRecord> Get(const std::string& id);
   // DumpRunJson(Get(id)) (codec/run_json.h), from the cache for a finished run. Equal, byte for byte, to what
   // a fresh Get would give (a finished run does not change until it is deleted).
@@ -234,6 +246,8 @@ class RunService {
   std::mutex finish_mutex_;
   std::mutex shutdown_mutex_;
   bool shut_down_ = false;
+  std::mutex listener_mutex_;
+  std::function<void(const RunRecord&)> finish_listener_;
 };
 
 }  // namespace rollout::server

@@ -1,6 +1,7 @@
 #include "server/jobs/run_sink.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rollout::server {
 
@@ -14,6 +15,7 @@ RunSink::RunSink(RunStore& store, StreamHub& hub, ActiveRun& run,
       flush_period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
           live_ ? 1.0 / options.live_publish_hz : options.batch_wall_s))) {
   batch_.run_id = run.id();
+  keep_rows_ = run.record().keep_rows;
   start_ = next_flush_ = last_status_ = Clock::now();
 }
 
@@ -22,6 +24,11 @@ void RunSink::OnStart(const core::RunLayout& layout) {
   t_end_ = layout.t_end;
   batch_.width = width_;
   batch_.values.reserve(options_.batch_rows * static_cast<size_t>(width_));
+  if (keep_rows_ > 0 && layout.output_dt > 0 && layout.t_end >= 0) {
+    const double planned = std::floor(layout.t_end / layout.output_dt + 1e-9) + 1;
+    keep_every_ = std::max<std::int64_t>(
+        1, static_cast<std::int64_t>(std::ceil(planned / static_cast<double>(keep_rows_))));
+  }
 }
 
 void RunSink::Flush() {
@@ -66,6 +73,18 @@ void RunSink::MaybePublishStatus(bool force) {
 }
 
 void RunSink::OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) {
+  if (keep_rows_ >= 0) {
+    // A study member's keep (summary: no rows; decimated: every k-th, at most keep_rows_).
+    const std::int64_t in_batch_rows =
+        width_ > 0 ? static_cast<std::int64_t>(batch_.values.size()) / width_ : 0;
+    const bool keep = keep_rows_ > 0 && rows_seen_ % keep_every_ == 0 &&
+                      next_index_ + in_batch_rows < keep_rows_;
+    ++rows_seen_;
+    if (!keep) {
+      t_ = row[0];
+      return;
+    }
+  }
   // THE PER-RUN ROW CAP (RunServiceOptions::max_run_rows): a row beyond it is not stored; the
   // run stops at its next step and ends failed, keeping exactly the rows up to the cap.
   const std::int64_t in_batch =

@@ -51,6 +51,11 @@ class RunSink final : public core::Sink {
   core::SimStatus status_;
   core::Summary summary_;
   bool finished_ = false;
+  // A study member's row bound (RunRecord::keep_rows): -1 store every row, 0 none, N > 0 every
+  // k-th row (k = ceil(planned rows / N)) and at most N. The summarizer sees every row anyway.
+  std::int64_t keep_rows_ = -1;
+  std::int64_t keep_every_ = 1;
+  std::int64_t rows_seen_ = 0;
 };
 
 }  // namespace rollout::server

@@ -240,6 +240,8 @@ ServiceResult<RunPage> PostgresRunStore::List(const RunFilter& f) {
     if (f.scenario) sql += " AND scenario = " + param(*f.scenario);
     if (f.system) sql += " AND system = " + param(*f.system);
     if (f.label) sql += " AND label = " + param(*f.label);
+    // Study members are stored in SQLite files only (server/studies/): none here.
+    if (f.study) sql += " AND FALSE";
     if (!f.statuses.empty()) {
       sql += " AND status IN (";
       for (size_t i = 0; i < f.statuses.size(); ++i) {

@@ -45,6 +45,13 @@ struct RunError {
   bool operator==(const RunError&) const = default;
 };
 
+// A study member's place in its study.
+struct StudyMembership {
+  std::string study;        // the study's id ("s_...")
+  std::int64_t member = 0;  // the member index, 0 .. members - 1
+  bool operator==(const StudyMembership&) const = default;
+};
+
 struct RunRecord {
   std::string id;            // "r_" + 13-digit unix ms + "_" + 6 hex (unique, sortable by time)
   std::int64_t seq = 0;      // the store's insertion order; lists are newest (largest seq) first
@@ -67,6 +74,12 @@ struct RunRecord {
   std::optional<core::Summary> summary;  // figures of merit once finished
   std::optional<RunError> error;         // when failed, cancelled or interrupted
   std::optional<core::SimStatus> end;    // how the simulation ended, once it has
+  // A study's member run (server/studies/): its study and member index; none for a run a
+  // person submitted.
+  std::optional<StudyMembership> study;
+  // The sample rows the run stores: -1 every row, 0 none, N > 0 every k-th row and at most N
+  // (k = ceil(planned rows / N)); a study's `keep`. The summary always sees every row.
+  std::int64_t keep_rows = -1;
 };
 
 }  // namespace rollout::server

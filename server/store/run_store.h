@@ -27,6 +27,7 @@ struct RunFilter {
   std::optional<std::string> system;
   std::vector<RunStatus> statuses;            // any of these (empty: all)
   std::optional<std::string> label;           // exact match
+  std::optional<std::string> study;           // members of this study
   std::optional<std::int64_t> created_from_ms;  // created_ms >= from
   std::optional<std::int64_t> created_to_ms;    // created_ms <  to
   std::optional<std::string> summary_key;     // [A-Za-z0-9_]+; with min and/or max

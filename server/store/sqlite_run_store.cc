@@ -89,6 +89,25 @@ const std::vector<const char*>& Migrations() {
           FROM runs AS r, json_each(r.summary) AS s
           WHERE json_type(r.summary) = 'object';
       )sql",
+      // 5: studies (server/studies/study_store.h). A member run names its study and member
+      // index; keep_rows bounds the sample rows it stores (-1 all, 0 none: keep = summary).
+      R"sql(
+        ALTER TABLE runs ADD COLUMN study_id TEXT;
+        ALTER TABLE runs ADD COLUMN member_idx INTEGER;
+        ALTER TABLE runs ADD COLUMN keep_rows INTEGER NOT NULL DEFAULT -1;
+        CREATE INDEX study_member_runs ON runs(study_id, member_idx) WHERE study_id IS NOT NULL;
+        CREATE TABLE studies (
+          seq         INTEGER PRIMARY KEY AUTOINCREMENT,
+          id          TEXT NOT NULL UNIQUE,
+          scenario    TEXT NOT NULL,
+          label       TEXT NOT NULL DEFAULT '',
+          spec        TEXT NOT NULL,
+          status      TEXT NOT NULL,
+          members     INTEGER NOT NULL,
+          created_ms  INTEGER NOT NULL,
+          finished_ms INTEGER NOT NULL DEFAULT 0);
+        CREATE INDEX studies_by_status ON studies(status, seq);
+      )sql",
   };
   return m;
 }
@@ -121,10 +140,15 @@ ServiceError FromSqlite(const SQLite::Exception& e, const std::string& what) {
   }
 }
 
-constexpr const char* kRunColumns =
-    "seq, id, scenario, system, params, seed, mode, speed, status, label, created_ms, "
-    "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, error, "
-    "end_status";
+// The columns ReadRun reads. A file of schema version < 5 (SqliteStoreOptions::migrate_to) has
+// no study columns: they read as "not a study member, every row kept".
+std::string RunColumns(int schema_version) {
+  return std::string(
+             "seq, id, scenario, system, params, seed, mode, speed, status, label, created_ms, "
+             "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, "
+             "error, end_status, ") +
+         (schema_version >= 5 ? "study_id, member_idx, keep_rows" : "NULL, NULL, -1");
+}
 
 // A column's text; nullopt for SQL NULL.
 std::optional<std::string> SqliteText(const SQLite::Column& column) {
@@ -153,6 +177,10 @@ RunRecord ReadRun(SQLite::Statement& q) {
   ReadDocuments(r, SqliteText(q.getColumn(4)), SqliteText(q.getColumn(17)),
                 SqliteText(q.getColumn(18)), SqliteText(q.getColumn(19)),
                 SqliteText(q.getColumn(20)));
+  if (!q.getColumn(21).isNull()) {
+    r.study = StudyMembership{q.getColumn(21).getString(), q.getColumn(22).getInt64()};
+  }
+  r.keep_rows = q.getColumn(23).getInt64();
   return r;
 }
 
@@ -438,11 +466,15 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
       if (q.executeStep()) return ServiceError::Conflict("run '" + run.id + "' already exists");
     }
     const RunDocuments docs = DocumentsOf(run);
-    SQLite::Statement q(db,
-                        "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, "
-                        "status, label, created_ms, started_ms, finished_ms, t, progress, "
-                        "num_samples, num_events, layout, summary, error, end_status) VALUES "
-                        "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    const bool study_columns = schema_version_ >= 5;
+    SQLite::Statement q(db, std::string("INSERT INTO runs (id, scenario, system, params, seed, "
+                                        "mode, speed, status, label, created_ms, started_ms, "
+                                        "finished_ms, t, progress, num_samples, num_events, "
+                                        "layout, summary, error, end_status") +
+                                (study_columns ? ", study_id, member_idx, keep_rows) VALUES "
+                                                 "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"
+                                               : ") VALUES "
+                                                 "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"));
     q.bind(1, run.id);
     q.bind(2, run.scenario);
     q.bind(3, run.system);
@@ -461,6 +493,16 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
     q.bind(16, run.num_events);
     q.bind(17, docs.layout);
     BindFinalColumns(q, 18, docs);
+    if (study_columns) {
+      if (run.study) {
+        q.bind(21, run.study->study);
+        q.bind(22, run.study->member);
+      } else {
+        q.bind(21);
+        q.bind(22);
+      }
+      q.bind(23, run.keep_rows);
+    }
     q.exec();
     run.seq = db.getLastInsertRowid();
     return Done{};
@@ -511,7 +553,7 @@ ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
   return Guarded("store: get run " + id, [&]() -> ServiceResult<RunRecord> {
     ReaderLease lease = AcquireReader();
     SQLite::Statement q(lease.db(),
-                        std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
+                        "SELECT " + RunColumns(schema_version_) + " FROM runs WHERE id = ?");
     q.bind(1, id);
     if (!q.executeStep()) return UnknownRunId(id);
     return ReadRun(q);
@@ -521,10 +563,12 @@ ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
 ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
   if (auto refused = RefusedFilter(f)) return *refused;
   return Guarded("store: list runs", [&]() -> ServiceResult<RunPage> {
-    std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE 1";
+    std::string sql = "SELECT " + RunColumns(schema_version_) + " FROM runs WHERE 1";
     if (f.scenario) sql += " AND scenario = :scenario";
     if (f.system) sql += " AND system = :system";
     if (f.label) sql += " AND label = :label";
+    // A file without study columns holds no study member.
+    if (f.study) sql += schema_version_ >= 5 ? " AND study_id = :study" : " AND 0";
     if (!f.statuses.empty()) {
       sql += " AND status IN (";
       for (size_t i = 0; i < f.statuses.size(); ++i) {
@@ -547,6 +591,7 @@ ServiceResult<RunPage> SqliteRunStore::List(const RunFilter& f) {
     if (f.scenario) q.bind(":scenario", *f.scenario);
     if (f.system) q.bind(":system", *f.system);
     if (f.label) q.bind(":label", *f.label);
+    if (f.study && schema_version_ >= 5) q.bind(":study", *f.study);
     for (size_t i = 0; i < f.statuses.size(); ++i) {
       q.bind(":st" + std::to_string(i), ToString(f.statuses[i]));
     }
@@ -748,7 +793,7 @@ ServiceResult<std::vector<RunRecord>> SqliteRunStore::Recover(std::int64_t now_m
       u.bind(1, now_ms);
       u.bind(2, InterruptedErrorDocument());
       u.exec();
-      SQLite::Statement q(db, std::string("SELECT ") + kRunColumns +
+      SQLite::Statement q(db, "SELECT " + RunColumns(schema_version_) +
                                   " FROM runs WHERE status = 'queued' ORDER BY seq");
       while (q.executeStep()) queued.push_back(ReadRun(q));
       tx.commit();

@@ -228,6 +228,16 @@ void StreamHub::PublishRunDeleted(const std::string& run_id) {
                    lifecycle_.end());
 }
 
+void StreamHub::PublishLifecycle(Message m) {
+  std::lock_guard lock(mutex_);
+  lifecycle_.erase(std::remove_if(lifecycle_.begin(), lifecycle_.end(),
+                                  [&](const std::weak_ptr<Subscription>& w) {
+                                    auto s = w.lock();
+                                    return !s || !s->Push(m);
+                                  }),
+                   lifecycle_.end());
+}
+
 std::size_t StreamHub::subscriber_count(const std::string& run_id) {
   std::lock_guard lock(mutex_);
   auto it = runs_.find(run_id);

@@ -62,6 +62,8 @@ class StreamHub {
   void DiscardRun(const std::string& run_id);
   // The run was deleted (lifecycle subscribers are told).
   void PublishRunDeleted(const std::string& run_id);
+  // Any other lifecycle message (studies: {"type":"study"}, {"type":"study_deleted"}).
+  void PublishLifecycle(Message message);
 
   std::size_t subscriber_count(const std::string& run_id);  // tests
   std::size_t open_runs();                                  // tests
