@@ -202,7 +202,9 @@ test('random samples: histogram counts and the CDF cover every member', async ()
 });
 
 test('one varied parameter with noise seeds: a line of the median over the seeds', async () => {
-  const st = await postStudy({ scenario: 'unicycle.straight', vary: { grid: [{ param: 't_f', range: { from: 1, to: 3, steps: 3 } }] }, seeds: 2, keep: 'summary', label: 'e2e-line' });
+  // Noise seeds need a scenario with measurement noise (a `seed` parameter): the perturbed
+  // ball-plate, 5 s each, three noise levels times two seeds.
+  const st = await postStudy({ scenario: 'ball_plate.simultaneous_perturbed', params: { duration: 5 }, vary: { grid: [{ param: 'noise_std', values: [0, 0.001, 0.002] }] }, seeds: 2, keep: 'summary', label: 'e2e-line' });
   await waitStudy(st.id);
   const p = await openPage(`/#/studies/${encodeURIComponent(st.id)}`);
   await p.page.waitForSelector('[data-view=line][data-drawn=true]');
