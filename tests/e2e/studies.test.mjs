@@ -104,7 +104,8 @@ test('a grid study defined in the form: dry-run count, a server error beside its
   await page.fill('#study-label', 'e2e-grid');
   await screenshot(page, 'studies-new-desktop');
   await page.click('.study-form button[type=submit]');
-  await page.waitForURL(/#\/studies\/[^/]+$/);
+  // the form itself is #/studies/new: wait for the study's own page
+  await page.waitForURL(/#\/studies\/(?!new$)[^/]+$/);
   const id = decodeURIComponent(page.url().split('#/studies/')[1]);
   await page.waitForSelector('.page[data-ended=true]', { timeout: 120000 });
   const study = await waitStudy(id);

@@ -58,9 +58,25 @@ export class StudyPage {
     const s = this.state.study;
     const status = this.state.status || s.status;
     const done = isFinished(status);
-    const cancel = h('button', { type: 'button', class: 'btn', 'data-action': 'cancel-study', text: 'Cancel', hidden: done, onclick: () => this.cancel() });
-    const del = h('button', { type: 'button', class: 'btn danger', 'data-action': 'delete-study', text: 'Delete', onclick: () => this.remove() });
-    fill(this.head, h('h2', { text: s.label || s.id }), statusBadge(status), h('span', { class: 'spacer' }), cancel, del);
+    // The buttons are made once and kept: the head is redrawn with every progress message (12.5
+    // a second), and a button replaced between a press and its release loses the click.
+    if (!this.buttons) {
+      this.buttons = {
+        cancel: h('button', { type: 'button', class: 'btn', 'data-action': 'cancel-study', text: 'Cancel', onclick: () => this.cancel() }),
+        del: h('button', { type: 'button', class: 'btn danger', 'data-action': 'delete-study', text: 'Delete', onclick: () => this.remove() }),
+        title: h('h2'),
+        badge: h('span'),
+      };
+      fill(this.head, this.buttons.title, this.buttons.badge, h('span', { class: 'spacer' }), this.buttons.cancel, this.buttons.del);
+    }
+    this.buttons.title.textContent = s.label || s.id;
+    if (this.buttons.status !== status) {
+      this.buttons.status = status;
+      const badge = statusBadge(status);
+      this.buttons.badge.replaceWith(badge);
+      this.buttons.badge = badge;
+    }
+    this.buttons.cancel.hidden = done;
     const seeds = Number(s.seeds) > 1 ? ` × ${s.seeds} seeds` : '';
     fill(this.progressBox,
       h('p', { class: 'muted' }, h('code', { text: s.id }), ' · ', h('a', { href: `#/new?scenario=${encodeURIComponent(s.scenario)}`, text: s.scenario }),
