@@ -44,6 +44,10 @@ message_generator Health(const Deps& deps, const RequestContext& ctx) {
       body["status"] = "degraded";
       body["database"]["problem"] = db.problem;
     }
+    // Runs that ended while the store refused writes: served from memory, retried every second.
+    const std::size_t unstored = deps.service->unstored_finals();
+    body["database"]["unstored_final_records"] = unstored;
+    if (unstored > 0) body["status"] = "degraded";
   }
   return net::JsonResponse(ctx.request, status::ok, body);
 }

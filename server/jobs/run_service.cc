@@ -117,6 +117,7 @@ ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<Ru
   if (!queued.ok()) return queued.error();
   for (RunRecord& r : *queued) service->Requeue(std::move(r));
   if (!queued->empty()) spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
+  service->final_retry_ = std::thread([s = service.get()] { s->FinalRetryLoop(); });
   for (int i = 0; i < options.workers; ++i) {
     service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->queue_); });
   }
@@ -171,6 +172,34 @@ void RunService::Shutdown() {
     if (w.joinable()) w.join();
   }
   workers_.clear();
+  // The workers are done: every final record is stored or held. One last offer of the held ones;
+  // what the store still refuses is marked interrupted by the next start-up.
+  {
+    std::lock_guard lock(retry_mutex_);
+    retry_stop_ = true;
+  }
+  retry_wake_.notify_all();
+  if (final_retry_.joinable()) final_retry_.join();
+  if (const std::size_t left = unstored_finals_.RetryAll(*store_); left > 0) {
+    spdlog::error("{} final record(s) not stored at shutdown; the next start marks those runs "
+                  "interrupted",
+                  left);
+  }
+}
+
+void RunService::FinalRetryLoop() {
+  constexpr auto kFinalRetryPeriod = std::chrono::seconds(1);
+  std::unique_lock lock(retry_mutex_);
+  while (!retry_stop_) {
+    retry_wake_.wait_for(lock, kFinalRetryPeriod, [&] { return retry_stop_; });
+    if (retry_stop_ || unstored_finals_.size() == 0) continue;
+    lock.unlock();
+    {
+      std::lock_guard finish(finish_mutex_);  // not between a Delete's check and its delete
+      unstored_finals_.RetryAll(*store_);
+    }
+    lock.lock();
+  }
 }
 
 std::size_t RunService::running() {
@@ -271,6 +300,10 @@ ServiceResult<RunRecord> RunService::Get(const std::string& id) {
   auto stored = store_->Get(id);
   if (!stored.ok()) return stored;
   if (!IsFinished(stored->status)) {
+    if (auto held = unstored_finals_.Find(id)) {
+      held->seq = stored->seq;
+      return *held;
+    }
     if (auto run = FindActive(id)) stored->speed = run->state().speed;
   }
   return stored;
@@ -287,7 +320,11 @@ ServiceResult<std::shared_ptr<const std::string>> RunService::GetJson(const std:
   return text;
 }
 
-ServiceResult<RunPage> RunService::List(const RunFilter& filter) { return store_->List(filter); }
+ServiceResult<RunPage> RunService::List(const RunFilter& filter) {
+  auto page = store_->List(filter);
+  if (page.ok()) unstored_finals_.Overlay(*page);
+  return page;
+}
 
 ServiceResult<SamplesPlan> RunService::PlanSamples(const std::string& id,
                                                   const SamplesQuery& query) {
@@ -474,6 +511,11 @@ ServiceResult<Done> RunService::Delete(const std::string& id) {
   auto stored = store_->Get(id);
   if (!stored.ok()) return stored.error();
   if (!IsFinished(stored->status)) {
+    if (unstored_finals_.Find(id)) {
+      return ServiceError::Unavailable("run " + id +
+                                       " has ended but its final record is not stored yet (the "
+                                       "store refuses writes); retry later");
+    }
     return ServiceError::Conflict("run " + id + " is " + ToString(stored->status) +
                                   "; cancel it first");
   }
@@ -585,8 +627,10 @@ void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final
     run_json_.Invalidate(final_record.id);
     auto stored = store_->Update(final_record);
     if (!stored.ok()) {
-      // The stored status stays running/queued; the next start-up marks it interrupted.
-      spdlog::error("run {}: final status not stored: {}", final_record.id, stored.error().message);
+      // Held and served from memory, and retried until the store takes it (unstored_finals.h).
+      spdlog::error("run {}: final status not stored, held for retry: {}", final_record.id,
+                    stored.error().message);
+      unstored_finals_.Hold(final_record);
     }
     hub_->CloseRun(final_record);
     std::lock_guard lock(active_mutex_);

@@ -58,6 +58,7 @@
 #include "rollout/core/scenario.h"
 #include "server/jobs/job_queue.h"
 #include "server/jobs/run_json_cache.h"
+#include "server/jobs/unstored_finals.h"
 #include "server/jobs/sample_pager.h"
 #include "server/store/run_store.h"
 #include "server/stream/stream_hub.h"
@@ -209,6 +210,8 @@ class RunService {
   StreamHub& hub() { return *hub_; }
   RunJsonCache& run_json_cache() { return run_json_; }
   RunStore& store() { return *store_; }
+  // Final records the store refused, held and retried (jobs/unstored_finals.h).
+  std::size_t unstored_finals() const { return unstored_finals_.size(); }
 
  private:
   RunService(std::shared_ptr<RunStore> store, RunServiceOptions options);
@@ -230,6 +233,8 @@ class RunService {
   ServiceResult<LiveState> ApplyAndAnnounce(const std::string& id,
                                             const std::function<void(ActiveRun&)>& change);
   void Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record);
+  // Every kFinalRetryPeriod until Shutdown: the held final records are offered to the store.
+  void FinalRetryLoop();
 
   std::shared_ptr<RunStore> store_;
   RunServiceOptions options_;
@@ -248,6 +253,11 @@ class RunService {
   bool shut_down_ = false;
   std::mutex listener_mutex_;
   std::function<void(const RunRecord&)> finish_listener_;
+  UnstoredFinals unstored_finals_{kMaxUnstoredFinals};
+  std::mutex retry_mutex_;
+  std::condition_variable retry_wake_;
+  bool retry_stop_ = false;  // guarded by retry_mutex_
+  std::thread final_retry_;
 };
 
 }  // namespace rollout::server

@@ -6,15 +6,18 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "domain_test_support.h"
 #include "fault_vfs.h"
 #include "run_service_test_support.h"
+#include "server/codec/run_json.h"
 #include "server/jobs/run_service.h"
 #include "watchdog.h"
 
@@ -59,6 +62,9 @@ class FaultAtMomentStore final : public RunStore {
 
   // From now on, the run inserted next is the target, and the moment's call is hit once.
   void Enable() { enabled_ = true; }
+  // The fault, once armed by the moment's call, stays for every thread until FaultVfs::Disarm
+  // (a disk that stays full).
+  void Persist() { persistent_ = true; }
   std::string target() const {
     std::lock_guard lock(mutex_);
     return target_;
@@ -113,6 +119,10 @@ class FaultAtMomentStore final : public RunStore {
     const std::int64_t before = FaultVfs::injected();
     // The first matching operation of this call (this thread) fails, once: "the Nth write"
     // with N counted from the start of the call.
+    if (persistent_) {
+      FaultVfs::Arm(kind_.op, 1, kind_.code, FaultVfs::kForever, FaultFile::kAny, false);
+      return call();
+    }
     FaultVfs::Arm(kind_.op, 1, kind_.code, 1, FaultFile::kAny, /*this_thread_only=*/true);
     auto result = call();
     FaultVfs::Disarm();
@@ -127,6 +137,7 @@ class FaultAtMomentStore final : public RunStore {
   std::string target_;
   std::atomic<bool> enabled_{false};
   std::atomic<bool> fired_{false};
+  std::atomic<bool> persistent_{false};
   std::atomic<std::int64_t> injected_{0};
   std::atomic<int> batches_{0};
 };
@@ -206,6 +217,57 @@ TEST_CASE("regression: a failed batch write ends the run failed instead of deadl
   auto again = service->Submit(FaultRunRequest());
   REQUIRE(again.ok());
   CHECK(WaitFinished(*service, again->id, 30).status == RunStatus::kSucceeded);
+  service->Shutdown();
+  auto integrity = sqlite->IntegrityCheck();
+  REQUIRE(integrity.ok());
+  CHECK(*integrity == "ok");
+}
+
+TEST_CASE("regression: a refused final record is served from memory and stored once the disk recovers",
+          "[store][fault]") {
+  TempDir dir;
+  auto sqlite = OpenFaultStore(dir.file("final.db"));
+  auto store = std::make_shared<FaultAtMomentStore>(
+      sqlite, FaultMoment::kFinalUpdate, FaultKind{FaultOp::kWrite, SQLITE_FULL, "", ""});
+  store->Persist();
+  auto service = MakeFaultService(store);
+  store->Enable();
+  Watchdog watchdog(60, "a run whose final record the store refuses");
+  auto submitted = service->Submit(FaultRunRequest());
+  REQUIRE(submitted.ok());
+  const RunRecord done = WaitFinished(*service, submitted->id, 30);
+  REQUIRE(store->fired());
+  // The user sees the end that happened, though the store (full disk, its own three tries
+  // failed) still holds `running`.
+  CHECK(done.status == RunStatus::kSucceeded);
+  CHECK(done.num_samples == 2001);
+  CHECK(done.summary.has_value());
+  CHECK(sqlite->Get(done.id)->status == RunStatus::kRunning);
+  CHECK(service->unstored_finals() == 1);
+  auto page = service->List(RunFilter{});
+  REQUIRE(page.ok());
+  REQUIRE(page->runs.size() == 1);
+  CHECK(page->runs[0].status == RunStatus::kSucceeded);
+  CHECK(page->runs[0].seq == sqlite->Get(done.id)->seq);
+  auto early_delete = service->Delete(done.id);
+  REQUIRE_FALSE(early_delete.ok());
+  CHECK(early_delete.error().kind == ServiceError::Kind::kUnavailable);
+  // While the disk stays full the record stays held through several retry periods.
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  CHECK(service->unstored_finals() == 1);
+  CHECK(sqlite->Get(done.id)->status == RunStatus::kRunning);
+  // Space returns: the next retry stores exactly what the service showed.
+  FaultVfs::Disarm();
+  REQUIRE(rollout::test::WaitFor(
+      [&] { return sqlite->Get(done.id)->status == RunStatus::kSucceeded; }, 10));
+  CHECK(service->unstored_finals() == 0);
+  const RunRecord stored = *sqlite->Get(done.id);
+  CHECK(stored.num_samples == done.num_samples);
+  CHECK(stored.finished_ms == done.finished_ms);
+  // What users saw while it was held is what the store now answers (the run's JSON text).
+  CHECK(DumpRunJson(stored) == DumpRunJson(done));
+  CHECK(StoredRowsOf(*sqlite, done.id).rows() == 2001);
+  CHECK(service->Delete(done.id).ok());
   service->Shutdown();
   auto integrity = sqlite->IntegrityCheck();
   REQUIRE(integrity.ok());
