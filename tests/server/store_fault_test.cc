@@ -258,9 +258,9 @@ TEST_CASE("regression: a refused final record is served from memory and stored o
   CHECK(sqlite->Get(done.id)->status == RunStatus::kRunning);
   // Space returns: the next retry stores exactly what the service showed.
   FaultVfs::Disarm();
-  REQUIRE(rollout::test::WaitFor(
-      [&] { return sqlite->Get(done.id)->status == RunStatus::kSucceeded; }, 10));
-  CHECK(service->unstored_finals() == 0);
+  // (The retry lets go of a record after its write: wait for the release, then look.)
+  REQUIRE(rollout::test::WaitFor([&] { return service->unstored_finals() == 0; }, 10));
+  CHECK(sqlite->Get(done.id)->status == RunStatus::kSucceeded);
   const RunRecord stored = *sqlite->Get(done.id);
   CHECK(stored.num_samples == done.num_samples);
   CHECK(stored.finished_ms == done.finished_ms);
