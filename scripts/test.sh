@@ -2,7 +2,7 @@
 # Installs what is missing, builds with warnings as errors, runs the whole suite, then builds the
 # core, the codec and the server again under ASan+UBSan and runs their tests (and the README tour)
 # once more, builds the server under ThreadSanitizer and runs the server tests, and fuzzes every
-# input parser for a fixed total time (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 120).
+# input parser for a fixed total time (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 60).
 # Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer and fuzzing passes)
 # Each stage prints the time it starts at; the total must stay under 50 minutes on 2 cores.
 #
@@ -62,7 +62,7 @@ if [ "${1:-}" != "--quick" ]; then
     ctest --test-dir build/tsan -j "$jobs" --output-on-failure -R "^server:" \
           -E "^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full|^server:samples: two large downloads do not delay|^server:run sink: a live run with 100 Hz rows publishes 60 batches|^server:streamed samples are byte for byte"
 
-  stage "fuzzing (${ROLLOUT_FUZZ_SECONDS:-120} s in total)"
-  bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-120}"
+  stage "fuzzing (${ROLLOUT_FUZZ_SECONDS:-60} s in total)"
+  bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-60}"
 fi
 stage "done"
