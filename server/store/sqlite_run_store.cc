@@ -1,4 +1,5 @@
 #include "server/store/sqlite_run_store.h"
+#include "server/store/sqlite_errors.h"
 
 #include <sqlite3.h>
 
@@ -123,21 +124,9 @@ void Crc32Sql(sqlite3_context* ctx, int, sqlite3_value** argv) {
 // SQLite's reason first ("database or disk is full (store: append samples to run r_...)"):
 // a run that fails on it reports "storage failed: <reason> (...)".
 ServiceError FromSqlite(const SQLite::Exception& e, const std::string& what) {
-  const int code = e.getErrorCode() & 0xff;
   std::string msg = std::string(e.what()) + " (" + what + ")";
-  switch (code) {
-    case SQLITE_BUSY:
-    case SQLITE_LOCKED:
-    case SQLITE_FULL:
-    case SQLITE_READONLY:
-    case SQLITE_IOERR:
-    case SQLITE_CANTOPEN:
-    case SQLITE_PERM:
-    case SQLITE_NOMEM:
-      return ServiceError::Unavailable(std::move(msg));
-    default:
-      return ServiceError::Internal(std::move(msg));
-  }
+  if (IsPassingSqliteError(e.getErrorCode())) return ServiceError::Unavailable(std::move(msg));
+  return ServiceError::Internal(std::move(msg));
 }
 
 // The columns ReadRun reads. A file of schema version < 5 (SqliteStoreOptions::migrate_to) has

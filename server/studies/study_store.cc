@@ -4,27 +4,18 @@
 #include <sqlite3.h>
 
 #include "rollout/api/stored_json.h"
+#include "server/store/sqlite_errors.h"
 
 namespace rollout::server {
 namespace {
 
-// The SQLite error classes of server/store/sqlite_run_store.cc: what waiting or freeing space
-// can fix is kUnavailable, anything else (a damaged file) kInternal.
+// The SQLite error classes every SQLite store uses (server/store/sqlite_errors.h).
 ServiceError StudyStoreError(const SQLite::Exception& e, const std::string& what) {
   std::string message = what + ": " + e.what();
-  switch (e.getErrorCode() & 0xff) {
-    case SQLITE_BUSY:
-    case SQLITE_LOCKED:
-    case SQLITE_FULL:
-    case SQLITE_READONLY:
-    case SQLITE_IOERR:
-    case SQLITE_CANTOPEN:
-    case SQLITE_PERM:
-    case SQLITE_NOMEM:
-      return ServiceError::Unavailable(std::move(message));
-    default:
-      return ServiceError::Internal(std::move(message));
+  if (IsPassingSqliteError(e.getErrorCode())) {
+    return ServiceError::Unavailable(std::move(message));
   }
+  return ServiceError::Internal(std::move(message));
 }
 
 template <class F>
