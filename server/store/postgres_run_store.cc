@@ -1,4 +1,5 @@
 #include "server/store/postgres_run_store.h"
+#include "server/store/transient_retry.h"
 
 #include <pqxx/pqxx>
 
@@ -188,16 +189,8 @@ ServiceResult<Done> PostgresRunStore::Insert(RunRecord& run) {
 }
 
 ServiceResult<Done> PostgresRunStore::Update(const RunRecord& run) {
-  // As in the SQLite store: a run's final record is what its users see, so a transient failure
-  // (a lost connection, a deadlock) gets two more tries.
-  ServiceResult<Done> result = UpdateOnce(run);
-  for (int attempt = 1; attempt < 3 && !result.ok() &&
-                        result.error().kind == ServiceError::Kind::kUnavailable;
-       ++attempt) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20 * attempt));
-    result = UpdateOnce(run);
-  }
-  return result;
+  // Passing failures get two more tries (transient_retry.h): the final record matters most.
+  return WithTransientRetries([&] { return UpdateOnce(run); });
 }
 
 ServiceResult<Done> PostgresRunStore::UpdateOnce(const RunRecord& run) {

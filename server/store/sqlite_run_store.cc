@@ -1,4 +1,5 @@
 #include "server/store/sqlite_run_store.h"
+#include "server/store/transient_retry.h"
 #include "server/store/sqlite_errors.h"
 
 #include <sqlite3.h>
@@ -499,17 +500,8 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
 }
 
 ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
-  // A run's final record is what its users see; after a failed batch (a full disk, an I/O
-  // error) it is also the next write, so a transient failure gets two more tries. On a full
-  // disk the retry usually fits: SQLite rolled the failed batch back and reuses its WAL space.
-  ServiceResult<Done> result = UpdateOnce(run);
-  for (int attempt = 1; attempt < 3 && !result.ok() &&
-                        result.error().kind == ServiceError::Kind::kUnavailable;
-       ++attempt) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20 * attempt));
-    result = UpdateOnce(run);
-  }
-  return result;
+  // Passing failures get two more tries (transient_retry.h): the final record matters most.
+  return WithTransientRetries([&] { return UpdateOnce(run); });
 }
 
 ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
