@@ -48,7 +48,8 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DROLLOUT_WERROR=ON -DCMAKE_U
  && cp build/server/rollout-server build/server/rollout /out/bin/ \
  && cp -r web-src /out/share/web && rm -rf /out/share/web/node_modules \
  && cp -r web/node_modules /out/share/web/node_modules \
- && cp api/openapi.json /out/share/openapi.json
+ && cp api/openapi.json /out/share/openapi.json \
+ && cp api/figures.json /out/share/figures.json
 
 FROM debian:12 AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
@@ -81,6 +82,7 @@ ENV ROLLOUT_HOST=0.0.0.0 \
     ROLLOUT_PORT=8080 \
     ROLLOUT_DB=/data/rollout.db \
     ROLLOUT_WEB=/usr/local/share/rollout/web \
-    ROLLOUT_OPENAPI=/usr/local/share/rollout/openapi.json
+    ROLLOUT_OPENAPI=/usr/local/share/rollout/openapi.json \
+    ROLLOUT_FIGURES=/usr/local/share/rollout/figures.json
 HEALTHCHECK --interval=30s --timeout=3s CMD ["bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/8080"]
 ENTRYPOINT ["/usr/local/bin/rollout-server"]

@@ -48,6 +48,11 @@ std::string Config::OpenApiPath() const {
   return std::string(ROLLOUT_API_DIR) + "/openapi.json";
 }
 
+std::string Config::FiguresPath() const {
+  if (!figures.empty()) return figures;
+  return std::string(ROLLOUT_API_DIR) + "/figures.json";
+}
+
 std::string ReadDbFile(Config& config) {
   if (config.db_file.empty()) return {};
   std::ifstream in(config.db_file, std::ios::binary);
@@ -81,6 +86,9 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
       ->capture_default_str();
   cli.add_option("--openapi", config.openapi, "OpenAPI document served at /api/openapi.json")
       ->envname("ROLLOUT_OPENAPI");
+  cli.add_option("--figures", config.figures,
+                 "the gallery's figure catalogue served at /api/figures (api/figures.json)")
+      ->envname("ROLLOUT_FIGURES");
   cli.add_option("--workers", config.workers, "simulation threads")->envname("ROLLOUT_WORKERS")
       ->capture_default_str();
   cli.add_option("--live-workers", config.live_workers,

@@ -23,6 +23,7 @@ struct Config {
   std::string db_file;
   std::string web = "./web";            // --web, ROLLOUT_WEB (static viewer root)
   std::string openapi;                  // --openapi, ROLLOUT_OPENAPI; "" = the built-in path
+  std::string figures;                  // --figures, ROLLOUT_FIGURES; "" = the built-in path
   int workers = 2;                      // --workers, ROLLOUT_WORKERS: batch simulation threads
   int live_workers = 4;                 // --live-workers: live simulation threads (RunServiceOptions)
   double max_run_wall_s = 3600;         // --max-run-wall-s: wall-clock limit per run [s]
@@ -49,6 +50,7 @@ struct Config {
   std::string Validate() const;
   // Where the OpenAPI document is read from.
   std::string OpenApiPath() const;
+  std::string FiguresPath() const;  // the gallery's catalogue (api/figures.json by default)
 };
 
 // Reads config.db_file (if set) into config.db. Empty if fine, else the problem, which names the

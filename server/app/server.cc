@@ -88,6 +88,20 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   if (deps.openapi_json.empty()) {
     spdlog::warn("OpenAPI document not found at {}", config.OpenApiPath());
   }
+  // A catalogue that is there but wrong is a deployment error: refuse to start rather than serve
+  // entries that cannot be submitted. A missing one only leaves the gallery empty (404).
+  if (const std::string figures = ReadFile(config.FiguresPath()); !figures.empty()) {
+    std::string error;
+    auto catalogue = handlers::ParseFigureCatalogue(figures, error);
+    if (!catalogue) {
+      return ServiceError::Unavailable("the figure catalogue " + config.FiguresPath() + ": " +
+                                       error);
+    }
+    deps.figures = std::make_shared<const handlers::FigureCatalogue>(std::move(*catalogue));
+  } else {
+    spdlog::warn("figure catalogue not found at {}: /api/figures answers 404",
+                 config.FiguresPath());
+  }
   net::AccessPolicy access{config.token, config.allowed_origins, config.allowed_hosts};
   // The listen address is a name clients may use, unless it is a wildcard (0.0.0.0, ::).
   if (config.host != "0.0.0.0" && config.host != "::") access.allowed_hosts.push_back(config.host);

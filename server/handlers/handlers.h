@@ -12,6 +12,8 @@ using net::RequestContext;
 message_generator Health(const Deps& deps, const RequestContext& ctx);
 message_generator OpenApi(const Deps& deps, const RequestContext& ctx);
 message_generator ListScenarios(const RequestContext& ctx);
+message_generator ListFigures(const Deps& deps, const RequestContext& ctx);
+message_generator GetFigure(const Deps& deps, const RequestContext& ctx);
 message_generator GetScenario(const RequestContext& ctx);
 
 // run_handlers.cc

@@ -1,4 +1,5 @@
-// GET /api/health, /api/openapi.json, /api/scenarios[/{id}], and the route table.
+// GET /api/health, /api/openapi.json, /api/scenarios[/{id}], /api/figures[/{id}], and the route
+// table.
 #include <mutex>
 
 #include "server/handlers/handlers.h"
@@ -61,6 +62,26 @@ message_generator OpenApi(const Deps& deps, const RequestContext& ctx) {
   return net::TextResponse(ctx.request, status::ok, "application/json", deps.openapi_json);
 }
 
+message_generator ListFigures(const Deps& deps, const RequestContext& ctx) {
+  if (!deps.figures) {
+    return net::ErrorResponse(ctx.request, net::MakeProblem(net::ProblemKind::kNotFound,
+                                                            "the figure catalogue was not found "
+                                                            "at start-up"));
+  }
+  return net::TextResponse(ctx.request, status::ok, "application/json", deps.figures->list_json);
+}
+
+message_generator GetFigure(const Deps& deps, const RequestContext& ctx) {
+  const std::string& id = ctx.params.at("id");
+  if (deps.figures) {
+    if (const auto it = deps.figures->entries.find(id); it != deps.figures->entries.end()) {
+      return net::TextResponse(ctx.request, status::ok, "application/json", it->second);
+    }
+  }
+  return net::ErrorResponse(
+      ctx.request, net::MakeProblem(net::ProblemKind::kNotFound, "no figure '" + id + "'"));
+}
+
 message_generator ListScenarios(const RequestContext& ctx) {
   api::Json list = api::Json::array();
   for (const auto& s : core::Scenarios()) list.push_back(api::ToJson(s.info));
@@ -85,6 +106,8 @@ void AddRoutes(net::HttpApp& app, const Deps& deps) {
   app.Get("/api/openapi.json", [deps](const RequestContext& c) { return OpenApi(deps, c); });
   app.Get("/api/scenarios", ListScenarios);
   app.Get("/api/scenarios/{id}", GetScenario);
+  app.Get("/api/figures", [deps](const RequestContext& c) { return ListFigures(deps, c); });
+  app.Get("/api/figures/{id}", [deps](const RequestContext& c) { return GetFigure(deps, c); });
   app.Post("/api/runs", [&service](const RequestContext& c) { return SubmitRun(service, c); });
   app.Get("/api/runs", [&service](const RequestContext& c) { return ListRuns(service, c); });
   app.Get("/api/runs/{id}", [&service](const RequestContext& c) { return GetRun(service, c); });

@@ -15,9 +15,13 @@
 //   WS     /api/runs/{id}/stream            meta, frames, event, status, end; client commands
 //   WS     /api/stream                      run (and study) lifecycle announcements
 //   WS     /foxglove                        Foxglove WebSocket protocol v1 (running runs)
+//   GET    /api/figures                     {figures: [entry...]} (api/figures.json)
+//   GET    /api/figures/{id}                one catalogue entry
 //   /api/studies...                          study_handlers.cc
+#include <memory>
 #include <string>
 
+#include "server/handlers/figure_catalogue.h"
 #include "server/jobs/run_service.h"
 #include "server/net/http_app.h"
 
@@ -31,6 +35,7 @@ struct Deps {
   RunService* service = nullptr;  // not owned; outlives the app
   StudyService* studies = nullptr;  // not owned; null: no study routes
   std::string openapi_json;       // the document's text ("" -> 404)
+  std::shared_ptr<const FigureCatalogue> figures;  // null: the catalogue was not found (404)
 };
 
 void AddRoutes(net::HttpApp& app, const Deps& deps);

@@ -135,7 +135,8 @@ TEST_CASE("the OpenAPI document is 3.1 and names every endpoint", "[api][openapi
                            "/api/runs/{id}/samples", "/api/runs/{id}/events",
                            "/api/runs/{id}/cancel", "/api/runs/{id}/stream", "/api/stream",
                            "/api/studies", "/api/studies/{id}", "/api/studies/{id}/members",
-                           "/api/studies/{id}/cancel", "/api/studies/{id}/stream"}) {
+                           "/api/studies/{id}/cancel", "/api/studies/{id}/stream",
+                           "/api/figures", "/api/figures/{id}"}) {
     INFO(path);
     CHECK(doc.at("paths").contains(path));
   }
@@ -186,6 +187,34 @@ TEST_CASE("every golden example parses and matches its schema", "[api][examples]
     ++count;
   }
   CHECK(count >= 15);
+}
+
+// The gallery's catalogue is a document of the API too: it conforms to its schema, and every
+// entry's request is one the parsers of POST /api/runs and /api/studies accept.
+TEST_CASE("the figure catalogue matches its schema and its requests parse", "[api][figures]") {
+  const Json doc = ReadJson(kApiDir / "openapi.json");
+  const SchemaCheck check(doc);
+  const Json catalogue = ReadJson(kApiDir / "figures.json");
+  std::vector<std::string> problems;
+  check.Check(doc["components"]["schemas"]["FigureCatalogue"], catalogue, "", problems);
+  std::string listed;
+  for (const auto& p : problems) listed += p + "\n";
+  INFO(listed);
+  CHECK(problems.empty());
+  REQUIRE(catalogue.at("figures").size() >= 18);
+  for (const auto& entry : catalogue.at("figures")) {
+    INFO(entry.at("id").get<std::string>());
+    std::vector<rollout::api::FieldError> errors;
+    if (entry.contains("run")) {
+      CHECK(rollout::api::ParseRunRequest(entry.at("run"), errors));
+    } else {
+      CHECK(rollout::api::ParseStudySpec(entry.at("study"), errors));
+    }
+    std::string refused;
+    for (const auto& e : errors) refused += e.pointer + ": " + e.message + "\n";
+    INFO(refused);
+    CHECK(errors.empty());
+  }
 }
 
 TEST_CASE("the schema check itself rejects what it should", "[api][examples]") {
