@@ -9,6 +9,10 @@
 # report, timeout (> 10 s for one input) or out-of-memory (> 2 GB) fails the script; the input
 # is saved as build/fuzz/artifacts/TARGET-crash-... and the script prints how to replay it.
 # Prints per target the executions and the corpus size (files and bytes).
+#
+# ROLLOUT_FUZZ_BUILD=DIR: use DIR, a build folder already configured with ROLLOUT_FUZZ=ON (the
+# test command's sanitizer build is one), instead of configuring build/fuzz; only the targets are
+# built there. The corpora and artifacts stay under build/fuzz either way.
 set -euo pipefail
 export LC_ALL=C  # ${#body} below counts bytes (Content-Length)
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -16,20 +20,27 @@ cd "$here"
 total="${1:-120}"
 jobs="$(nproc)"
 build="build/fuzz"
+objects="${ROLLOUT_FUZZ_BUILD:-$build}"
 cxx="$(command -v clang++-14 || command -v clang++ || true)"
 [ -n "$cxx" ] || { echo "fuzz: clang++ not found (scripts/setup.sh installs clang and libclang-rt-14-dev)"; exit 1; }
 
 targets=(fuzz_http_request fuzz_run_request fuzz_ws_command fuzz_query)
 stamp() { echo "== [$(date +%T)] fuzz: $* =="; }
 
-stamp "build (clang, fuzzer+address+undefined)"
-# Debug: the asserts of the code under test stay on; -O1 keeps the executions per second up.
-cmake -S . -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=Debug \
-      "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DROLLOUT_FUZZ=ON -DROLLOUT_BUILD_TESTS=OFF \
-      -DROLLOUT_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON > "$build.configure.log" 2>&1 \
-  || { cat "$build.configure.log"; exit 1; }
-rm -f "$build.configure.log"
-cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+if [ -n "${ROLLOUT_FUZZ_BUILD:-}" ]; then
+  grep -q '^ROLLOUT_FUZZ:BOOL=ON' "$objects/CMakeCache.txt" 2>/dev/null ||
+    { echo "fuzz: $objects is not a build folder configured with -DROLLOUT_FUZZ=ON"; exit 1; }
+  stamp "build the targets in $objects"
+else
+  stamp "build (clang, fuzzer+address+undefined)"
+  # Debug: the asserts of the code under test stay on; -O1 keeps the executions per second up.
+  cmake -S . -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=Debug \
+        "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DROLLOUT_FUZZ=ON -DROLLOUT_BUILD_TESTS=OFF \
+        -DROLLOUT_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON > "$build.configure.log" 2>&1 \
+    || { cat "$build.configure.log"; exit 1; }
+  rm -f "$build.configure.log"
+fi
+cmake --build "$objects" -j "$jobs" --target "${targets[@]}"
 
 # Seeds (only added, never removed: the corpora grow run by run).
 corpus="$build/corpus"
@@ -68,7 +79,7 @@ run_one() {
   # -detect_leaks=0: the fixtures (one RunService per process) live until exit on purpose;
   # leaks per input are still caught by ASan's allocator checks in the code under test.
   ASAN_OPTIONS=abort_on_error=1:detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$build/fuzz/$t" "$corpus/$t" -max_total_time="$each" -timeout=10 -rss_limit_mb=2048 \
+    "$objects/fuzz/$t" "$corpus/$t" -max_total_time="$each" -timeout=10 -rss_limit_mb=2048 \
       -max_len="${max_len[$t]}" -dict="${dict[$t]}" -print_final_stats=1 \
       -artifact_prefix="$build/artifacts/$t-" > "$build/$t.log" 2>&1
 }
@@ -98,7 +109,7 @@ for t in "${targets[@]}"; do
     status=1
     grep -m5 'ERROR: \|runtime error\|fuzz property failed\|SUMMARY' "$build/$t.log" || true
     artifact="$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$build/$t.log" | tail -1)"
-    [ -n "$artifact" ] && echo "fuzz: replay with: $build/fuzz/$t $artifact   (log: $build/$t.log)"
+    [ -n "$artifact" ] && echo "fuzz: replay with: $objects/fuzz/$t $artifact   (log: $build/$t.log)"
   fi
 done
 echo "fuzz: ${total_execs} executions in total"

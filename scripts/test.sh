@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds with warnings as errors, runs the whole suite, then builds the
-# core, the codec and the server again under ASan+UBSan and runs their tests (and the README tour)
-# once more, builds the server under ThreadSanitizer and runs the server tests, and fuzzes every
-# input parser for a fixed total time (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 60).
+# core, the codec, the server and the libFuzzer targets again with clang under ASan+UBSan and runs
+# their tests (and the README tour) once more, builds the server under ThreadSanitizer and runs the
+# server tests, and fuzzes every input parser for a fixed total time with the sanitizer build's
+# targets (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 60).
 # Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer and fuzzing passes)
 # Each stage prints the time it starts at; the total must stay under 50 minutes on 2 cores.
 #
-# Both builds are unity builds (CMAKE_UNITY_BUILD): on a 2-core CI machine they take about half
+# All three builds are unity builds (CMAKE_UNITY_BUILD): on a 2-core CI machine they take about half
 # the time, because Boost.Beast/Asio and Eigen headers and their templates are compiled once per
 # batch of files instead of once per file. Day-to-day builds (scripts/run.sh, your own build
 # folders) are not unity builds, so a missing #include still shows there.
@@ -28,14 +29,20 @@ stage "tests"
 ctest --test-dir build/ci -j "$jobs" --output-on-failure
 
 if [ "${1:-}" != "--quick" ]; then
-  stage "build (ASan+UBSan)"
-  # -g1: line tables are all the sanitizers' stack traces need, at a fraction of full -g's cost.
-  cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DROLLOUT_WERROR=ON \
-        -DROLLOUT_SANITIZE=address,undefined -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_E2E=OFF \
+  stage "build (ASan+UBSan, clang, with the fuzz targets)"
+  # One build serves the sanitizer pass and the fuzzing stage below: clang 14 with
+  # -fsanitize=fuzzer-no-link,address,undefined (ROLLOUT_FUZZ), so the libFuzzer targets link the
+  # same objects the tests ran, instead of a second whole build of the server. -O1 -g1: line
+  # tables are all the sanitizers' stack traces need, and -O1 keeps tests and fuzzing fast.
+  clangxx="$(command -v clang++-14 || command -v clang++)"
+  cmake -S . -B build/asan -DCMAKE_CXX_COMPILER="$clangxx" -DCMAKE_BUILD_TYPE=Debug \
+        "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DROLLOUT_WERROR=ON -DROLLOUT_SANITIZE=address,undefined \
+        -DROLLOUT_FUZZ=ON -DROLLOUT_BUILD_BENCH=OFF -DROLLOUT_E2E=OFF \
         -DCMAKE_UNITY_BUILD=ON > /dev/null
   cmake --build build/asan -j "$jobs" \
         --target rollout_core_tests rollout_api_tests rollout_server_tests rollout-server \
-                 rollout rollout_interop_fixture
+                 rollout rollout_interop_fixture \
+                 fuzz_http_request fuzz_run_request fuzz_ws_command fuzz_query
   stage "tests under ASan+UBSan"
   # Left out here (they ran in the Release pass above): the determinism tests and the multi-seed
   # noise tests repeat whole runs that other tests already take through the same code, and at
@@ -63,6 +70,6 @@ if [ "${1:-}" != "--quick" ]; then
           -E "^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full|^server:samples: two large downloads do not delay|^server:run sink: a live run with 100 Hz rows publishes 60 batches|^server:streamed samples are byte for byte"
 
   stage "fuzzing (${ROLLOUT_FUZZ_SECONDS:-60} s in total)"
-  bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-60}"
+  ROLLOUT_FUZZ_BUILD=build/asan bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-60}"
 fi
 stage "done"

@@ -53,7 +53,6 @@ double OracleError(const Run& run, double reset_t = -1, double reset_x = 0) {
 }  // namespace
 
 TEST_CASE("unicycle real-time runs match the virtual-time oracle at equal s", "[unicycle]") {
-  constexpr double kPi = std::numbers::pi;
   const std::vector<std::pair<std::string, std::map<std::string, core::ParamValue>>> runs = {
       {"unicycle.straight", {}},
       {"unicycle.straight", {{"t_f", 3.0}, {"p", 4.0}}},
@@ -64,7 +63,7 @@ TEST_CASE("unicycle real-time runs match the virtual-time oracle at equal s", "[
       {"unicycle.circle_start", {{"start_angle_deg", 240.0}, {"theta0", 0.0}}},
       {"unicycle.tbg_shape", {{"beta1", 0.5}}},
       {"unicycle.tbg_shape", {{"p", 4.0}, {"gamma_mode", std::string("paper")}}},
-      {"unicycle.circle_start", {{"start_angle_deg", 60.0}, {"theta0", -kPi / 3}}},
+      {"unicycle.circle_start", {{"start_angle_deg", 60.0}, {"theta0", -std::numbers::pi / 3}}},
   };
   for (const auto& [id, overrides] : runs) {
     CAPTURE(id, overrides.size());
