@@ -39,18 +39,12 @@ SimStatus SimulateSampled(const SimulationModel& model, Sink& sink, RunControl* 
   work.Resize(x.size());
   Eigen::VectorXd u = Eigen::VectorXd::Zero(plant.num_inputs());
   std::vector<Event> events;
-  std::vector<StateReset> resets = model.resets;
-  std::sort(resets.begin(), resets.end(),
-            [](const StateReset& a, const StateReset& b) { return a.t < b.t; });
-  size_t next_reset = 0;
+  detail::ResetSchedule resets(model.resets);
 
   SimStatus status;
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * Ts;
-    while (next_reset < resets.size() && resets[next_reset].t <= t + 1e-9 * Ts) {
-      out.ApplyResets(t, resets[next_reset].assignments, x, events, true);
-      ++next_reset;
-    }
+    resets.ApplyDue(t + 1e-9 * Ts, t, out, x, events);
     if (control != nullptr) {
       const auto live = control->TakeResets(t);
       if (!live.empty()) out.ApplyResets(t, live, x, events, false);

@@ -14,33 +14,52 @@
 
 namespace rollout::server::app {
 
-std::string Config::Validate() const {
-  if (host.empty()) return "--host must not be empty";
-  if (port < 0 || port > 65535) return "--port must be in 0..65535";
-  if (db.empty()) return "--db must not be empty";
+std::string OptionProblem(const core::Status& status) {
+  if (status.field().empty()) return status.message();
+  return status.field() + " " + status.message();
+}
+
+core::Status Config::Validate() const {
+  using core::Status;
+  if (host.empty()) return Status::Invalid("--host", "must not be empty");
+  if (port < 0 || port > 65535) return Status::Invalid("--port", "must be in 0..65535");
+  if (db.empty()) return Status::Invalid("--db", "must not be empty");
+  // ParseDbUri's message starts with the option it was given ("--db-file PATH: ...").
   if (auto uri = ParseDbUri(db, db_file.empty() ? "--db" : "--db-file " + db_file); !uri.ok()) {
-    return uri.error().message;
+    return Status::Invalid("", uri.error().message);
   }
-  if (workers < 1 || workers > 64) return "--workers must be in 1..64";
-  if (io_threads < 1 || io_threads > 64) return "--io-threads must be in 1..64";
-  if (live_workers < 1 || live_workers > 64) return "--live-workers must be in 1..64";
-  if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) return "--max-run-wall-s must be in (0, 1e7]";
-  if (max_run_rows < 1) return "--max-run-rows must be >= 1";
+  if (workers < 1 || workers > 64) return Status::Invalid("--workers", "must be in 1..64");
+  if (io_threads < 1 || io_threads > 64) return Status::Invalid("--io-threads", "must be in 1..64");
+  if (live_workers < 1 || live_workers > 64) {
+    return Status::Invalid("--live-workers", "must be in 1..64");
+  }
+  if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) {
+    return Status::Invalid("--max-run-wall-s", "must be in (0, 1e7]");
+  }
+  if (max_run_rows < 1) return Status::Invalid("--max-run-rows", "must be >= 1");
   if (max_study_members < 1 || max_study_members > 100'000'000) {
-    return "--max-study-members must be in 1..100000000";
+    return Status::Invalid("--max-study-members", "must be in 1..100000000");
   }
-  if (queue_capacity < 1) return "--queue-capacity must be >= 1";
-  if (subscriber_queue < 2) return "--subscriber-queue must be >= 2";
-  if (max_subscribers_per_run < 1) return "--max-subscribers must be >= 1";
-  if (max_db_bytes < (std::int64_t{1} << 20)) return "--max-db-bytes must be >= 1048576 (1 MiB)";
-  if (limits.max_body_bytes < 1024) return "--max-body must be >= 1024 bytes";
-  if (limits.ws_max_message_bytes < 128) return "--ws-max-message must be >= 128 bytes";
+  if (queue_capacity < 1) return Status::Invalid("--queue-capacity", "must be >= 1");
+  if (subscriber_queue < 2) return Status::Invalid("--subscriber-queue", "must be >= 2");
+  if (max_subscribers_per_run < 1) return Status::Invalid("--max-subscribers", "must be >= 1");
+  if (max_db_bytes < (std::int64_t{1} << 20)) {
+    return Status::Invalid("--max-db-bytes", "must be >= 1048576 (1 MiB)");
+  }
+  if (limits.max_body_bytes < 1024) return Status::Invalid("--max-body", "must be >= 1024 bytes");
+  if (limits.ws_max_message_bytes < 128) {
+    return Status::Invalid("--ws-max-message", "must be >= 128 bytes");
+  }
   if (limits.max_connections < 1 || limits.max_connections > 1'000'000) {
-    return "--max-connections must be in 1..1000000";
+    return Status::Invalid("--max-connections", "must be in 1..1000000");
   }
-  if (limits.max_connections_per_client < 1) return "--max-connections-per-client must be >= 1";
-  if (limits.ws_write_timeout.count() < 1) return "--ws-write-timeout-ms must be >= 1";
-  return {};
+  if (limits.max_connections_per_client < 1) {
+    return Status::Invalid("--max-connections-per-client", "must be >= 1");
+  }
+  if (limits.ws_write_timeout.count() < 1) {
+    return Status::Invalid("--ws-write-timeout-ms", "must be >= 1");
+  }
+  return Status::Ok();
 }
 
 std::string Config::OpenApiPath() const {
@@ -150,8 +169,8 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
     std::cerr << "rollout-server: " << problem << "\n";
     return 2;
   }
-  if (std::string problem = config.Validate(); !problem.empty()) {
-    std::cerr << "rollout-server: " << problem << "\n";
+  if (core::Status problem = config.Validate(); !problem.ok()) {
+    std::cerr << "rollout-server: " << OptionProblem(problem) << "\n";
     return 2;
   }
   return -1;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "rollout/core/status.h"
 #include "server/net/limits.h"
 
 namespace rollout::server::app {
@@ -47,7 +48,7 @@ struct Config {
   net::HttpLimits limits;
 
   // Empty if valid, else the first problem ("--port must be in 0..65535").
-  std::string Validate() const;
+  core::Status Validate() const;  // the field is the command-line option ("--port")
   // Where the OpenAPI document is read from.
   std::string OpenApiPath() const;
   std::string FiguresPath() const;  // the gallery's catalogue (api/figures.json by default)
@@ -56,6 +57,9 @@ struct Config {
 // Reads config.db_file (if set) into config.db. Empty if fine, else the problem, which names the
 // file but never shows its content.
 std::string ReadDbFile(Config& config);
+
+// "--port must be in 0..65535": a Validate() problem as the command line reports it.
+std::string OptionProblem(const core::Status& status);
 
 // Parses the command line (and the environment). Returns -1 to go on, else the exit code
 // (0 after --help, 2 for a usage error, with the message printed).

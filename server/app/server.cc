@@ -47,8 +47,8 @@ ServiceResult<std::shared_ptr<RunStore>> OpenStore(const Config& config) {
 Server::Server(Config config) : config_(std::move(config)), ioc_(config_.io_threads) {}
 
 ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
-  if (std::string problem = config.Validate(); !problem.empty()) {
-    return ServiceError::Invalid(problem);
+  if (core::Status problem = config.Validate(); !problem.ok()) {
+    return ServiceError::Invalid(OptionProblem(problem));
   }
   auto store = OpenStore(config);
   if (!store.ok()) return store.error();

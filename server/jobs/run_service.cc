@@ -76,26 +76,43 @@ std::optional<ServiceError> SpeedProblem(double speed, double max_speed) {
 
 }  // namespace
 
-std::string RunServiceOptions::Validate() const {
-  if (queue_capacity < 1 || queue_capacity > 1'000'000) return "queue_capacity must be in 1..1e6";
-  if (workers < 1 || workers > 64) return "workers must be in 1..64";
-  if (live_workers < 1 || live_workers > 64) return "live_workers must be in 1..64";
-  if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) return "max_run_wall_s must be in (0, 1e7]";
-  if (max_run_rows < 1) return "max_run_rows must be >= 1";
-  if (batch_rows < 1 || batch_rows > 1'000'000) return "batch_rows must be in 1..1e6";
-  if (!(batch_wall_s > 0 && batch_wall_s <= 60)) return "batch_wall_s must be in (0, 60]";
+core::Status RunServiceOptions::Validate() const {
+  using core::Status;
+  if (queue_capacity < 1 || queue_capacity > 1'000'000) {
+    return Status::Invalid("queue_capacity", "must be in 1..1e6");
+  }
+  if (workers < 1 || workers > 64) return Status::Invalid("workers", "must be in 1..64");
+  if (live_workers < 1 || live_workers > 64) {
+    return Status::Invalid("live_workers", "must be in 1..64");
+  }
+  if (!(max_run_wall_s > 0 && max_run_wall_s <= 1e7)) {
+    return Status::Invalid("max_run_wall_s", "must be in (0, 1e7]");
+  }
+  if (max_run_rows < 1) return Status::Invalid("max_run_rows", "must be >= 1");
+  if (batch_rows < 1 || batch_rows > 1'000'000) {
+    return Status::Invalid("batch_rows", "must be in 1..1e6");
+  }
+  if (!(batch_wall_s > 0 && batch_wall_s <= 60)) {
+    return Status::Invalid("batch_wall_s", "must be in (0, 60]");
+  }
   if (!(live_publish_hz > 0 && live_publish_hz <= 1000)) {
-    return "live_publish_hz must be in (0, 1000]";
+    return Status::Invalid("live_publish_hz", "must be in (0, 1000]");
   }
-  if (!(status_period_s > 0 && status_period_s <= 60)) return "status_period_s must be in (0, 60]";
-  if (!(max_speed > 0 && std::isfinite(max_speed))) return "max_speed must be > 0";
-  if (hub.subscriber_capacity < 1) return "hub.subscriber_capacity must be >= 1";
-  if (hub.history_rows < 1) return "hub.history_rows must be >= 1";
-  if (max_sample_values < 1) return "max_sample_values must be >= 1";
+  if (!(status_period_s > 0 && status_period_s <= 60)) {
+    return Status::Invalid("status_period_s", "must be in (0, 60]");
+  }
+  if (!(max_speed > 0 && std::isfinite(max_speed))) {
+    return Status::Invalid("max_speed", "must be > 0");
+  }
+  if (hub.subscriber_capacity < 1) {
+    return Status::Invalid("hub.subscriber_capacity", "must be >= 1");
+  }
+  if (hub.history_rows < 1) return Status::Invalid("hub.history_rows", "must be >= 1");
+  if (max_sample_values < 1) return Status::Invalid("max_sample_values", "must be >= 1");
   if (run_cache_entries < 1 || run_cache_entries > 1'000'000) {
-    return "run_cache_entries must be in 1..1e6";
+    return Status::Invalid("run_cache_entries", "must be in 1..1e6");
   }
-  return {};
+  return Status::Ok();
 }
 
 RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions options)
@@ -109,8 +126,9 @@ RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions option
 ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<RunStore> store,
                                                               RunServiceOptions options) {
   if (!store) return ServiceError::Invalid("RunService needs a store");
-  if (std::string problem = options.Validate(); !problem.empty()) {
-    return ServiceError::Invalid("run service options: " + problem);
+  if (core::Status problem = options.Validate(); !problem.ok()) {
+    return ServiceError::Invalid("run service options: " + problem.field() + " " +
+                                 problem.message());
   }
   std::unique_ptr<RunService> service(new RunService(std::move(store), options));
   auto queued = service->store_->Recover(NowUnixMs());

@@ -46,7 +46,6 @@
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -115,7 +114,7 @@ struct RunServiceOptions {
   std::size_t run_cache_entries = 1024;
 
   // Empty if valid, else the first problem ("workers must be in 1..64").
-  std::string Validate() const;
+  core::Status Validate() const;  // the field is the option's name
 };
 
 // A run to start: POST /api/runs, parsed and type-checked (api::ParseRunRequest), `duration`

@@ -86,6 +86,13 @@ struct PgRunCounters {
   std::int64_t seq, num_samples, num_events;
 };
 
+// The row number (runs.seq) a run's chunks and events refer to; nullopt for an unknown id.
+std::optional<std::int64_t> PostgresRunSeq(pqxx::transaction_base& tx, const std::string& id) {
+  const pqxx::result s = tx.exec_params("SELECT seq FROM runs WHERE id = $1", id);
+  if (s.empty()) return std::nullopt;
+  return s[0][0].as<std::int64_t>();
+}
+
 }  // namespace
 
 template <class F>
@@ -337,11 +344,11 @@ ServiceResult<SampleRows> PostgresRunStore::ReadSamples(const std::string& id,
   return Guarded("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
     auto lease = connections_.Acquire();
     pqxx::read_transaction tx(lease.get());
-    const pqxx::result s = tx.exec_params("SELECT seq FROM runs WHERE id = $1", id);
-    if (s.empty()) return UnknownRunId(id);
+    const std::optional<std::int64_t> seq = PostgresRunSeq(tx, id);
+    if (!seq) return UnknownRunId(id);
     // ChunkRangeCondition's names in PostgreSQL's numbered syntax.
     std::string condition = ChunkRangeCondition(range);
-    std::vector<std::string> params = {s[0][0].as<std::string>(), std::to_string(range.end_index),
+    std::vector<std::string> params = {std::to_string(*seq), std::to_string(range.end_index),
                                        std::to_string(range.begin_index)};
     auto rename = [&](const std::string& name, const std::string& numbered) {
       if (auto at = condition.find(name); at != std::string::npos) {
@@ -390,13 +397,12 @@ ServiceResult<std::vector<core::Event>> PostgresRunStore::ReadEvents(const std::
                  [&]() -> ServiceResult<std::vector<core::Event>> {
                    auto lease = connections_.Acquire();
                    pqxx::read_transaction tx(lease.get());
-                   const pqxx::result s =
-                       tx.exec_params("SELECT seq FROM runs WHERE id = $1", id);
-                   if (s.empty()) return UnknownRunId(id);
+                   const std::optional<std::int64_t> seq = PostgresRunSeq(tx, id);
+                   if (!seq) return UnknownRunId(id);
                    const pqxx::result r = tx.exec_params(
                        "SELECT t, type, detail, vals FROM events WHERE run_seq = $1 AND "
                        "idx >= $2 AND idx < $3 ORDER BY idx",
-                       s[0][0].as<std::int64_t>(), begin, end);
+                       *seq, begin, end);
                    std::vector<core::Event> out;
                    for (const auto& row : r) {
                      core::Event e;

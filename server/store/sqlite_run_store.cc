@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <system_error>
 #include <thread>
 #include <utility>
@@ -197,6 +198,14 @@ std::optional<RunCounters> FindCounters(SQLite::Database& db, const std::string&
   if (!q.executeStep()) return std::nullopt;
   return RunCounters{q.getColumn(0).getInt64(), q.getColumn(1).getInt64(),
                      q.getColumn(2).getInt64()};
+}
+
+// The row number (runs.seq) a run's chunks and events refer to; nullopt for an unknown id.
+std::optional<std::int64_t> SqliteRunSeq(SQLite::Database& db, const std::string& id) {
+  SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
+  q.bind(1, id);
+  if (!q.executeStep()) return std::nullopt;
+  return q.getColumn(0).getInt64();
 }
 
 }  // namespace
@@ -687,20 +696,15 @@ ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,
   return Guarded("store: read samples of run " + id, [&]() -> ServiceResult<SampleRows> {
     ReaderLease lease = AcquireReader();
     SQLite::Database& db = lease.db();
-    std::int64_t seq = 0;
-    {
-      SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
-      q.bind(1, id);
-      if (!q.executeStep()) return UnknownRunId(id);
-      seq = q.getColumn(0).getInt64();
-    }
+    const std::optional<std::int64_t> seq = SqliteRunSeq(db, id);
+    if (!seq) return UnknownRunId(id);
     // Schema 3 added the checksum; a store opened at an older version (tests) reads without.
     const std::string sql = std::string("SELECT first_idx, n_rows, width, data, ") +
                             (schema_version_ >= 3 ? "crc" : "NULL") +
                             " FROM sample_chunks WHERE run_seq = :seq AND " +
                             ChunkRangeCondition(range) + " ORDER BY first_idx";
     SQLite::Statement q(db, sql);
-    q.bind(":seq", seq);
+    q.bind(":seq", *seq);
     q.bind(":end", range.end_index);
     q.bind(":begin", range.begin_index);
     if (range.t_from) q.bind(":from", *range.t_from);
@@ -736,17 +740,12 @@ ServiceResult<std::vector<core::Event>> SqliteRunStore::ReadEvents(const std::st
                [&]() -> ServiceResult<std::vector<core::Event>> {
                  ReaderLease lease = AcquireReader();
                  SQLite::Database& db = lease.db();
-                 std::int64_t seq = 0;
-                 {
-                   SQLite::Statement q(db, "SELECT seq FROM runs WHERE id = ?");
-                   q.bind(1, id);
-                   if (!q.executeStep()) return UnknownRunId(id);
-                   seq = q.getColumn(0).getInt64();
-                 }
+                 const std::optional<std::int64_t> seq = SqliteRunSeq(db, id);
+                 if (!seq) return UnknownRunId(id);
                  SQLite::Statement q(db,
                                      "SELECT t, type, detail, vals FROM events WHERE run_seq = ? "
                                      "AND idx >= ? AND idx < ? ORDER BY idx");
-                 q.bind(1, seq);
+                 q.bind(1, *seq);
                  q.bind(2, begin);
                  q.bind(3, end);
                  std::vector<core::Event> out;

@@ -141,5 +141,5 @@ TEST_CASE("config: --db-file reads the URI from a file, never printing it", "[co
   CHECK(ParseDbArgs({"--db-file", dir.file("bad")}, bad) == 2);
   bad.db = "mysql://alice:hunter2@h/x";
   bad.db_file = dir.file("bad");
-  CHECK(bad.Validate().find("--db-file " + dir.file("bad") + ": unknown database URI scheme 'mysql://'") == 0);
+  CHECK(rollout::server::app::OptionProblem(bad.Validate()).find("--db-file " + dir.file("bad") + ": unknown database URI scheme 'mysql://'") == 0);
 }

@@ -199,7 +199,7 @@ TEST_CASE("configuration: defaults, environment and command line", "[http][unit]
   CHECK(defaults.port == 8080);
   CHECK(defaults.db == "./data/rollout.db");
   CHECK(defaults.web == "./web");
-  CHECK(defaults.Validate().empty());
+  CHECK(defaults.Validate().ok());
 
   setenv("ROLLOUT_PORT", "9090", 1);
   setenv("ROLLOUT_ALLOWED_ORIGINS", "http://a:1,http://b:2", 1);
@@ -222,5 +222,6 @@ TEST_CASE("configuration: defaults, environment and command line", "[http][unit]
   CHECK(ParseCommandLine(3, argv3, bad) == 2);
   bad.workers = 1;
   bad.port = 70000;
-  CHECK(!bad.Validate().empty());
+  CHECK(bad.Validate().field() == "--port");
+  CHECK(rollout::server::app::OptionProblem(bad.Validate()) == "--port must be in 0..65535");
 }

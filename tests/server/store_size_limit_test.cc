@@ -155,7 +155,8 @@ TEST_CASE("configuration: --max-db-bytes and ROLLOUT_MAX_DB_BYTES, at least 1 Mi
   const char* argv2[] = {"rollout-server", "--max-db-bytes", "1000"};
   CHECK(ParseCommandLine(3, argv2, tiny) == 2);
   tiny.max_db_bytes = 1000;
-  CHECK(tiny.Validate() == "--max-db-bytes must be >= 1048576 (1 MiB)");
+  CHECK(rollout::server::app::OptionProblem(tiny.Validate()) ==
+        "--max-db-bytes must be >= 1048576 (1 MiB)");
   SqliteStoreOptions o;
   o.max_db_bytes = 1000;
   TempDir dir;

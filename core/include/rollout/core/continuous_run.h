@@ -146,6 +146,34 @@ inline SimStatus Ended(EndReason reason, double t, std::string message) {
   return s;
 }
 
+// The model's scheduled state resets (simulate.h, StateReset) in time order, and which of them
+// have acted: both loops apply every reset due by an instant, at a period's start (sampled) or at
+// a cut of the integration (continuous).
+class ResetSchedule {
+ public:
+  explicit ResetSchedule(std::vector<StateReset> resets) : resets_(std::move(resets)) {
+    std::sort(resets_.begin(), resets_.end(),
+              [](const StateReset& a, const StateReset& b) { return a.t < b.t; });
+  }
+
+  // The time of the next reset not yet applied (+infinity when none is left).
+  double next_time() const {
+    return next_ < resets_.size() ? resets_[next_].t : std::numeric_limits<double>::infinity();
+  }
+
+  // Applies, in time order and at the instant t, every reset not yet applied whose time is at
+  // or before `due` (a tolerance above t for a period's start).
+  void ApplyDue(double due, double t, const RunOutput& out, VecRef x, std::vector<Event>& events) {
+    for (; next_ < resets_.size() && resets_[next_].t <= due; ++next_) {
+      out.ApplyResets(t, resets_[next_].assignments, x, events, true);
+    }
+  }
+
+ private:
+  std::vector<StateReset> resets_;
+  std::size_t next_ = 0;
+};
+
 // Continuous feedback law: adaptive Dormand-Prince 5(4) with dense output; samples at exactly
 // k * output_dt; switching surfaces and scheduled resets cut the integration exactly
 // (tbg-arm-unicycle.md 6).
@@ -170,10 +198,7 @@ SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunCo
   Eigen::Map<Eigen::VectorXd> xt(xtmp.data(), n);
   Eigen::VectorXd u_out = Eigen::VectorXd::Zero(plant.num_inputs());
   std::vector<Event> events;
-  std::vector<StateReset> resets = model.resets;
-  std::sort(resets.begin(), resets.end(),
-            [](const StateReset& a, const StateReset& b) { return a.t < b.t; });
-  size_t next_reset = 0;
+  ResetSchedule resets(model.resets);
 
   auto rhs = [&](const State& s, State& ds, double t) { closed_loop(s, ds, t, *mem); };
   auto dense = odeint::make_dense_output(opt.abs_tol, opt.rel_tol, opt.max_step,
@@ -192,9 +217,7 @@ SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunCo
   double t = 0.0;
   {
     Eigen::Map<Eigen::VectorXd> x(xs.data(), n);
-    while (next_reset < resets.size() && resets[next_reset].t <= 0.0) {
-      out.ApplyResets(0.0, resets[next_reset++].assignments, x, events, true);
-    }
+    resets.ApplyDue(0.0, 0.0, out, x, events);
     out.Flush(events);
     if (!out.CheckState(0.0, x, status)) return out.Finish(status);
     if (!emit_state(0.0, x)) return out.Finish(status);
@@ -251,8 +274,8 @@ SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunCo
         cut = Cut::kSwitch;
       }
     }
-    if (next_reset < resets.size() && resets[next_reset].t <= t_cut) {
-      t_cut = resets[next_reset].t;
+    if (resets.next_time() <= t_cut) {
+      t_cut = resets.next_time();
       cut = Cut::kReset;
     }
     if (t_end <= t_cut) {
@@ -284,9 +307,7 @@ SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunCo
     if (cut == Cut::kSwitch) {
       law.OnSwitch(t_cut, xt, *mem, events);
     } else if (cut == Cut::kReset) {
-      while (next_reset < resets.size() && resets[next_reset].t <= t_cut) {
-        out.ApplyResets(t_cut, resets[next_reset++].assignments, xt, events, true);
-      }
+      resets.ApplyDue(t_cut, t_cut, out, xt, events);
     }
     out.Flush(events);
     if (cut != Cut::kNone &&
