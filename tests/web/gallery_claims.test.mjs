@@ -95,7 +95,7 @@ test('where selects rows by value (within 1e-9 relative) or by comparison', () =
   const r = evaluateChecks([{ ...c, where: { t_f: { ge: 1, le: 2 } }, eq: 'succeeded' }], rows);
   assert.equal(r.passed, true);
   assert.match(r.checks[0].detail, /2 of 2 members/);
-  assert.equal(evaluateChecks([{ ...c, where: { status: 'succeeded' }, of: 'arrival_error', lt: 1e-9 }], rows).passed, true);
+  assert.equal(evaluateChecks([{ text: 'arrives', where: { status: 'succeeded' }, of: 'arrival_error', lt: 1e-9 }], rows).passed, true);
 });
 
 test('a where that matches no row fails with "no member matched"', () => {
@@ -124,7 +124,10 @@ test('checkProblems: well-formed checks and conditions, and the malformed ones',
   assert.deepEqual(checkProblems({ text: 't', of: 'a', minus: 'b', abs: true, lt: 1, members: { at_least: 0.9 }, where: { c: { gt: 0 } } }), []);
   assert.deepEqual(checkProblems({ of: 'a', ge: 0.5 }, { condition: true }), []);
   assert.ok(checkProblems({ of: 'a', ge: 0.5, text: 't' }, { condition: true }).length);
-  assert.ok(checkProblems({ text: 't', of: 'a', lt: 1, gt: 0 }).length);
+  assert.deepEqual(checkProblems({ text: 't', of: 'a', lt: 1, gt: 0 }), []);     // a range
+  assert.ok(checkProblems({ text: 't', of: 'a', lt: 1, le: 0 }).length);          // two upper bounds
+  assert.ok(checkProblems({ text: 't', of: 'a', eq: 1, gt: 0 }).length);
+  assert.ok(checkProblems({ text: 't', of: 'a', gt: 1, lt: 0 }).length);          // empty range
   assert.ok(checkProblems({ text: 't', of: 'a' }).length);
   assert.ok(checkProblems({ text: 't', of: 'a', lt: '1' }).length);
   assert.ok(checkProblems({ text: 't', of: 'a', lt: 1, members: 'most' }).length);
@@ -133,4 +136,16 @@ test('checkProblems: well-formed checks and conditions, and the malformed ones',
   assert.ok(checkProblems({ of: 'a', lt: 1 }).length);
   // a check without a comparison is reported by the evaluator, not thrown
   assert.equal(evaluateChecks([{ text: 't', of: 'a' }], [{ a: 1 }], { kind: 'run' }).passed, false);
+});
+
+test('a range holds strictly inside its bounds and says so in the detail', () => {
+  const c = { text: 'peak near 24.81', of: 'peak_v', gt: 24.78, lt: 24.83 };
+  assert.equal(conditionHolds(c, { peak_v: 24.8088 }), true);
+  assert.equal(conditionHolds(c, { peak_v: 24.83 }), false);
+  assert.equal(conditionHolds(c, { peak_v: 24.7 }), false);
+  assert.equal(conditionHolds({ of: 'a', ge: 1, le: 1 }, { a: 1 }), true);
+  const r = evaluateChecks([c], [{ peak_v: 26.22 }], { kind: 'run' });
+  assert.equal(r.passed, false);
+  assert.match(r.checks[0].detail, /24\.78 < peak_v < 24\.83 fails/);
+  assert.equal(conditionHolds({ of: 'a', gt: 0, lt: 2, eq: 1 }, { a: 1 }), false);  // malformed
 });

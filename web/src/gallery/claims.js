@@ -53,8 +53,24 @@ function compare(op, v, bound) {
   return v >= bound;
 }
 
-function opOf(check) {
-  return OPS.find((op) => op in check);
+// The comparisons of a check: one of lt, le, gt, ge, eq, or a range (one lower bound gt|ge and
+// one upper bound lt|le; format extension "ranges").
+function opsOf(check) {
+  return OPS.filter((op) => op in check);
+}
+
+function wellFormedOps(ops) {
+  if (ops.length === 1) return true;
+  return ops.length === 2 && ops.filter((op) => op === 'gt' || op === 'ge').length === 1
+    && ops.filter((op) => op === 'lt' || op === 'le').length === 1;
+}
+
+function comparisonText(check, ops) {
+  const name = quantityName(check);
+  if (ops.length === 1) return `${name} ${SYMBOL[ops[0]]} ${fmt(check[ops[0]])}`;
+  const lo = ops.find((op) => op === 'gt' || op === 'ge');
+  const hi = ops.find((op) => op === 'lt' || op === 'le');
+  return `${fmt(check[lo])} ${lo === 'gt' ? '<' : '<='} ${name} ${SYMBOL[hi]} ${fmt(check[hi])}`;
 }
 
 // The checked quantity of a row: of, minus `minus`, then |.|; undefined when a value is missing.
@@ -75,11 +91,11 @@ export function quantityOf(check, row) {
 
 // Whether a Condition (a check's comparison alone) holds on one row; missing values fail.
 export function conditionHolds(condition, row) {
-  const op = opOf(condition);
-  if (!op) return false;
+  const ops = opsOf(condition);
+  if (!wellFormedOps(ops)) return false;
   const v = quantityOf(condition, row);
   if (v === undefined) return false;
-  return compare(op, v, condition[op]);
+  return ops.every((op) => compare(op, v, condition[op]));
 }
 
 function whereHolds(where, row) {
@@ -128,12 +144,14 @@ function membersRule(check, kind) {
 }
 
 function evaluateOne(check, rows, kind) {
-  const op = opOf(check);
-  const text = check.text || `${quantityName(check)} ${SYMBOL[op]} ${fmt(check[op])}`;
+  const ops = opsOf(check);
+  if (!wellFormedOps(ops)) {
+    return { text: check.text || String(check.of), passed: false, failing: [], detail: 'malformed check: needs one of lt, le, gt, ge, eq or a range' };
+  }
+  const cmp = comparisonText(check, ops);
+  const text = check.text || cmp;
   const base = { text, passed: false, failing: [] };
-  if (!op) return { ...base, detail: 'malformed check: no comparison (lt, le, gt, ge or eq)' };
   const matched = rows.filter((r) => whereHolds(check.where, r));
-  const cmp = `${quantityName(check)} ${SYMBOL[op]} ${fmt(check[op])}`;
   if (!matched.length) {
     return { ...base, detail: rows.length ? `no member matched where ${JSON.stringify(check.where)}` : 'no rows' };
   }
@@ -190,9 +208,16 @@ export function checkProblems(check, { condition = false } = {}) {
   if (typeof check.of !== 'string' || !check.of) out.push('of must be a name');
   if (check.minus !== undefined && typeof check.minus !== 'string') out.push('minus must be a name');
   if (check.abs !== undefined && check.abs !== true) out.push('abs must be true');
-  const ops = OPS.filter((op) => op in check);
-  if (ops.length !== 1) out.push(`exactly one of ${OPS.join(', ')} (has ${ops.length})`);
-  else if (ops[0] === 'eq' ? !['number', 'string'].includes(typeof check.eq) : !isNumber(check[ops[0]])) out.push(`${ops[0]} must be a number`);
+  const ops = opsOf(check);
+  if (!wellFormedOps(ops)) out.push(`one of ${OPS.join(', ')}, or a range (gt|ge with lt|le); has ${ops.join(', ') || 'none'}`);
+  for (const op of ops) {
+    if (op === 'eq' ? !['number', 'string'].includes(typeof check.eq) : !isNumber(check[op])) out.push(`${op} must be a number`);
+  }
+  if (ops.length === 2 && isNumber(check[ops[0]]) && isNumber(check[ops[1]])) {
+    const lo = check.gt ?? check.ge;
+    const hi = check.lt ?? check.le;
+    if (!(lo < hi)) out.push('the range is empty');
+  }
   if (!condition && (typeof check.text !== 'string' || !check.text)) out.push('text must be a sentence');
   const m = check.members;
   if (m !== undefined && !['every', 'some', 'none'].includes(m)
