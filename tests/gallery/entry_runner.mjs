@@ -45,8 +45,7 @@ async function memberRows(base, id) {
 }
 
 // Submits the entry; returns a function that waits for it: {kind, id, record, rows}.
-export async function submitEntry(base, entry) {
-  const label = `figure:${entry.id}`;
+export async function submitEntry(base, entry, label = `figure:${entry.id}`) {
   if (entry.run) {
     const r = await api(base, '/api/runs', { ...entry.run, label });
     if (r.status !== 202) throw new Error(`POST /api/runs: HTTP ${r.status} ${JSON.stringify(r.body)}`);

@@ -2,7 +2,8 @@
 // database in batch mode, and its claim asserted with the viewer's evaluator
 // (web/src/gallery/claims.js). One test per entry, named by its id and the paper's figure
 // numbers, so a failing claim names the figure. Also: the catalogue's shape against the
-// scenarios the server describes, and GET /api/figures serving the file unchanged.
+// scenarios the server describes, GET /api/figures serving the file unchanged, and every entry's
+// broken variant (mutants.mjs) failing its claim: the checks discriminate.
 //   ROLLOUT_SERVER=path/to/rollout-server node --test tests/gallery/   (or tests/gallery/run.sh)
 //   ROLLOUT_GALLERY_ONLY=regex limits the entries run (for working on one figure).
 import { test, before, after } from 'node:test';
@@ -14,6 +15,7 @@ import { startServer, repoRoot } from '../e2e/harness.mjs';
 import { evaluateChecks } from '../../web/src/gallery/claims.js';
 import { catalogueProblems } from './catalogue_shape.mjs';
 import { submitEntry, scenarioNames, api } from './entry_runner.mjs';
+import { MUTANTS, mutate } from './mutants.mjs';
 
 const catalogueFile = path.join(repoRoot, 'api', 'figures.json');
 const catalogue = JSON.parse(fs.readFileSync(catalogueFile, 'utf8'));
@@ -34,6 +36,7 @@ const servesFigures = (() => {
 let server;
 let started;
 const pending = new Map();
+const pendingMutants = new Map();
 
 // A promise that never rejects: {ok, value} or {ok: false, error}, so an entry whose submission
 // fails is reported by its own test and not as an unhandled rejection.
@@ -43,6 +46,9 @@ before(async () => {
   server = await startServer(binary, servesFigures ? ['--figures', catalogueFile] : []);
   started = Date.now();
   for (const e of entries) pending.set(e.id, settle(submitEntry(server.base, e)));
+  for (const e of entries) {
+    if (MUTANTS[e.id]) pendingMutants.set(e.id, settle(submitEntry(server.base, mutate(e, MUTANTS[e.id]), `figure:${e.id} (broken variant)`)));
+  }
 });
 
 after(async () => {
@@ -54,6 +60,7 @@ test('the catalogue is well formed (ids, run or study, names the scenarios have)
   const ids = [...new Set(catalogue.figures.map((e) => (e.run || e.study || {}).scenario).filter(Boolean))];
   const scenarios = await scenarioNames(server.base, ids);
   assert.deepEqual(catalogueProblems(catalogue, scenarios), []);
+  assert.deepEqual(catalogue.figures.filter((e) => !MUTANTS[e.id]).map((e) => e.id), [], 'every entry has a broken variant in mutants.mjs');
   // The shape check itself finds the mistakes it is there for.
   const broken = structuredClone(catalogue);
   broken.figures[1].id = broken.figures[0].id;
@@ -79,9 +86,11 @@ test('GET /api/figures serves api/figures.json unchanged', { skip: servesFigures
 });
 
 function report(entry, result, verdict) {
-  const lines = verdict.checks.map((c) => `  ${c.passed ? 'ok  ' : 'FAIL'} ${c.text}: ${c.detail}`);
-  return `figure ${entry.id} (${entry.paper} ${entry.figures}): ${verdict.passed ? 'the claim holds' : 'the claim does not hold'}`
-    + ` [${result.kind} ${result.id}, ${result.record.status}]\n  claim: ${entry.claim}\n${lines.join('\n')}`;
+  return [
+    `figure ${entry.id} (${entry.paper} ${entry.figures}): ${verdict.passed ? 'the claim holds' : 'the claim does not hold'} [${result.kind} ${result.id}, ${result.record.status}]`,
+    `  claim: ${entry.claim}`,
+    ...verdict.checks.map((c) => `  ${c.passed ? 'ok  ' : 'FAIL'} ${c.text}: ${c.detail}`),
+  ];
 }
 
 for (const entry of entries) {
@@ -90,8 +99,21 @@ for (const entry of entries) {
     if (!submitted.ok) throw new Error(`figure ${entry.id} (${entry.figures}): ${submitted.error.message}`);
     const result = await submitted.value(started + budgetMs);
     const verdict = evaluateChecks(entry.checks, result.rows, { kind: result.kind });
-    const text = report(entry, result, verdict);
-    t.diagnostic(text);
-    assert.ok(verdict.passed, text);
+    const lines = report(entry, result, verdict);
+    for (const line of lines) t.diagnostic(line);
+    assert.ok(verdict.passed, lines.join('\n'));
+  });
+}
+
+for (const entry of entries.filter((e) => MUTANTS[e.id])) {
+  const mutant = MUTANTS[entry.id];
+  test(`figure ${entry.id}: the claim fails on a broken variant (${JSON.stringify(mutant.params)})`, async (t) => {
+    const submitted = await pendingMutants.get(entry.id);
+    if (!submitted.ok) throw new Error(`figure ${entry.id}, broken variant: ${submitted.error.message}`);
+    const result = await submitted.value(started + budgetMs);
+    const verdict = evaluateChecks(entry.checks, result.rows, { kind: result.kind });
+    const failed = verdict.checks.filter((c) => !c.passed);
+    for (const c of failed) t.diagnostic(`caught: ${c.text}: ${c.detail}`);
+    assert.ok(!verdict.passed, `figure ${entry.id} (${entry.figures}): its checks also hold for the broken variant ${JSON.stringify(mutant.params)} (${mutant.why}), so they do not discriminate`);
   });
 }

@@ -41,11 +41,11 @@ test('a run check passes and fails on the number', () => {
   const ok = evaluateChecks([{ text: 'arrives', of: 'arrival_error', lt: 1e-9 }], rows, { kind: 'run' });
   assert.equal(ok.passed, true);
   assert.equal(ok.checks[0].passed, true);
-  assert.match(ok.checks[0].detail, /arrival_error < 1\.000e-9 holds/);
+  assert.match(ok.checks[0].detail, /arrival_error < 1e-9 holds/);
   const bad = evaluateChecks([{ text: 'arrives tighter', of: 'arrival_error', lt: 1e-13 }], rows, { kind: 'run' });
   assert.equal(bad.passed, false);
   assert.deepEqual(bad.checks[0].failing, rows);
-  assert.match(bad.checks[0].detail, /3\.000e-12/);
+  assert.match(bad.checks[0].detail, /3e-12/);
 });
 
 test('all checks must hold; an empty list of checks does not pass', () => {

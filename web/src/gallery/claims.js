@@ -116,7 +116,12 @@ function whereHolds(where, row) {
 function fmt(v) {
   if (v === undefined || v === null) return 'missing';
   if (typeof v === 'string') return `"${v}"`;
-  if (typeof v === 'number') return Number.isInteger(v) ? String(v) : v.toPrecision(4);
+  if (typeof v === 'number') {
+    // The catalogue's own bounds print as written (0.999999999, 1e-9); measured values get 6
+    // significant digits.
+    const s = String(v);
+    return s.length <= 12 ? s : v.toPrecision(6);
+  }
   return JSON.stringify(v);
 }
 
