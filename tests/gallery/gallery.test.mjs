@@ -52,7 +52,7 @@ before(async () => {
 });
 
 after(async () => {
-  if (started) console.log(`# gallery: ${entries.length} entries in ${((Date.now() - started) / 1000).toFixed(1)} s`);
+  if (started) console.log(`gallery: ${entries.length} entries in ${((Date.now() - started) / 1000).toFixed(1)} s`);
   if (server) await server.stop();
 });
 
