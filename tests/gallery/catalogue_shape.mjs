@@ -27,7 +27,8 @@ export function variedParams(study) {
   return [...axes, ...Object.keys((vary.random && vary.random.dists) || {})];
 }
 
-// scenario: {params: [name], summary: [name], channels: [name]} of the entry's scenario.
+// scenario: {params: [name], summary: [name], channels: [name]} of the entry's scenario, or
+// null to check the fields alone (no server at hand).
 function entryProblems(e, scenario) {
   const out = [];
   for (const k of Object.keys(e)) if (!ENTRY_KEYS.has(k)) out.push(`unknown field ${k}`);
@@ -44,7 +45,13 @@ function entryProblems(e, scenario) {
   if (!body || typeof body !== 'object' || !nonEmptyString(body.scenario)) return [...out, 'the request needs a scenario'];
   if ('label' in body) out.push('the request carries no label (clients add "figure:<id>")');
   if (hasRun && body.mode !== undefined && body.mode !== 'batch') out.push('a run entry runs in batch mode');
-  if (!scenario) return [...out, `unknown scenario ${body.scenario}`];
+  if (scenario === undefined) return [...out, `unknown scenario ${body.scenario}`];
+  if (scenario === null) {
+    for (const [i, c] of (Array.isArray(e.checks) ? e.checks : []).entries()) for (const prob of checkProblems(c)) out.push(`checks[${i}]: ${prob}`);
+    if (!Array.isArray(e.checks) || !e.checks.length) out.push('checks: at least one');
+    if (!Array.isArray(e.plots) || e.plots.length < 1 || e.plots.length > 3) out.push('plots: 1 to 3');
+    return out;
+  }
 
   const params = new Set(scenario.params);
   const figures = new Set(scenario.summary);
@@ -100,7 +107,8 @@ function entryProblems(e, scenario) {
   return out;
 }
 
-// catalogue: the parsed api/figures.json; scenarios: {id: {params, summary, channels}}.
+// catalogue: the parsed api/figures.json; scenarios: {id: {params, summary, channels}}, or null
+// to check everything but the names.
 export function catalogueProblems(catalogue, scenarios) {
   if (!catalogue || !Array.isArray(catalogue.figures) || !catalogue.figures.length) return ['the catalogue is {"figures": [Entry, ...]} with at least one entry'];
   const out = [];
@@ -112,7 +120,7 @@ export function catalogueProblems(catalogue, scenarios) {
     seen.add(id);
     if (!e || typeof e !== 'object') continue;
     const body = e.run || e.study;
-    const scenario = body && scenarios[body.scenario];
+    const scenario = scenarios === null ? null : body && scenarios[body.scenario];
     for (const p of entryProblems(e, scenario)) out.push(`${id}: ${p}`);
   }
   return out;
