@@ -115,6 +115,8 @@ test('missing, null and NaN values fail every comparison', () => {
     }
   }
   assert.equal(conditionHolds({ of: 'a', eq: 0 }, { a: null }), false);
+  assert.equal(conditionHolds({ of: 'a', eq: 0 }, { a: 1e-300 }), false);   // eq 0 is exact
+  assert.equal(conditionHolds({ of: 'a', eq: 0.3 }, { a: 0.1 + 0.2 }), true);
   assert.equal(conditionHolds({ of: 'a', gt: 0 }, { a: Infinity }), true);
   assert.equal(conditionHolds({ of: 'a', eq: 'x' }, { a: 'x' }), true);
   assert.equal(conditionHolds({ of: 'a', eq: 'x' }, { a: 'y' }), false);

@@ -36,9 +36,10 @@ function isNumber(v) {
 }
 
 // Numbers compare equal within 1e-9 relative: grid values built as a + k h by the server are not
-// the decimal the catalogue writes (0.1 + 2 * 0.1 is not 0.3).
+// the decimal the catalogue writes (0.1 + 2 * 0.1 is not 0.3). Relative only, so "eq 0" means
+// exactly 0 (y and theta of the straight approach, model note 5.5).
 function numbersEqual(a, b) {
-  return Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(a), Math.abs(b));
+  return Math.abs(a - b) <= 1e-9 * Math.max(Math.abs(a), Math.abs(b));
 }
 
 function compare(op, v, bound) {
