@@ -15,6 +15,7 @@ export class ApiError extends Error {
     super((problem && (problem.detail || problem.title)) || fallback || `HTTP ${status}`);
     this.status = status;
     this.problem = problem || null;
+    this.retryAfter = null;
   }
 
   // [{pointer, message}] of a problem document (may be empty).
@@ -144,7 +145,12 @@ async function readBody(res) {
       doc = null;
     }
   }
-  if (!res.ok) throw new ApiError(res.status, doc, text.slice(0, 200));
+  if (!res.ok) {
+    const err = new ApiError(res.status, doc, text.slice(0, 200));
+    // a full queue (429) says when to try again
+    err.retryAfter = res.headers.get('Retry-After');
+    throw err;
+  }
   return doc;
 }
 

@@ -1,5 +1,5 @@
 // The viewer's entry: a hash router over the pages — new run (scenario picker and generated
-// form), one run (live or replay), history, compare, studies (list, new, one study).
+// form), one run (live or replay), history, compare, studies (list, new, one study), gallery.
 import { api } from './api.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
 import { RunPage } from './run_view.js';
@@ -8,6 +8,7 @@ import { ComparePage } from './compare.js';
 import { StudiesPage } from './studies/list_page.js';
 import { NewStudyPage } from './studies/new_page.js';
 import { StudyPage } from './studies/study_page.js';
+import { GalleryPage } from './gallery/gallery_page.js';
 import { h, fill, toast } from './dom.js';
 import { installTokenDialog } from './token_dialog.js';
 
@@ -55,6 +56,10 @@ async function route() {
       else if (parts[1]) page = new StudyPage(root, parts[1], { navigate });
       else page = new StudiesPage(root, { navigate });
       break;
+    case 'gallery':
+      page = new GalleryPage(root);
+      document.title = 'Gallery · rollout viewer';
+      break;
     default:
       page = new NewRunPage(root, query);
   }
@@ -98,7 +103,10 @@ class NewRunPage {
         h('div', { class: 'param-actions' }, h('button', { type: 'button', class: 'btn small', text: 'Reset to defaults', onclick: () => this.form_ && this.form_.reset() })),
         this.paramsBox),
       h('div', { class: 'card submit-card' }, runOptions, this.banner, this.submit));
-    fill(root, h('div', { class: 'page-head' }, h('h2', { text: 'New run' })), this.form);
+    // the first page a newcomer sees: the gallery shows what rollout does, and checks it
+    const galleryHint = h('p', { class: 'gallery-hint', 'data-testid': 'gallery-hint' }, 'New here? The ', h('a', { href: '#/gallery', text: 'Gallery' }),
+      ' reproduces the papers\' figures, each with its claim checked against our result; one click runs one.');
+    fill(root, h('div', { class: 'page-head' }, h('h2', { text: 'New run' })), galleryHint, this.form);
     this.select.addEventListener('change', () => this.pick(this.select.value));
     this.form.addEventListener('submit', (ev) => { ev.preventDefault(); this.send(); });
     const toggleSpeed = () => (this.speed.disabled = !this.modeLive.checked);

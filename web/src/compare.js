@@ -44,6 +44,7 @@ export class ComparePage {
     fill(this.body, legend, systems.length === 1 ? anim : h('p', { class: 'muted', text: 'The runs are of different systems: only their common channels are plotted.' }), tl, plotsBox);
     const shared = commonChannels(stores.map((s) => s.channels));
     this.plots = new PlotGrid(plotsBox);
+    this.plots.filePrefix = `compare-${runs.map((r) => r.id).join('-')}`;
     this.plots.setGroups(groupChannels(systems[0], shared));
     this.plots.setSources(sources);
     this.plots.setEvents(events.flat());

@@ -7,6 +7,8 @@ import uPlot from 'uplot';
 import { TimeBucketDecimator } from './decimate.js';
 import { eventStyle } from './channels.js';
 import { measure } from './perf.js';
+import { exportButtons } from './plot_export.js';
+import { modelFromUplot } from './plot_model.js';
 
 export const PALETTE = ['#1c7ed6', '#e8590c', '#2f9e44', '#ae3ec9', '#f59f00', '#0c8599', '#d6336c', '#5c940d', '#495057', '#3b5bdb'];
 const DASHES = [[], [6, 3], [2, 3], [10, 3, 2, 3]];
@@ -114,6 +116,8 @@ export class PlotGrid {
     this.events = [];
     this.cursorT = null;
     this.visible = new Set();
+    // what downloaded files start with (the run id, the compared ids)
+    this.filePrefix = 'plot';
     this.toolbar = el('div', 'plot-toggles');
     this.toolbar.setAttribute('role', 'group');
     this.toolbar.setAttribute('aria-label', 'Plots shown');
@@ -198,7 +202,12 @@ export class PlotGrid {
       if (!names.length) continue;
       const box = el('figure', 'plot');
       box.dataset.group = g.id;
-      box.append(el('figcaption', null, g.title + (g.unit ? ` [${g.unit}]` : '')));
+      const title = g.title + (g.unit ? ` [${g.unit}]` : '');
+      const caption = el('figcaption');
+      caption.append(el('span', null, title), exportButtons(() => ({
+        model: modelFromUplot(p.u, { title, yLabel: `${names.join(', ')}${g.unit ? ` [${g.unit}]` : ''}` }), prefix: this.filePrefix, title: g.title,
+      })));
+      box.append(caption);
       this.grid.append(box);
       const series = [{ label: 't [s]' }];
       let k = 0;

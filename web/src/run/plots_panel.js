@@ -18,6 +18,7 @@ export class PlotsPanel {
 
   // live: {dt} for a run whose rows are still arriving (dt its sample spacing, 0 if unknown).
   setData(system, store, label, live = null) {
+    this.grid.filePrefix = label;
     this.grid.setGroups(groupChannels(system, store.channels));
     this.grid.setSources([{ store, label, dt: live ? live.dt || 0 : undefined }]);
     this.stale = false;

@@ -4,14 +4,20 @@ import { h } from '../dom.js';
 import { viridis, niceTicks, NO_VALUE } from './color_scale.js';
 import { formatNumber } from '../channels.js';
 
-// scale: colorScale(...); title: "arrival_error [m]".
-export function colorBar(scale, title) {
-  const stops = Array.from({ length: 9 }, (_, k) => `${viridis(k / 8)} ${k * 12.5}%`).join(', ');
+// The ticks of a colour bar, [{v, label}]: round values, powers of ten on a log scale. Pure.
+export function barTicks(scale) {
   let ticks = scale.log
     ? niceTicks(Math.log10(scale.min), Math.log10(scale.max)).filter(Number.isInteger).map((e) => 10 ** e)
     : niceTicks(scale.min, scale.max);
   // a log range inside one decade has no power of ten to mark: its ends instead
   if (ticks.length < 2) ticks = [scale.min, scale.max];
+  return ticks.map((v) => ({ v, label: formatNumber(v) }));
+}
+
+// scale: colorScale(...); title: "arrival_error [m]".
+export function colorBar(scale, title) {
+  const stops = Array.from({ length: 9 }, (_, k) => `${viridis(k / 8)} ${k * 12.5}%`).join(', ');
+  const ticks = barTicks(scale).map((t) => t.v);
   return h('div', { class: 'color-bar', 'data-testid': 'color-bar', 'data-min': String(scale.min), 'data-max': String(scale.max) },
     h('div', { class: 'color-bar-title small', text: title }),
     h('div', { class: 'color-bar-ramp', style: `background: linear-gradient(to right, ${stops})` }),

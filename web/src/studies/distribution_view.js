@@ -9,8 +9,9 @@ import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
 
 export class DistributionView {
-  constructor(container, { figures }) {
+  constructor(container, { figures, prefix = 'study' }) {
     this.figures = figures;
+    this.prefix = prefix;
     this.figure = figures[0] && figures[0].name;
     this.charts = h('div', { class: 'dist-charts' });
     this.note = h('p', { class: 'small muted' });
@@ -44,13 +45,13 @@ export class DistributionView {
         scales: { x: { time: false, range: () => [hist.edges[0], hist.edges[hist.edges.length - 1]] } },
         series: [{ label: fig }, { label: 'members', fill: 'rgba(28, 126, 214, 0.45)', stroke: '#1c7ed6', paths: uPlot.paths.bars({ size: [1, Infinity], gap: 1 }), points: { show: false } }],
         axes: [{ label: fig, ...ticks }, { label: 'members' }],
-      }, [centers, hist.counts]),
+      }, [centers, hist.counts], 260, { prefix: this.prefix, title: `Histogram of ${fig}`, styles: ['bars'] }),
       new UplotBox(right, {
         title: 'Empirical CDF',
         scales: { x: { time: false }, y: { range: [0, 1] } },
         series: [{ label: fig }, { label: 'F', stroke: '#e8590c', width: 2, paths: uPlot.paths.stepped({ align: 1 }), points: { show: false } }],
         axes: [{ label: fig, ...ticks }, { label: 'fraction of members ≤ x' }],
-      }, [cdf.x.length ? [cdf.x[0], ...cdf.x] : [], cdf.x.length ? [0, ...cdf.p] : []]),
+      }, [cdf.x.length ? [cdf.x[0], ...cdf.x] : [], cdf.x.length ? [0, ...cdf.p] : []], 260, { prefix: this.prefix, title: `Empirical CDF of ${fig}`, styles: ['step'] }),
     ];
     const missing = this.rows.length - v.length;
     this.note.textContent = `${v.length} member${v.length === 1 ? '' : 's'} with a value${missing ? `; ${missing} without (failed or not finished)` : ''}.`;

@@ -6,6 +6,9 @@ import { heatmapCells, cellRect, cellAt, labelStride } from './heatmap_layout.js
 import { colorScale, extent } from './color_scale.js';
 import { colorBar } from './color_legend.js';
 import { picker, figureTitle } from './figure_picker.js';
+import { axisTitle } from './study_axes.js';
+import { exportButtons } from '../plot_export.js';
+import { heatmapModel } from '../plot_model.js';
 import { formatNumber } from '../channels.js';
 import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
@@ -13,8 +16,10 @@ import { h, fill } from '../dom.js';
 const MARGIN = { left: 96, right: 12, top: 12, bottom: 44 };
 
 export class HeatmapView {
-  constructor(container, { axes, figures }) {
+  constructor(container, { axes, figures, prefix = 'study', varied = [] }) {
     this.axes = axes;
+    this.prefix = prefix;
+    this.varied = varied;
     this.figures = figures;
     this.x = 0;
     this.y = 1;
@@ -22,7 +27,7 @@ export class HeatmapView {
     this.controls = h('div', { class: 'view-controls' });
     this.legend = h('div', { class: 'view-legend' });
     this.readout = h('p', { class: 'small muted hm-readout', 'aria-live': 'polite', text: 'Point at a cell for its value.' });
-    this.el = h('section', { class: 'card study-view', 'data-view': 'heatmap', 'aria-label': 'Heat map' }, h('h3', { text: 'Heat map' }), this.controls);
+    this.el = h('section', { class: 'card study-view', 'data-view': 'heatmap', 'aria-label': 'Heat map' }, h('h3', {}, h('span', { text: 'Heat map' }), exportButtons(() => this.exported())), this.controls);
     container.append(this.el);
     this.cv = new WorldCanvas(this.el, { label: 'Heat map of a summary figure over two varied parameters', aspect: 1.6 });
     this.cv.canvas.dataset.testid = 'heatmap-canvas';
@@ -59,7 +64,7 @@ export class HeatmapView {
     // log only when every cell is > 0; otherwise the checkbox is off and disabled
     const canLog = ext[0] > 0;
     this.logInput.disabled = !canLog;
-    const scale = colorScale(ext[0], ext[1], { log: canLog && !!this.log });
+    const scale = (this.scale = colorScale(ext[0], ext[1], { log: canLog && !!this.log }));
     const { width, height } = this.cv;
     const box = (this.box = { left: MARGIN.left, top: MARGIN.top, width: Math.max(10, width - MARGIN.left - MARGIN.right), height: Math.max(10, height - MARGIN.top - MARGIN.bottom) });
     const ctx = this.cv.begin();
@@ -109,6 +114,18 @@ export class HeatmapView {
     ctx.textAlign = 'center';
     ctx.fillText(this.axes[this.y].param, 0, 0);
     ctx.restore();
+  }
+
+  // The heat map as drawn (figure, axes, colour scale), for the download.
+  exported() {
+    const fig = figureTitle(this.figures.find((f) => f.name === this.figure));
+    const [xa, ya] = [this.axes[this.x], this.axes[this.y]];
+    const title = `Median ${fig} over ${xa.param} and ${ya.param}`;
+    return {
+      model: heatmapModel({ title, xLabel: axisTitle(xa, this.varied), yLabel: axisTitle(ya, this.varied), hm: this.hm, scale: this.scale, legendTitle: `median ${fig}${this.scale.log ? ' (log colour)' : ''}` }),
+      prefix: this.prefix,
+      title,
+    };
   }
 
   hover(ev) {

@@ -3,13 +3,16 @@
 import { UplotBox } from './uplot_box.js';
 import { lineSeries } from './line_series.js';
 import { picker, figureTitle } from './figure_picker.js';
+import { axisTitle } from './study_axes.js';
 import { formatNumber } from '../channels.js';
 import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
 
 export class LineView {
-  constructor(container, { axis, figures, seeds }) {
+  constructor(container, { axis, figures, seeds, prefix = 'study', varied = [] }) {
     this.axis = axis;
+    this.prefix = prefix;
+    this.xTitle = axisTitle(axis, varied);
     this.figures = figures;
     this.seeds = seeds;
     this.figure = figures[0] && figures[0].name;
@@ -45,13 +48,13 @@ export class LineView {
       scales: { x: { time: false } },
       series,
       axes: [
-        { label: this.axis.param, ...(vector ? { values: (u, ticks) => ticks.map((t) => (Number.isInteger(t) ? s.levels[t]?.label ?? '' : '')) } : {}) },
+        { label: this.xTitle, ...(vector ? { values: (u, ticks) => ticks.map((t) => (Number.isInteger(t) ? s.levels[t]?.label ?? '' : '')) } : {}) },
         { label: fig, size: 70 },
       ],
     };
     if (this.plot) this.plot.destroy();
     fill(this.chart);
-    this.plot = new UplotBox(this.chart, opts, data);
+    this.plot = new UplotBox(this.chart, opts, data, 260, { prefix: this.prefix, title: `${fig} against ${this.axis.param}`, styles: ['linepoints', 'line', 'line'] });
     this.el.dataset.points = String(s.x.length);
     this.el.dataset.drawn = 'true';
     measure('rollout:study-line', t0);

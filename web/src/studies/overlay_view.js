@@ -8,6 +8,7 @@ import { memberColors, samplesEvery, groupByColor } from './member_colors.js';
 import { mapPool } from './fetch_pool.js';
 import { colorBar, swatchList } from './color_legend.js';
 import { picker } from './figure_picker.js';
+import { exportButtons } from '../plot_export.js';
 import { api } from '../api.js';
 import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
@@ -33,15 +34,16 @@ function pathOf(doc) {
 
 export class OverlayView {
   // axes: what a member can be coloured by ([{param, columns}]); channels: the [x, y] path.
-  constructor(container, { axes, channels, units }) {
+  constructor(container, { axes, channels, units, prefix = 'study' }) {
     this.axes = axes;
+    this.prefix = prefix;
     this.channels = channels;
     this.units = units || 'm';
     this.by = 0;
     this.legend = h('div', { class: 'view-legend' });
     this.status = h('p', { class: 'small muted', 'aria-live': 'polite' });
     this.el = h('section', { class: 'card study-view', 'data-view': 'overlay', 'aria-label': 'Paths of every member' },
-      h('h3', { text: `Paths (${channels.join(', ')})` }),
+      h('h3', {}, h('span', { text: `Paths (${channels.join(', ')})` }), exportButtons(() => this.exported())),
       h('div', { class: 'view-controls' }, axes.length ? picker('Colour by', axes.map((a, k) => ({ value: String(k), text: a.param })), '0', (v) => { this.by = Number(v); this.draw(); }, 'overlay-by') : null));
     container.append(this.el);
     this.cv = new WorldCanvas(this.el, { label: 'Paths of every member of the study', aspect: 1.6 });
@@ -137,12 +139,28 @@ export class OverlayView {
       }
     }
     ctx.globalAlpha = 1;
+    this.colors = colors;
     if (colors.kind === 'categorical') fill(this.legend, swatchList(colors.entries, axis.param));
     else if (colors.kind === 'continuous') fill(this.legend, colorBar(colors.scale, axis.columns.length > 1 ? `${axis.param} (position in its list)` : axis.param));
     else fill(this.legend);
     this.el.dataset.paths = String(this.paths.filter(Boolean).length);
     if (this.complete) this.el.dataset.drawn = 'true';
     measure('rollout:study-overlay-draw', t0);
+  }
+
+  // Every member's path as drawn (same rows, same colours), equal units on both axes.
+  exported() {
+    const axis = this.axes[this.by];
+    const [cx, cy] = this.channels;
+    const series = [];
+    (this.paths || []).forEach((p, k) => {
+      if (!p) return;
+      const row = this.rows[k];
+      const name = axis ? `${axis.param} = ${axis.columns.map((c) => row[c]).join(', ')} (member ${row.member})` : `member ${row.member}`;
+      series.push({ name, color: this.colors ? this.colors.colors[k] : '#1c7ed6', x: p.xs, y: p.ys });
+    });
+    const title = `Paths (${cx}, ${cy}) of ${series.length} members`;
+    return { model: { kind: 'line', title, x: { label: `${cx} [${this.units}]` }, y: { label: `${cy} [${this.units}]` }, equalAspect: true, series }, prefix: this.prefix, title: `paths ${cx} ${cy}` };
   }
 
   destroy() {

@@ -68,3 +68,10 @@ export function resultViews(study, hasPath) {
   if (hasPath && study.keep !== 'summary') out.push('overlay');
   return out;
 }
+
+// An axis's label with its unit ("t_f [s]"), from the study's varied [{name, unit}]; a vector
+// or zipped axis has its name alone.
+export function axisTitle(axis, varied) {
+  const v = axis.columns.length === 1 ? (varied || []).find((c) => c.name === axis.columns[0]) : null;
+  return v && v.unit && v.unit !== '1' ? `${axis.param} [${v.unit}]` : axis.param;
+}

@@ -112,10 +112,12 @@ export class StudyPage {
     const perColumn = (s.varied || []).map((v) => ({ param: v.name, columns: [v.name] }));
     if (!figures.length) kinds.splice(0, kinds.length, ...kinds.filter((k) => k === 'overlay'));
     for (const kind of kinds) {
-      if (kind === 'heatmap') this.views.push(new HeatmapView(this.viewsBox, { axes, figures }));
-      if (kind === 'line') this.views.push(new LineView(this.viewsBox, { axis: axes[0], figures, seeds: Number(s.seeds) || 1 }));
-      if (kind === 'distribution') this.views.push(new DistributionView(this.viewsBox, { figures }));
-      if (kind === 'overlay') this.views.push(new OverlayView(this.viewsBox, { axes: s.vary && s.vary.grid ? axes : perColumn, channels }));
+      // prefix: the downloaded plots' file names start with the study id; varied: their units
+      const common = { prefix: s.id, varied: s.varied || [] };
+      if (kind === 'heatmap') this.views.push(new HeatmapView(this.viewsBox, { axes, figures, ...common }));
+      if (kind === 'line') this.views.push(new LineView(this.viewsBox, { axis: axes[0], figures, seeds: Number(s.seeds) || 1, ...common }));
+      if (kind === 'distribution') this.views.push(new DistributionView(this.viewsBox, { figures, ...common }));
+      if (kind === 'overlay') this.views.push(new OverlayView(this.viewsBox, { axes: s.vary && s.vary.grid ? axes : perColumn, channels, ...common }));
     }
     this.root.dataset.views = kinds.join(',');
   }

@@ -1,0 +1,39 @@
+// One plot of a card: the model drawn inline as SVG (plot_svg.js) at the width the card gives it,
+// redrawn when that changes, with the download buttons. The downloads are written at a fixed
+// paper size, not the screen's.
+import { plotSvg } from '../plot_svg.js';
+import { exportButtons } from '../plot_export.js';
+import { h } from '../dom.js';
+
+let figures = 0;
+
+export class SvgFigure {
+  // prefix: the file names' start (the figure id).
+  constructor(container, model, prefix) {
+    this.model = model;
+    this.id = `gf${++figures}`;
+    this.box = h('div', { class: 'svg-plot' });
+    this.el = h('figure', { class: 'gallery-plot', 'data-plot-kind': model.kind },
+      h('figcaption', {}, h('span', { text: model.title || '' }), exportButtons(() => ({ model: this.model, prefix, title: model.title }))),
+      this.box);
+    container.append(this.el);
+    this.width = 0;
+    this.ro = new ResizeObserver(() => this.draw());
+    this.ro.observe(this.box);
+    this.draw();
+  }
+
+  draw() {
+    const width = Math.round(this.box.clientWidth);
+    if (!width || Math.abs(width - this.width) < 4) return;
+    this.width = width;
+    // phones get a taller plot for the same data: the legend and labels take a fixed height
+    const height = Math.round(Math.min(420, Math.max(260, width * (this.model.kind === 'heatmap' ? 0.7 : 0.62))));
+    this.box.innerHTML = plotSvg(this.model, { width, height, id: this.id });
+    this.el.dataset.drawn = 'true';
+  }
+
+  destroy() {
+    this.ro.disconnect();
+  }
+}
