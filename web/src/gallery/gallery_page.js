@@ -57,6 +57,8 @@ export class GalleryPage {
     if (read && drawn && !this.root.dataset.ready) {
       this.root.dataset.ready = 'true';
       this.root.dataset.openMs = String(Math.round(performance.now() - this.openedAt));
+      // since the browser began loading the page: the whole wait when the gallery is opened first
+      this.root.dataset.readyAt = String(Math.round(performance.now()));
     }
   }
 

@@ -29,7 +29,8 @@ export class SvgFigure {
     this.width = width;
     // phones get a taller plot for the same data: the legend and labels take a fixed height
     const height = Math.round(Math.min(420, Math.max(260, width * (this.model.kind === 'heatmap' ? 0.7 : 0.62))));
-    this.box.innerHTML = plotSvg(this.model, { width, height, id: this.id });
+    // the card's caption names the plot; the downloaded file carries the title itself
+    this.box.innerHTML = plotSvg({ ...this.model, title: '' }, { width, height, id: this.id });
     this.el.dataset.drawn = 'true';
   }
 
