@@ -2,12 +2,9 @@
 // form), one run (live or replay), history, compare, studies (list, new, one study), gallery.
 import { api } from './api.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
-import { RunPage } from './run_view.js';
 import { HistoryPage } from './history.js';
-import { ComparePage } from './compare.js';
 import { StudiesPage } from './studies/list_page.js';
 import { NewStudyPage } from './studies/new_page.js';
-import { StudyPage } from './studies/study_page.js';
 import { GalleryPage } from './gallery/gallery_page.js';
 import { h, fill, toast } from './dom.js';
 import { installTokenDialog } from './token_dialog.js';
@@ -16,7 +13,16 @@ const SYSTEM_TITLES = { ball_plate: 'Ball between two plates', arm: 'Redundant p
 
 const main = document.getElementById('main');
 let scenarios = [];
+let scenariosRead = null;  // the promise of the list, read once at start
 let page = null;
+let routed = 0;
+
+// The run and compare pages draw the ball in 3-D (three.js, about 2 MB of modules to compile),
+// they and a study's page plot with uPlot: loaded when one is first opened, so the other pages,
+// the first one included, do not wait for them.
+const runPageModule = () => import('./run_view.js');
+const comparePageModule = () => import('./compare.js');
+const studyPageModule = () => import('./studies/study_page.js');
 
 function navigate(hash) {
   if (location.hash === hash) route();
@@ -37,9 +43,24 @@ async function route() {
   fill(main, root);
   for (const a of document.querySelectorAll('nav a')) a.setAttribute('aria-current', a.dataset.page === parts[0] ? 'page' : 'false');
   document.title = 'rollout viewer';
+  root.dataset.page = parts[0] || 'new';
+  // a page module still loading when the person moves on is not shown
+  const seq = ++routed;
+  // every page but the gallery works with the scenario list; the gallery opens while it is read
+  if (parts[0] !== 'gallery') {
+    try {
+      await scenariosRead;
+    } catch (e) {
+      fill(main, h('div', { class: 'card error-text', role: 'alert', text: `The server did not answer /api/scenarios: ${e.message}` }));
+      return;
+    }
+    if (seq !== routed) return;
+  }
   switch (parts[0]) {
     case 'runs':
       if (parts[1]) {
+        const { RunPage } = await runPageModule();
+        if (seq !== routed) return;
         page = new RunPage(root, parts[1], { scenarios, navigate });
         document.title = `${parts[1]} · rollout viewer`;
         break;
@@ -48,13 +69,19 @@ async function route() {
     case 'history':
       page = new HistoryPage(root, { scenarios, navigate, query });
       break;
-    case 'compare':
+    case 'compare': {
+      const { ComparePage } = await comparePageModule();
+      if (seq !== routed) return;
       page = new ComparePage(root, { ids: (query.ids || '').split(',').filter(Boolean), navigate });
       break;
+    }
     case 'studies':
       if (parts[1] === 'new') page = new NewStudyPage(root, { scenarios, navigate, query });
-      else if (parts[1]) page = new StudyPage(root, parts[1], { navigate });
-      else page = new StudiesPage(root, { navigate });
+      else if (parts[1]) {
+        const { StudyPage } = await studyPageModule();
+        if (seq !== routed) return;
+        page = new StudyPage(root, parts[1], { navigate });
+      } else page = new StudiesPage(root, { navigate });
       break;
     case 'gallery':
       page = new GalleryPage(root);
@@ -63,7 +90,6 @@ async function route() {
     default:
       page = new NewRunPage(root, query);
   }
-  root.dataset.page = parts[0] || 'new';
 }
 
 class NewRunPage {
@@ -200,19 +226,14 @@ class NewRunPage {
 
 async function start() {
   installTokenDialog();
-  try {
-    scenarios = await api.scenarios();
-  } catch (e) {
-    fill(main, h('div', { class: 'card error-text', role: 'alert', text: `The server did not answer /api/scenarios: ${e.message}` }));
-    return;
-  }
-  try {
-    const health = await api.health();
+  scenariosRead = api.scenarios().then((list) => { scenarios = list; });
+  // a failure is shown by each page that needs the list (route)
+  scenariosRead.catch(() => {});
+  // the version line is decoration: the page does not wait for it
+  api.health().then((health) => {
     const v = document.getElementById('server-version');
     if (v && health) v.textContent = health.version ? `server ${health.version}` : 'server ok';
-  } catch {
-    /* the version line is decoration */
-  }
+  }).catch(() => {});
   window.addEventListener('hashchange', route);
   route();
 }

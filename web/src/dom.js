@@ -30,11 +30,16 @@ export function toast(message, kind = 'info') {
   toastTimer = setTimeout(() => (box.className = 'toast'), 4000);
 }
 
+// One formatter for every call: toLocaleString with options builds a new one each time, a few
+// milliseconds apiece (a page of runs, a gallery of cards).
+let timeFormat = null;
+
 export function formatTime(iso) {
   if (!iso) return '—';
   const d = new Date(typeof iso === 'number' ? iso : String(iso));
   if (Number.isNaN(d.getTime())) return String(iso);
-  return d.toLocaleString(undefined, { year: 'numeric', month: '2-digit', day: '2-digit', hour: '2-digit', minute: '2-digit', second: '2-digit' });
+  timeFormat ||= new Intl.DateTimeFormat(undefined, { year: 'numeric', month: '2-digit', day: '2-digit', hour: '2-digit', minute: '2-digit', second: '2-digit' });
+  return timeFormat.format(d);
 }
 
 // replaceChildren that skips null/false children (conditional parts of a layout).

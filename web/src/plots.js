@@ -7,10 +7,11 @@ import uPlot from 'uplot';
 import { TimeBucketDecimator } from './decimate.js';
 import { eventStyle } from './channels.js';
 import { measure } from './perf.js';
+import { PALETTE } from './palette.js';
 import { exportButtons } from './plot_export.js';
 import { modelFromUplot } from './plot_model.js';
 
-export const PALETTE = ['#1c7ed6', '#e8590c', '#2f9e44', '#ae3ec9', '#f59f00', '#0c8599', '#d6336c', '#5c940d', '#495057', '#3b5bdb'];
+export { PALETTE };
 const DASHES = [[], [6, 3], [2, 3], [10, 3, 2, 3]];
 
 function el(tag, cls, text) {

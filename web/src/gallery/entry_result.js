@@ -7,9 +7,10 @@ import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapPl
 import { mapPool } from '../studies/fetch_pool.js';
 import { formatNumber } from '../channels.js';
 
-// Rows read per line: a run's line across a card; a member's, one of many lines in it.
-const RUN_POINTS = 1500;
-const MEMBER_POINTS = 300;
+// Rows read per line: about two per pixel of a card's plot (a few hundred wide) for a run's line,
+// fewer for a member's, one of many lines in it.
+const RUN_POINTS = 800;
+const MEMBER_POINTS = 250;
 // Members whose samples a channel plot reads at most (a multi-start figure has a few dozen).
 export const MEMBERS_PLOTTED = 60;
 const FETCHES_IN_FLIGHT = 4;

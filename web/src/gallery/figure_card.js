@@ -5,7 +5,7 @@
 import { loadResult, plotModels, waitDone } from './entry_result.js';
 import { submitEntry, kindOf } from './gallery_api.js';
 import { SvgFigure } from './svg_figure.js';
-import { h, fill, formatTime, toast } from '../dom.js';
+import { h, fill, toast } from '../dom.js';
 
 export const PAPERS = {
   ball_plate: 'Ball-plate manipulation (Date et al. 2004)',
@@ -22,6 +22,15 @@ const MARKS = {
   fail: ['✗', 'fail'],
   error: ['!', 'could not read'],
 };
+
+// "2026-12-23 19:07" in local time: the first Intl date format of a page costs tens of ms (its
+// locale data), more than the rest of a card.
+export function shortTime(iso) {
+  const d = new Date(iso);
+  if (!iso || Number.isNaN(d.getTime())) return '—';
+  const p = (n) => String(n).padStart(2, '0');
+  return `${d.getFullYear()}-${p(d.getMonth() + 1)}-${p(d.getDate())} ${p(d.getHours())}:${p(d.getMinutes())}`;
+}
 
 export class FigureCard {
   constructor(entry, { onChange = () => {} } = {}) {
@@ -102,7 +111,7 @@ export class FigureCard {
     this.openLink.hidden = false;
     this.el.dataset.result = rec.id;
     const members = this.kind === 'study' && rec.members ? ` of ${rec.members} members` : '';
-    this.resultLine.textContent = `Latest: ${this.kind} ${rec.id}${members} · ${rec.status} · ${formatTime(rec.finished_at || rec.created_at)}`;
+    this.resultLine.textContent = `Latest: ${this.kind} ${rec.id}${members} · ${rec.status} · ${shortTime(rec.finished_at || rec.created_at)}`;
   }
 
   showChecks(evaluation) {
@@ -134,6 +143,7 @@ export class FigureCard {
         for (const f of this.figures) f.destroy();
         fill(this.plots);
         this.figures = models.map((m) => new SvgFigure(this.plots, m, this.entry.id));
+        await Promise.all(this.figures.map((f) => f.drawn));
         this.el.dataset.plotted = 'true';
       } catch (e) {
         fill(this.plots, h('p', { class: 'error-text small', text: `Could not draw the plots: ${e.message}` }));

@@ -9,7 +9,7 @@ import { h, fill } from '../dom.js';
 
 const READS_IN_FLIGHT = 6;
 // Cards this far below the screen are drawn already, so scrolling rarely meets an empty card.
-const DRAW_AHEAD = '600px';
+const DRAW_AHEAD = '300px';
 
 export class GalleryPage {
   constructor(root) {
@@ -35,10 +35,13 @@ export class GalleryPage {
     if (!entries.length) this.list.append(h('p', { class: 'muted', text: 'The server lists no figures.' }));
     this.observer = new IntersectionObserver((seen) => {
       for (const s of seen) this.cardOf(s.target).setVisible(s.isIntersecting);
+      this.observed = true;
+      this.update();
     }, { rootMargin: `${DRAW_AHEAD} 0px` });
     for (const c of this.cards) this.observer.observe(c.el);
     this.root.dataset.figures = String(entries.length);
     await mapPool(this.cards, READS_IN_FLIGHT, (c) => c.load());
+    this.loaded = true;
     this.update();
   }
 
@@ -52,7 +55,8 @@ export class GalleryPage {
     const n = (s) => this.cards.filter((c) => c.state === s).length;
     const busy = n('queued') + n('running');
     this.tally.textContent = `${this.cards.length} figures: ${n('pass')} pass, ${n('fail')} fail, ${n('not-run')} not run yet${busy ? `, ${busy} running` : ''}${n('error') ? `, ${n('error')} unreadable` : ''}.`;
-    const read = this.cards.every((c) => c.state !== 'loading');
+    // the first intersection report says which cards are near the screen
+    const read = this.loaded && this.observed && this.cards.every((c) => c.state !== 'loading');
     const drawn = this.cards.every((c) => !c.visible || !c.result || c.result.running || c.el.dataset.plotted);
     if (read && drawn && !this.root.dataset.ready) {
       this.root.dataset.ready = 'true';

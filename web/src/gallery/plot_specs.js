@@ -2,7 +2,7 @@
 // stored result: channel plots of a run or of a study's members, a summary figure against a
 // varied parameter (one series per value of another), a heat map of a figure's reduce or of the
 // fraction of members for which a condition holds. Pure: data in, models out.
-import { PALETTE } from '../plots.js';
+import { PALETTE } from '../palette.js';
 import { axisLevels, levelIndex, columnsOf } from '../studies/study_axes.js';
 import { lineSeries } from '../studies/line_series.js';
 import { quantile } from '../studies/stats.js';

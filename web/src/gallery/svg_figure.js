@@ -18,13 +18,15 @@ export class SvgFigure {
       this.box);
     container.append(this.el);
     this.width = 0;
-    this.ro = new ResizeObserver(() => this.draw());
+    this.drawn = new Promise((resolve) => (this.resolveDrawn = resolve));
+    // drawn from the observer's first report (right after layout), not from a read of
+    // clientWidth: a card's plots then cost one layout, not one forced layout each
+    this.ro = new ResizeObserver((seen) => this.draw(seen[seen.length - 1].contentRect.width));
     this.ro.observe(this.box);
-    this.draw();
   }
 
-  draw() {
-    const width = Math.round(this.box.clientWidth);
+  draw(boxWidth) {
+    const width = Math.round(boxWidth);
     if (!width || Math.abs(width - this.width) < 4) return;
     this.width = width;
     // phones get a taller plot for the same data: the legend and labels take a fixed height
@@ -32,6 +34,7 @@ export class SvgFigure {
     // the card's caption names the plot; the downloaded file carries the title itself
     this.box.innerHTML = plotSvg({ ...this.model, title: '' }, { width, height, id: this.id });
     this.el.dataset.drawn = 'true';
+    this.resolveDrawn();
   }
 
   destroy() {

@@ -1,7 +1,7 @@
 // The colour of each member in the overlay of paths, by the level of one varied axis: a few
 // levels (<= 10) get the viewer's palette and a legend list, more get the continuous scale with a
 // colour bar (by value for a scalar axis, by position in the list for a vector one). Pure.
-import { PALETTE } from '../plots.js';
+import { PALETTE } from '../palette.js';
 import { axisLevels, levelIndex } from './study_axes.js';
 import { colorScale, viridis, NO_VALUE } from './color_scale.js';
 
