@@ -2,7 +2,7 @@
 // (plot_model.js) and the download file names (plot_export.js).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapCellsOf, heatmapPlotModel, conditionText, withUnit } from '../../web/src/gallery/plot_specs.js';
+import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapCellsOf, heatmapPlotModel, conditionText, withUnit, spansDecades } from '../../web/src/gallery/plot_specs.js';
 import { modelFromUplot } from '../../web/src/plot_model.js';
 import { fileName } from '../../web/src/plot_export.js';
 import { viridis } from '../../web/src/studies/color_scale.js';
@@ -47,6 +47,9 @@ test('a summary against a parameter: the median over members at each value, a se
   assert.deepEqual(m.series.map((s) => [s.name, s.x, s.y]), [['group = a', [1, 2], [2, 5]], ['group = b', [1, 2], [10, null]]]);
   assert.equal(m.x.label, 't_f [s]');
   assert.equal(m.y.label, 'e [m]');
+  assert.equal(m.y.log, false, 'e spans one decade');
+  assert.equal(spansDecades([1e-12, null, 1e-6]), true);
+  assert.equal(spansDecades([0, 1e-12, 1e-6]), false);
 });
 
 test('heat-map cells: the reduce of a figure, or the fraction of members a condition holds for', () => {

@@ -3,7 +3,7 @@
 // units, draws a heat map's cells as rects with their colours, and escapes what it prints.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { lineSvg, heatmapSvg, pathData, axisRange, equalAspect, escapeXml } from '../../web/src/plot_svg.js';
+import { lineSvg, heatmapSvg, pathData, axisRange, equalAspect, escapeXml, legendLayout } from '../../web/src/plot_svg.js';
 import { parseXml, findAll, pathPieces } from './xml_tree.mjs';
 
 const t = Array.from({ length: 51 }, (_, k) => k * 0.02);
@@ -25,12 +25,13 @@ function dataPoints(svg, seriesName) {
   const a = Object.fromEntries(Object.entries(area.attrs).filter(([k]) => k.startsWith('data-')).map(([k, v]) => [k.slice(5), Number(v)]));
   const path = findAll(area, (e) => e.name === 'path' && e.attrs['data-series'] === seriesName)[0];
   assert.ok(path, `a path for ${seriesName}`);
+  const yLog = area.attrs['data-y-log'] === 'true';
   return {
     a,
-    pieces: pathPieces(path.attrs.d).map((piece) => piece.map(([px, py]) => [
-      a['x-min'] + ((px - a.left) / a.width) * (a['x-max'] - a['x-min']),
-      a['y-min'] + ((a.top + a.height - py) / a.height) * (a['y-max'] - a['y-min']),
-    ])),
+    pieces: pathPieces(path.attrs.d).map((piece) => piece.map(([px, py]) => {
+      const y = a['y-min'] + ((a.top + a.height - py) / a.height) * (a['y-max'] - a['y-min']);
+      return [a['x-min'] + ((px - a.left) / a.width) * (a['x-max'] - a['x-min']), yLog ? 10 ** y : y];
+    })),
   };
 }
 
@@ -128,4 +129,32 @@ test('a heat map writes one rect per cell with its colour and value, labels and 
 
 test('escapeXml escapes the five XML specials', () => {
   assert.equal(escapeXml(`<a & "b" 'c'>`), '&lt;a &amp; &quot;b&quot; &apos;c&apos;&gt;');
+});
+
+test('a log y axis maps log10 of the values, ticks at powers of ten, and leaves out values <= 0', () => {
+  const ys = [1e-12, 1e-9, 0, 1e-6, 1e-3];
+  const svg = lineSvg({ kind: 'line', title: 'e', x: { label: 'k' }, y: { label: 'e [m]', log: true }, series: [{ name: 'e', color: '#000', x: [0, 1, 2, 3, 4], y: ys }] });
+  const root = parseXml(svg);
+  const { pieces } = dataPoints(svg, 'e');
+  assert.equal(pieces.length, 2, 'the 0 breaks the line');
+  const back = pieces.flat().map(([, y]) => y);
+  // 0.01 px of a 300 px axis over about ten decades: 2e-4 of a decade
+  [1e-12, 1e-9, 1e-6, 1e-3].forEach((v, k) => assert.ok(Math.abs(Math.log10(back[k]) - Math.log10(v)) < 5e-4, `${v}`));
+  const ticks = findAll(root, (e) => e.attrs.class === 'tick-y').map((e) => e.text);
+  // ten decades: every second power of ten
+  assert.deepEqual(ticks, ['1e-12', '1e-10', '1e-8', '1e-6', '1e-4']);
+});
+
+test('the legend: one column on a narrow plot, names shortened to it, the rest counted', () => {
+  const many = Array.from({ length: 24 }, (_, k) => ({ name: `theta0 = 1.571, start_angle_deg = ${k * 30}`, color: '#000', x: [0], y: [0] }));
+  const narrow = legendLayout(many, 250);
+  assert.equal(narrow.cols, 1);
+  assert.equal(narrow.entries.length, 5);
+  assert.equal(narrow.more, 19);
+  assert.ok(narrow.entries.every((e) => e.label.length * 6.6 <= 250 - 30 + 6.6 && e.label.endsWith('…')));
+  const wide = legendLayout(many, 640);
+  assert.deepEqual([wide.cols, wide.entries.length, wide.more, wide.rows], [2, 11, 13, 6]);
+  // every series keeps its full name on its path, whatever the legend shows
+  const root = parseXml(lineSvg({ kind: 'line', title: 't', x: {}, y: {}, series: many }, { width: 340 }));
+  assert.equal(findAll(root, (e) => e.name === 'path' && e.attrs['data-series'] === many[23].name).length, 1);
 });

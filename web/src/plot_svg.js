@@ -4,7 +4,8 @@
 // what is shown. Pure: a model in, a string out.
 //
 // Line model: {kind: 'line', title, x: Axis, y: Axis, series: [Series], equalAspect?}
-//   Axis   = {label, min?, max?, ticks?: [{v, label}]}   (no min/max: the data's extent)
+//   Axis   = {label, min?, max?, ticks?: [{v, label}], log?}  (no min/max: the data's extent; log:
+//            log10 scale, values <= 0 left out)
 //   Series = {name, color, dash?: [on, off...], style?: 'line'|'linepoints'|'points'|'step'|'bars',
 //             x: number[], y: number[]}                  (null or NaN breaks the line)
 // Heat-map model: {kind: 'heatmap', title, x: {label, levels: [string]}, y: {label, levels},
@@ -18,8 +19,10 @@ export const SVG_NS = 'http://www.w3.org/2000/svg';
 const FONT = 'system-ui, -apple-system, Segoe UI, Roboto, sans-serif';
 const INK = '#1f2328';
 const GRID = '#e5e7eb';
-// Legend rows drawn at most; every series still has its own named path.
-const LEGEND_MAX = 12;
+// Legend rows drawn at most per column; every series still has its own named path.
+const LEGEND_ROWS = 6;
+// Average advance of a 12 px legend character, to shorten names to their column.
+const CHAR_PX = 6.6;
 
 export function escapeXml(s) {
   return String(s).replace(/[<>&"']/g, (c) => ({ '<': '&lt;', '>': '&gt;', '&': '&amp;', '"': '&quot;', "'": '&apos;' })[c]);
@@ -92,37 +95,78 @@ function ticksOf(axis, [lo, hi]) {
   return given.filter((t) => t.v >= lo - eps && t.v <= hi + eps);
 }
 
-function legendRows(series) {
+// Which legend entries fit under a plot `width` wide: one or two columns of at most LEGEND_ROWS,
+// names shortened to their column, the rest counted on a last line.
+export function legendLayout(series, width) {
   const named = series.filter((s) => s.name);
-  return Math.min(named.length, LEGEND_MAX) + (named.length > LEGEND_MAX ? 1 : 0);
+  const cols = width >= 520 && named.length > LEGEND_ROWS ? 2 : 1;
+  const room = cols * LEGEND_ROWS;
+  const shown = named.length > room ? named.slice(0, room - 1) : named;
+  const colWidth = width / cols;
+  const chars = Math.max(8, Math.floor((colWidth - 30) / CHAR_PX));
+  const entries = shown.map((s) => ({ s, label: s.name.length > chars ? `${s.name.slice(0, chars - 1)}…` : s.name }));
+  const more = named.length - shown.length;
+  const rows = Math.ceil((entries.length + (more ? 1 : 0)) / cols);
+  return { entries, more, rows, cols, colWidth };
 }
 
-export function lineSvg(model, { width = 720, height = 440, id } = {}) {
+// The scale of an axis: range [lo, hi] (value space) and the map of a value to [0, 1]; a log axis
+// maps log10 and drops values <= 0. pad: a range read off the data gets 5 % each side (a point on
+// the frame's edge would hide in it).
+function axisScale(axis, values, pad) {
+  const log = !!axis.log;
+  const own = (v) => (log ? Math.log10(v) : v);
+  const data = log ? values.map((l) => Array.from(l, (v) => (v > 0 ? Math.log10(v) : NaN))) : values;
+  let [lo, hi] = axisRange({ min: Number.isFinite(axis.min) ? own(axis.min) : undefined, max: Number.isFinite(axis.max) ? own(axis.max) : undefined }, data);
+  if (pad && !Number.isFinite(axis.min) && !Number.isFinite(axis.max)) {
+    const d = (hi - lo) * 0.05;
+    [lo, hi] = [lo - d, hi + d];
+  }
+  return { log, lo, hi, t: (v) => ((log ? (v > 0 ? Math.log10(v) : NaN) : v) - lo) / (hi - lo) };
+}
+
+function logTicks(lo, hi) {
+  let exps = [];
+  for (let e = Math.ceil(lo - 1e-9); e <= hi + 1e-9; e++) exps.push(e);
+  // many decades: every second or third power of ten
+  const step = Math.ceil(exps.length / 7);
+  exps = exps.filter((e) => e % step === 0);
+  const vals = exps.length >= 2 ? exps : niceTicks(lo, hi, 4);
+  return vals.map((e) => ({ v: e, label: formatNumber(10 ** e, 3) }));
+}
+
+export function lineSvg(model, { width = 720, height, plotHeight = 300, id } = {}) {
   const series = model.series || [];
-  const entries = legendRows(series);
-  const legendCols = entries > 6 ? 2 : 1;
-  const legendH = Math.ceil(entries / legendCols) * 16;
+  const legend = legendLayout(series, width - 92);
+  const legendH = legend.rows * 16;
   const m = { left: 76, right: 16, top: model.title ? 30 : 12, bottom: 48 + (legendH ? legendH + 8 : 0) };
-  const box = { left: m.left, top: m.top, width: Math.max(40, width - m.left - m.right), height: Math.max(40, height - m.top - m.bottom) };
-  let xr = axisRange(model.x || {}, series.map((s) => s.x));
-  let yr = axisRange(model.y || {}, series.map((s) => s.y));
-  if (model.equalAspect) [xr, yr] = equalAspect(xr, yr, box.width, box.height);
-  const X = (v) => box.left + ((v - xr[0]) / (xr[1] - xr[0])) * box.width;
-  const Y = (v) => box.top + box.height - ((v - yr[0]) / (yr[1] - yr[0])) * box.height;
+  const total = height ?? m.top + plotHeight + m.bottom;
+  const box = { left: m.left, top: m.top, width: Math.max(40, width - m.left - m.right), height: Math.max(40, total - m.top - m.bottom) };
+  let xs = axisScale(model.x || {}, series.map((s) => s.x), false);
+  let ys = axisScale(model.y || {}, series.map((s) => s.y), true);
+  if (model.equalAspect && !xs.log && !ys.log) {
+    const [xr, yr] = equalAspect([xs.lo, xs.hi], [ys.lo, ys.hi], box.width, box.height);
+    xs = { ...xs, lo: xr[0], hi: xr[1], t: (v) => (v - xr[0]) / (xr[1] - xr[0]) };
+    ys = { ...ys, lo: yr[0], hi: yr[1], t: (v) => (v - yr[0]) / (yr[1] - yr[0]) };
+  }
+  const X = (v) => box.left + xs.t(v) * box.width;
+  const Y = (v) => box.top + box.height - ys.t(v) * box.height;
   // ids are document-wide once SVGs sit inline in a page: the caller names each plot
   const clip = `${id || `p${Math.abs(hashString(model.title || ''))}`}-clip`;
   const parts = [
     model.title ? text(box.left, 19, model.title, { 'font-size': 14, 'font-weight': 600 }) : '',
     tag('defs', {}, tag('clipPath', { id: clip }, tag('rect', { x: box.left, y: box.top, width: px(box.width), height: px(box.height) }))),
-    axesSvg(model, box, xr, yr, X, Y),
+    axesSvg(model, box, xs, ys),
+    // the mapping back from pixels to values (log axes: of log10 of the values)
     tag('g', {
       class: 'plot-area', 'clip-path': `url(#${clip})`,
-      'data-x-min': xr[0], 'data-x-max': xr[1], 'data-y-min': yr[0], 'data-y-max': yr[1],
+      'data-x-min': xs.lo, 'data-x-max': xs.hi, 'data-y-min': ys.lo, 'data-y-max': ys.hi,
+      'data-x-log': xs.log ? 'true' : null, 'data-y-log': ys.log ? 'true' : null,
       'data-left': box.left, 'data-top': box.top, 'data-width': box.width, 'data-height': box.height,
-    }, series.map((s) => seriesSvg(s, X, Y, yr)).join('')),
-    legendSvg(series, box.left, box.top + box.height + 48, (box.width) / legendCols, legendCols),
+    }, series.map((s) => seriesSvg(s, X, Y, ys)).join('')),
+    legendSvg(legend, box.left, box.top + box.height + 48),
   ];
-  return svgRoot(width, height, model.title, parts.join(''));
+  return svgRoot(width, total, model.title, parts.join(''));
 }
 
 function hashString(s) {
@@ -131,17 +175,24 @@ function hashString(s) {
   return h;
 }
 
-function axesSvg(model, box, xr, yr, X, Y) {
+// Tick positions in the scale's own space (log10 for a log axis) with their labels.
+function scaleTicks(axis, sc) {
+  if (sc.log) return logTicks(sc.lo, sc.hi);
+  return ticksOf(axis, [sc.lo, sc.hi]);
+}
+
+function axesSvg(model, box, xs, ys) {
   const bottom = box.top + box.height;
+  const at = (sc, v) => (v - sc.lo) / (sc.hi - sc.lo);
   const out = [tag('rect', { x: box.left, y: box.top, width: px(box.width), height: px(box.height), fill: 'none', stroke: '#9ca3af' })];
-  for (const t of ticksOf(model.x || {}, xr)) {
-    const x = X(t.v);
+  for (const t of scaleTicks(model.x || {}, xs)) {
+    const x = box.left + at(xs, t.v) * box.width;
     out.push(tag('line', { x1: px(x), x2: px(x), y1: box.top, y2: px(bottom), stroke: GRID }),
       tag('line', { x1: px(x), x2: px(x), y1: px(bottom), y2: px(bottom + 4), stroke: INK }),
       text(x, bottom + 17, t.label, { 'text-anchor': 'middle', class: 'tick-x' }));
   }
-  for (const t of ticksOf(model.y || {}, yr)) {
-    const y = Y(t.v);
+  for (const t of scaleTicks(model.y || {}, ys)) {
+    const y = bottom - at(ys, t.v) * box.height;
     out.push(tag('line', { x1: box.left, x2: px(box.left + box.width), y1: px(y), y2: px(y), stroke: GRID }),
       tag('line', { x1: box.left - 4, x2: box.left, y1: px(y), y2: px(y), stroke: INK }),
       text(box.left - 7, y + 4, t.label, { 'text-anchor': 'end', class: 'tick-y' }));
@@ -161,8 +212,11 @@ export function pathData(xs, ys, X, Y) {
   for (let k = 0; k < n; k++) {
     const x = xs[k];
     const y = ys[k];
-    if (x === null || y === null || !Number.isFinite(x) || !Number.isFinite(y)) { pen = false; continue; }
-    d += `${pen ? 'L' : 'M'}${px(X(x))} ${px(Y(y))}`;
+    // a gap, or a value a log axis cannot show (<= 0)
+    const sx = x === null ? NaN : X(x);
+    const sy = y === null ? NaN : Y(y);
+    if (!Number.isFinite(sx) || !Number.isFinite(sy)) { pen = false; continue; }
+    d += `${pen ? 'L' : 'M'}${px(sx)} ${px(sy)}`;
     pen = true;
   }
   return d;
@@ -171,17 +225,19 @@ export function pathData(xs, ys, X, Y) {
 function stepData(xs, ys, X, Y) {
   let d = '';
   for (let k = 0; k < Math.min(xs.length, ys.length); k++) {
-    if (!Number.isFinite(xs[k]) || !Number.isFinite(ys[k])) continue;
-    d += d ? `H${px(X(xs[k]))}V${px(Y(ys[k]))}` : `M${px(X(xs[k]))} ${px(Y(ys[k]))}`;
+    const sx = X(xs[k]);
+    const sy = Y(ys[k]);
+    if (!Number.isFinite(sx) || !Number.isFinite(sy)) continue;
+    d += d ? `H${px(sx)}V${px(sy)}` : `M${px(sx)} ${px(sy)}`;
   }
   return d;
 }
 
-function seriesSvg(s, X, Y, yr) {
+function seriesSvg(s, X, Y, ys) {
   const style = s.style || 'line';
   const base = { class: 'series', 'data-series': s.name || '', 'data-style': style };
   const named = s.name ? tag('title', {}, escapeXml(s.name)) : '';
-  if (style === 'bars') return tag('g', { ...base, fill: s.color, 'fill-opacity': 0.6, stroke: s.color }, named + barsSvg(s, X, Y, yr));
+  if (style === 'bars') return tag('g', { ...base, fill: s.color, 'fill-opacity': 0.6, stroke: s.color }, named + barsSvg(s, X, Y, ys));
   const parts = [];
   if (style !== 'points') {
     const d = style === 'step' ? stepData(s.x, s.y, X, Y) : pathData(s.x, s.y, X, Y);
@@ -190,7 +246,9 @@ function seriesSvg(s, X, Y, yr) {
   if (style === 'points' || style === 'linepoints') {
     const dots = [];
     for (let k = 0; k < Math.min(s.x.length, s.y.length); k++) {
-      if (Number.isFinite(s.x[k]) && Number.isFinite(s.y[k])) dots.push(tag('circle', { cx: px(X(s.x[k])), cy: px(Y(s.y[k])), r: 3 }));
+      const cx = s.x[k] === null ? NaN : X(s.x[k]);
+      const cy = s.y[k] === null ? NaN : Y(s.y[k]);
+      if (Number.isFinite(cx) && Number.isFinite(cy)) dots.push(tag('circle', { cx: px(cx), cy: px(cy), r: 3 }));
     }
     parts.push(tag('g', { ...base, class: 'series-points', fill: s.color }, named + dots.join('')));
   }
@@ -199,10 +257,10 @@ function seriesSvg(s, X, Y, yr) {
 
 // One bar per x, as wide as the spacing of the x values (a histogram's bins), from 0 (or the
 // bottom of the range) to y.
-function barsSvg(s, X, Y, yr) {
+function barsSvg(s, X, Y, ys) {
   const n = Math.min(s.x.length, s.y.length);
   const step = n > 1 ? Math.abs(X(s.x[1]) - X(s.x[0])) : 20;
-  const y0 = Y(Math.max(yr[0], Math.min(yr[1], 0)));
+  const y0 = ys.log ? Y(10 ** ys.lo) : Y(Math.max(ys.lo, Math.min(ys.hi, 0)));
   const out = [];
   for (let k = 0; k < n; k++) {
     if (!Number.isFinite(s.x[k]) || !Number.isFinite(s.y[k])) continue;
@@ -212,21 +270,19 @@ function barsSvg(s, X, Y, yr) {
   return out.join('');
 }
 
-function legendSvg(series, left, top, colWidth, cols) {
-  const named = series.filter((s) => s.name);
-  if (!named.length) return '';
-  const shown = named.slice(0, LEGEND_MAX);
-  const rows = Math.ceil((shown.length + (named.length > LEGEND_MAX ? 1 : 0)) / cols);
-  const out = shown.map((s, k) => {
-    const x = left + Math.floor(k / rows) * colWidth;
-    const y = top + (k % rows) * 16;
+function legendSvg(legend, left, top) {
+  const { entries, more, rows, colWidth } = legend;
+  if (!entries.length) return '';
+  const spot = (k) => [left + Math.floor(k / rows) * colWidth, top + (k % rows) * 16];
+  const out = entries.map(({ s, label }, k) => {
+    const [x, y] = spot(k);
     return tag('g', { class: 'legend-entry' },
       tag('line', { x1: px(x), x2: px(x + 18), y1: px(y - 4), y2: px(y - 4), stroke: s.color, 'stroke-width': 2, 'stroke-dasharray': s.dash && s.dash.length ? s.dash.join(' ') : null })
-      + text(x + 24, y, s.name));
+      + text(x + 24, y, label) + (label !== s.name ? tag('title', {}, escapeXml(s.name)) : ''));
   });
-  if (named.length > LEGEND_MAX) {
-    const k = shown.length;
-    out.push(text(left + Math.floor(k / rows) * colWidth + 24, top + (k % rows) * 16, `… and ${named.length - LEGEND_MAX} more`, { fill: '#6b7280' }));
+  if (more) {
+    const [x, y] = spot(entries.length);
+    out.push(text(x + 24, y, `… and ${more} more`, { fill: '#6b7280' }));
   }
   return tag('g', { class: 'legend' }, out.join(''));
 }

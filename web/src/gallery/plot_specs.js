@@ -97,9 +97,17 @@ export function summaryPlotModel(spec, rows, { columns = [], varied = [] } = {})
     kind: 'line',
     title: spec.title,
     x: { label: withUnit(spec.over, unitOf(columns, over.columns[0])), ticks: vector ? levels.map((l, k) => ({ v: k, label: l.label })) : undefined },
-    y: { label: withUnit(spec.summary, unitOf(columns, spec.summary)) },
+    y: { label: withUnit(spec.summary, unitOf(columns, spec.summary)), log: spansDecades(series.flatMap((s) => s.y)) },
     series,
   };
+}
+
+// Positive values over more than three decades (errors of 1e-12 .. 1e-3): a log axis shows them
+// all, where a linear one shows the largest and a flat line at 0.
+export function spansDecades(values) {
+  const v = values.filter((x) => typeof x === 'number' && Number.isFinite(x));
+  if (!v.length || v.some((x) => x <= 0)) return false;
+  return Math.max(...v) / Math.min(...v) > 1e3;
 }
 
 function groupRows(rows, axis) {

@@ -29,10 +29,12 @@ export class SvgFigure {
     const width = Math.round(boxWidth);
     if (!width || Math.abs(width - this.width) < 4) return;
     this.width = width;
-    // phones get a taller plot for the same data: the legend and labels take a fixed height
-    const height = Math.round(Math.min(420, Math.max(260, width * (this.model.kind === 'heatmap' ? 0.7 : 0.62))));
+    // the plotting area keeps a readable height on a phone; a line plot's legend adds to it
+    const size = this.model.kind === 'heatmap'
+      ? { width, height: Math.round(Math.min(420, Math.max(260, width * 0.7))) }
+      : { width, plotHeight: Math.round(Math.min(280, Math.max(170, width * 0.45))) };
     // the card's caption names the plot; the downloaded file carries the title itself
-    this.box.innerHTML = plotSvg({ ...this.model, title: '' }, { width, height, id: this.id });
+    this.box.innerHTML = plotSvg({ ...this.model, title: '' }, { ...size, id: this.id });
     this.el.dataset.drawn = 'true';
     this.resolveDrawn();
   }
