@@ -222,6 +222,38 @@ test('study page downloads: the line of a summary figure, the overlay of paths; 
   await closePage(p);
 });
 
+test('Run all sends one entry at a time and waits out a full queue (429, Retry-After) before trying again', async () => {
+  const { page, errors } = await newPage(browser.context, { expected: [429] });
+  // the server's own 429 needs a queue filled at the right moment; the browser-side answer
+  // is the same bytes, given once to the first run submitted
+  let refused = 0;
+  const posts = [];
+  await page.route('**/api/{runs,studies}', async (route) => {
+    if (route.request().method() !== 'POST') return route.continue();
+    posts.push({ t: Date.now(), url: route.request().url() });
+    if (!refused++) {
+      return route.fulfill({ status: 429, headers: { 'Content-Type': 'application/problem+json', 'Retry-After': '1' }, body: JSON.stringify({ type: 'urn:rollout:problem:queue-full', title: 'Run queue is full', status: 429, detail: 'the run queue is full (1 waiting); retry later', errors: [] }) });
+    }
+    return route.continue();
+  });
+  await page.goto(`${server.base}/#/gallery`);
+  await page.waitForSelector('.page[data-ready=true]');
+  const before = await api('/api/runs?label=figure%3Afixture.straight&limit=1');
+  await page.click('[data-action=run-all]');
+  await page.waitForSelector(`${card('fixture.straight')} [data-testid=figure-mark]:text("server queue full, retrying in 1 s")`);
+  // nothing else is sent while the first entry waits
+  await page.waitForTimeout(500);
+  assert.equal(posts.length, 1);
+  await until(async () => (await page.isEnabled('[data-action=run-all]')) && (await page.$$eval('.figure-card', (c) => c.map((e) => e.dataset.state))).every((st) => st === 'pass' || st === 'fail'), { timeout: 60000, message: 'Run all finished' });
+  assert.equal(posts.length, entries.length + 1, 'every entry sent once more after the refused one');
+  assert.ok(posts[1].t - posts[0].t >= 900, 'the retry waited Retry-After');
+  const after = await api('/api/runs?label=figure%3Afixture.straight&limit=1');
+  assert.notEqual(after.runs[0].id, before.runs[0].id, 'a new run of the entry');
+  assert.equal(await page.getAttribute(card('fixture.straight'), 'data-result'), after.runs[0].id);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 // Submits every entry of a catalogue (label figure:<id>, a full queue waited out) and waits for
 // them to end, at most `budget` ms: the load test then reads a stored result for each card.
 async function runCatalogue(base, figures, budget) {
