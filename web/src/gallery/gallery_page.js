@@ -5,6 +5,7 @@
 import { figures } from './gallery_api.js';
 import { FigureCard } from './figure_card.js';
 import { mapPool } from '../studies/fetch_pool.js';
+import { measure } from '../perf.js';
 import { h, fill } from '../dom.js';
 
 const READS_IN_FLIGHT = 6;
@@ -29,6 +30,7 @@ export class GalleryPage {
 
   async load() {
     const entries = await figures();
+    measure('rollout:gallery-catalogue', this.openedAt);
     if (this.destroyed) return;
     this.cards = entries.map((e) => new FigureCard(e, { onChange: () => this.update() }));
     fill(this.list, this.cards.map((c) => c.el));
@@ -41,6 +43,7 @@ export class GalleryPage {
     for (const c of this.cards) this.observer.observe(c.el);
     this.root.dataset.figures = String(entries.length);
     await mapPool(this.cards, READS_IN_FLIGHT, (c) => c.load());
+    measure('rollout:gallery-marks', this.openedAt);
     this.loaded = true;
     this.update();
   }
@@ -63,6 +66,7 @@ export class GalleryPage {
       this.root.dataset.openMs = String(Math.round(performance.now() - this.openedAt));
       // since the browser began loading the page: the whole wait when the gallery is opened first
       this.root.dataset.readyAt = String(Math.round(performance.now()));
+      measure('rollout:gallery-ready', this.openedAt);
     }
   }
 
