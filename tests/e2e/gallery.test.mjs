@@ -213,6 +213,16 @@ test('study page downloads: the line of a summary figure, the overlay of paths; 
   const paths = await readSvg(page, (await download(page, '[data-view=overlay] [data-export=svg]')).bytes.toString('utf8'));
   assert.equal(paths.series.length, 3, 'one path per member');
   assert.ok(isPng((await download(page, '[data-view=overlay] [data-export=png]')).bytes));
+  // a grid's heat map: a rect per cell holding the median of the figure over its members
+  const grid = (await api('/api/studies?label=figure%3Afixture.start_map&limit=1')).studies[0];
+  const gridRows = (await api(`/api/studies/${grid.id}/members?format=json`)).rows;
+  await page.goto(`${server.base}/#/studies/${grid.id}`);
+  await page.waitForSelector('[data-view=heatmap][data-drawn=true]');
+  await page.selectOption('[data-testid=heatmap-figure]', 'arrival_error');
+  const heat = (await download(page, '[data-view=heatmap] [data-export=svg]')).bytes.toString('utf8');
+  const cells = await page.evaluate((text) => [...new DOMParser().parseFromString(text, 'image/svg+xml').querySelectorAll('rect[data-i]')].map((r) => Number(r.dataset.value)), heat);
+  assert.equal(cells.length, 8);
+  assert.deepEqual([...cells].sort((a, b) => a - b), gridRows.map((r) => r.arrival_error).sort((a, b) => a - b), 'one member per cell: the cell is its value');
   const ids = members.rows.slice(0, 2).map((r) => r.run_id);
   await page.goto(`${server.base}/#/compare?ids=${ids.join(',')}`);
   await page.waitForSelector('.plot[data-points]');
