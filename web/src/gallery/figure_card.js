@@ -20,7 +20,7 @@ const MARKS = {
   running: ['⏳', 'running'],
   pass: ['✓', 'pass'],
   fail: ['✗', 'fail'],
-  error: ['!', 'could not read'],
+  error: ['!', 'error'],
 };
 
 // "2026-12-23 19:07" in local time: the first Intl date format of a page costs tens of ms (its
@@ -30,6 +30,14 @@ export function shortTime(iso) {
   if (!iso || Number.isNaN(d.getTime())) return '—';
   const p = (n) => String(n).padStart(2, '0');
   return `${d.getFullYear()}-${p(d.getMonth() + 1)}-${p(d.getDate())} ${p(d.getHours())}:${p(d.getMinutes())}`;
+}
+
+// Links to the runs of a failed check's failing members (a study's rows carry run_id).
+function failingLinks(rows) {
+  const withRun = (rows || []).filter((r) => r.run_id);
+  if (!withRun.length) return null;
+  return h('span', { class: 'check-detail small' }, 'open: ',
+    withRun.flatMap((r, k) => [k ? ', ' : '', h('a', { href: `#/runs/${encodeURIComponent(r.run_id)}`, text: `member ${r.member}` })]));
 }
 
 export class FigureCard {
@@ -46,12 +54,13 @@ export class FigureCard {
 
   build() {
     const e = this.entry;
-    this.mark = h('span', { class: 'figure-mark', 'data-testid': 'figure-mark', role: 'status' });
+    // the page's tally line is the live region; eighteen marks announcing each change would not be
+    this.mark = h('span', { class: 'figure-mark', 'data-testid': 'figure-mark' });
     this.plots = h('div', { class: 'figure-plots', 'data-testid': 'figure-plots' });
     this.checks = h('ul', { class: 'figure-checks', 'data-testid': 'figure-checks', 'aria-label': 'Checks' });
     this.resultLine = h('p', { class: 'small muted figure-result' });
-    this.runButton = h('button', { type: 'button', class: 'btn small primary', 'data-action': 'run-figure', text: 'Run', onclick: () => this.run() });
-    this.openLink = h('a', { class: 'btn small', 'data-action': 'open-result', text: 'Open result', hidden: true });
+    this.runButton = h('button', { type: 'button', class: 'btn small primary', 'data-action': 'run-figure', text: 'Run', 'aria-label': `Run ${e.title}`, onclick: () => this.run() });
+    this.openLink = h('a', { class: 'btn small', 'data-action': 'open-result', text: 'Open result', 'aria-label': `Open the latest result of ${e.title}`, hidden: true });
     this.el = h('article', { class: 'card figure-card', 'data-figure': e.id, id: `figure-${e.id}`, 'aria-labelledby': `figure-${e.id}-title` },
       h('header', { class: 'figure-head' },
         h('h3', { id: `figure-${e.id}-title`, text: e.title }),
@@ -122,7 +131,8 @@ export class FigureCard {
       return h('li', { class: cls, 'data-passed': r ? String(r.passed) : '' },
         h('span', { class: 'check-sym', 'aria-hidden': 'true', text: r ? (r.passed ? '✓' : '✗') : '·' }),
         h('span', { class: 'check-text', text: c.text }),
-        r ? h('span', { class: 'check-detail small', text: r.detail }) : null);
+        r ? h('span', { class: 'check-detail small', text: r.detail }) : null,
+        r && !r.passed ? failingLinks(r.failing) : null);
     }));
   }
 
@@ -176,16 +186,22 @@ export class FigureCard {
     }
   }
 
+  // Polls the submitted (or still running) record to its end, then shows it.
   async follow(rec, { stop = () => false } = {}) {
     this.setState(rec.status === 'queued' ? 'queued' : 'running');
-    const done = await waitDone(this.kind, rec.id, {
-      stop: () => stop() || this.destroyed,
-      onProgress: (r) => {
-        const pct = typeof r.progress === 'number' ? `${Math.round(r.progress * 100)} %` : '';
-        this.setState(r.status === 'queued' ? 'queued' : 'running', r.status === 'queued' ? '' : pct);
-      },
-    });
-    if (done) await this.load(done);
+    try {
+      const done = await waitDone(this.kind, rec.id, {
+        stop: () => stop() || this.destroyed,
+        onProgress: (r) => {
+          const pct = typeof r.progress === 'number' ? `${Math.round(r.progress * 100)} %` : '';
+          this.setState(r.status === 'queued' ? 'queued' : 'running', r.status === 'queued' ? '' : pct);
+        },
+      });
+      if (done) await this.load(done);
+    } catch (e) {
+      this.setState('error');
+      this.resultLine.textContent = `Lost track of ${rec.id}: ${e.message}`;
+    }
   }
 
   destroy() {

@@ -35,6 +35,8 @@ export class GalleryPage {
     this.cards = entries.map((e) => new FigureCard(e, { onChange: () => this.update() }));
     fill(this.list, this.cards.map((c) => c.el));
     if (!entries.length) this.list.append(h('p', { class: 'muted', text: 'The server lists no figures.' }));
+    // an empty catalogue has nothing to observe
+    this.observed = !this.cards.length;
     this.observer = new IntersectionObserver((seen) => {
       for (const s of seen) this.cardOf(s.target).setVisible(s.isIntersecting);
       this.observed = true;
