@@ -2,7 +2,7 @@
 // (plot_model.js) and the download file names (plot_export.js).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapCellsOf, heatmapPlotModel, conditionText, withUnit, spansDecades } from '../../web/src/gallery/plot_specs.js';
+import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapCellsOf, heatmapPlotModel, conditionText, withUnit, spansDecades, memberName } from '../../web/src/gallery/plot_specs.js';
 import { modelFromUplot } from '../../web/src/plot_model.js';
 import { fileName } from '../../web/src/plot_export.js';
 import { viridis } from '../../web/src/studies/color_scale.js';
@@ -24,6 +24,12 @@ test('a run\'s channel plot: a series per y channel, axis labels with units; x-y
   assert.equal(m.y.label, 'v [m/s]');
   assert.equal(m.equalAspect, false);
   assert.equal(channelPlotModel({ title: 'Path', x: 'x', y: ['y'] }, src, units).equalAspect, true);
+});
+
+test('a member is named by its varied values; a noise seed by the member number instead', () => {
+  assert.equal(memberName({ member: 1, t_f: 2, start_angle_deg: 30 }, [{ name: 't_f' }, { name: 'start_angle_deg' }]), 't_f = 2, start_angle_deg = 30');
+  assert.equal(memberName({ member: 3, noise_std: 0.002, seed: 2.21e15 }, [{ name: 'noise_std' }, { name: 'seed' }]), 'noise_std = 0.002, member 3');
+  assert.equal(memberName({ member: 4 }, []), 'member 4');
 });
 
 test('study members: one series per member and channel, named by the member', () => {

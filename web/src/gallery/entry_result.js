@@ -3,9 +3,8 @@
 // the channel plots need (decimated: a card is a few hundred pixels wide).
 import { rowsOfRun, rowsOfStudy, evaluateChecks, conditionHolds } from './claims.js';
 import { kindOf, latestRecord, memberRows, isDone, samples, getRecord } from './gallery_api.js';
-import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapPlotModel } from './plot_specs.js';
+import { plotKind, channelsNeeded, channelPlotModel, summaryPlotModel, heatmapPlotModel, memberName } from './plot_specs.js';
 import { mapPool } from '../studies/fetch_pool.js';
-import { formatNumber } from '../channels.js';
 
 // Rows read per line: about two per pixel of a card's plot (a few hundred wide) for a run's line,
 // fewer for a member's, one of many lines in it.
@@ -55,12 +54,6 @@ function columnsOfStore(store, names) {
 
 function unitsOfStore(store) {
   return Object.fromEntries(store.channels.map((c) => [c.name, c.unit || '']));
-}
-
-// "t_f = 2, start_angle_deg = 30" for a member row.
-function memberName(row, varied) {
-  const parts = (varied || []).map((v) => `${v.name} = ${formatNumber(row[v.name])}`);
-  return parts.length ? parts.join(', ') : `member ${row.member}`;
 }
 
 // The sources of the entry's channel plots: [{name, columns}] and the channels' units.

@@ -66,6 +66,15 @@ export function channelPlotModel(spec, sources, units = {}) {
   };
 }
 
+// "t_f = 2, start_angle_deg = 30" for a member row; a noise seed (a 16-digit number) is not a
+// name a reader can use: seeded members are told apart by their member number instead.
+export function memberName(row, varied) {
+  const named = (varied || []).filter((v) => v.name !== 'seed');
+  const parts = named.map((v) => `${v.name} = ${formatNumber(row[v.name])}`);
+  if (named.length < (varied || []).length) parts.push(`member ${row.member}`);
+  return parts.length ? parts.join(', ') : `member ${row.member}`;
+}
+
 // A member's colour: the palette for a few, viridis in member order for many.
 export function memberColor(k, n) {
   return n <= PALETTE.length ? PALETTE[k % PALETTE.length] : viridis(n > 1 ? k / (n - 1) : 0);
