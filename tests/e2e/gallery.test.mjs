@@ -112,6 +112,15 @@ test('the first page points to the gallery; it lists every catalogue entry, none
   assert.equal(await page.textContent(`${card('fixture.straight')} [data-testid=figure-mark]`), '○ not run yet');
   assert.equal(await page.locator('[data-action=run-figure]:enabled').count(), entries.length);
   assert.match(await page.textContent('[data-testid=gallery-tally]'), /^4 figures: 0 pass, 0 fail, 4 not run yet/);
+  // a card's id links to it: the page opens scrolled to that card
+  assert.equal(await page.getAttribute(`${card('fixture.impossible')} .figure-link`, 'href'), '#/gallery?figure=fixture.impossible');
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.click(`${card('fixture.impossible')} .figure-link`);
+  // the last card: scrolled as far as the page goes, its top on screen
+  await until(async () => page.evaluate((sel) => {
+    const top = document.querySelector(sel)?.getBoundingClientRect().top;
+    return scrollY > 0 && top >= 0 && top < innerHeight - 100;
+  }, card('fixture.impossible')), { message: 'the linked card on screen' });
   await closePage(p);
 });
 

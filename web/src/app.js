@@ -84,7 +84,7 @@ async function route() {
       } else page = new StudiesPage(root, { navigate });
       break;
     case 'gallery':
-      page = new GalleryPage(root);
+      page = new GalleryPage(root, { figure: query.figure });
       document.title = 'Gallery · rollout viewer';
       break;
     default:

@@ -35,7 +35,7 @@ export function isDone(kind, record) {
   return kind === 'run' ? isFinished(record.status) : ['succeeded', 'failed', 'cancelled', 'interrupted'].includes(record.status);
 }
 
-// Seconds of a Retry-After header (absent or unreadable: null).
+// A Retry-After header (seconds) in ms; absent or unreadable: null.
 function retryAfterMs(e) {
   const s = e.retryAfter;
   return s && Number.isFinite(Number(s)) ? Number(s) * 1000 : null;

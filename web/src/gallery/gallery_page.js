@@ -13,8 +13,10 @@ const READS_IN_FLIGHT = 6;
 const DRAW_AHEAD = '300px';
 
 export class GalleryPage {
-  constructor(root) {
+  // figure: an entry id to scroll to (#/gallery?figure=<id>, a link to one figure).
+  constructor(root, { figure = null } = {}) {
     this.root = root;
+    this.figure = figure;
     this.cards = [];
     this.openedAt = performance.now();
     this.tally = h('p', { class: 'gallery-tally', 'data-testid': 'gallery-tally', 'aria-live': 'polite' });
@@ -43,11 +45,17 @@ export class GalleryPage {
       this.update();
     }, { rootMargin: `${DRAW_AHEAD} 0px` });
     for (const c of this.cards) this.observer.observe(c.el);
+    this.scrollToFigure();
     this.root.dataset.figures = String(entries.length);
     await mapPool(this.cards, READS_IN_FLIGHT, (c) => c.load());
     measure('rollout:gallery-marks', this.openedAt);
     this.loaded = true;
     this.update();
+  }
+
+  scrollToFigure() {
+    const target = this.cards.find((c) => c.entry.id === this.figure);
+    if (target) target.el.scrollIntoView({ block: 'start' });
   }
 
   cardOf(el) {
@@ -69,6 +77,8 @@ export class GalleryPage {
       // since the browser began loading the page: the whole wait when the gallery is opened first
       this.root.dataset.readyAt = String(Math.round(performance.now()));
       measure('rollout:gallery-ready', this.openedAt);
+      // again: the cards above it have grown since, with their marks and plots
+      this.scrollToFigure();
     }
   }
 
