@@ -38,8 +38,9 @@ export async function svgToPng(svg, scale = 2) {
 }
 
 // describe() -> {model, prefix, title}: read on each click, so the file has the plot as it is
-// then (a live run's latest rows, a zoomed range, another figure picked).
-export function exportButtons(describe) {
+// then (a live run's latest rows, a zoomed range, another figure picked). name: the plot's name
+// for the buttons' accessible labels ("Download Ball position as SVG").
+export function exportButtons(describe, name = 'the plot') {
   const run = async (ext) => {
     try {
       const { model, prefix, title } = describe();
@@ -50,6 +51,6 @@ export function exportButtons(describe) {
       toast(`Could not export the plot: ${e.message}`, 'error');
     }
   };
-  const button = (ext) => h('button', { type: 'button', class: 'btn small export-btn', 'data-export': ext, title: `Download as ${ext.toUpperCase()}`, 'aria-label': `Download the plot as ${ext.toUpperCase()}`, text: ext.toUpperCase(), onclick: () => run(ext) });
+  const button = (ext) => h('button', { type: 'button', class: 'btn small export-btn', 'data-export': ext, title: `Download as ${ext.toUpperCase()}`, 'aria-label': `Download ${name} as ${ext.toUpperCase()}`, text: ext.toUpperCase(), onclick: () => run(ext) });
   return h('span', { class: 'plot-export' }, button('svg'), button('png'));
 }

@@ -207,7 +207,7 @@ export class PlotGrid {
       const caption = el('figcaption');
       caption.append(el('span', null, title), exportButtons(() => ({
         model: modelFromUplot(p.u, { title, yLabel: `${names.join(', ')}${g.unit ? ` [${g.unit}]` : ''}` }), prefix: this.filePrefix, title: g.title,
-      })));
+      }), g.title));
       box.append(caption);
       this.grid.append(box);
       const series = [{ label: 't [s]' }];

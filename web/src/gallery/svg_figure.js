@@ -14,7 +14,7 @@ export class SvgFigure {
     this.id = `gf${++figures}`;
     this.box = h('div', { class: 'svg-plot' });
     this.el = h('figure', { class: 'gallery-plot', 'data-plot-kind': model.kind },
-      h('figcaption', {}, h('span', { text: model.title || '' }), exportButtons(() => ({ model: this.model, prefix, title: model.title }))),
+      h('figcaption', {}, h('span', { text: model.title || '' }), exportButtons(() => ({ model: this.model, prefix, title: model.title }), model.title)),
       this.box);
     container.append(this.el);
     this.width = 0;

@@ -27,7 +27,7 @@ export class HeatmapView {
     this.controls = h('div', { class: 'view-controls' });
     this.legend = h('div', { class: 'view-legend' });
     this.readout = h('p', { class: 'small muted hm-readout', 'aria-live': 'polite', text: 'Point at a cell for its value.' });
-    this.el = h('section', { class: 'card study-view', 'data-view': 'heatmap', 'aria-label': 'Heat map' }, h('h3', {}, h('span', { text: 'Heat map' }), exportButtons(() => this.exported())), this.controls);
+    this.el = h('section', { class: 'card study-view', 'data-view': 'heatmap', 'aria-label': 'Heat map' }, h('h3', {}, h('span', { text: 'Heat map' }), exportButtons(() => this.exported(), 'the heat map')), this.controls);
     container.append(this.el);
     this.cv = new WorldCanvas(this.el, { label: 'Heat map of a summary figure over two varied parameters', aspect: 1.6 });
     this.cv.canvas.dataset.testid = 'heatmap-canvas';

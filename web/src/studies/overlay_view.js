@@ -43,7 +43,7 @@ export class OverlayView {
     this.legend = h('div', { class: 'view-legend' });
     this.status = h('p', { class: 'small muted', 'aria-live': 'polite' });
     this.el = h('section', { class: 'card study-view', 'data-view': 'overlay', 'aria-label': 'Paths of every member' },
-      h('h3', {}, h('span', { text: `Paths (${channels.join(', ')})` }), exportButtons(() => this.exported())),
+      h('h3', {}, h('span', { text: `Paths (${channels.join(', ')})` }), exportButtons(() => this.exported(), 'the paths')),
       h('div', { class: 'view-controls' }, axes.length ? picker('Colour by', axes.map((a, k) => ({ value: String(k), text: a.param })), '0', (v) => { this.by = Number(v); this.draw(); }, 'overlay-by') : null));
     container.append(this.el);
     this.cv = new WorldCanvas(this.el, { label: 'Paths of every member of the study', aspect: 1.6 });

@@ -13,7 +13,7 @@ export class UplotBox {
     if (exportAs) {
       const row = document.createElement('div');
       row.className = 'plot-export-row';
-      row.append(exportButtons(() => ({ model: modelFromUplot(this.u, exportAs), prefix: exportAs.prefix, title: exportAs.title })));
+      row.append(exportButtons(() => ({ model: modelFromUplot(this.u, exportAs), prefix: exportAs.prefix, title: exportAs.title }), exportAs.title));
       this.el.append(row);
     }
     const width = () => Math.max(240, Math.floor(this.el.getBoundingClientRect().width || container.clientWidth || 600));
