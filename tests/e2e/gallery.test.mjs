@@ -342,9 +342,17 @@ test('the gallery with the repository\'s catalogue, every entry run, opens in un
   console.log(`gallery: ${figures.length} entries (all run ${ranMs} ms after the tests began); every mark read and the cards on screen drawn ${first.ms} ms after navigation on the first visit, ${later.map((v) => v.ms).join(', ')} ms on the next three`);
   assert.equal(await page.locator('.figure-card').count(), figures.length);
   assert.equal(await page.locator('.figure-card[data-state=not-run]').count(), 0, 'every card has a stored result');
-  assert.ok(best < 1000, `opens in ${best} ms`);
+  // scrolled through, every card draws its plots, none fails to
+  for (let y = 0; y < await page.evaluate(() => document.documentElement.scrollHeight); y += 1200) {
+    await page.evaluate((top) => scrollTo(0, top), y);
+    await page.waitForTimeout(30);
+  }
+  await until(async () => (await page.locator('.figure-card[data-plotted]').count()) === figures.length, { message: 'every card plotted' });
+  assert.deepEqual(await page.$$eval('.figure-card:not([data-plotted=true])', (c) => c.map((e) => e.dataset.figure)), []);
+  assert.equal(await page.locator('.gallery-plot[data-drawn=true]').count(), figures.reduce((n, e) => n + e.plots.length, 0));
   await page.evaluate(() => scrollTo(0, 0));
   await screenshot(page, 'gallery-catalogue-desktop');
   assert.deepEqual([...first.errors, ...later.flatMap((v) => v.errors)], []);
   await page.close();
+  assert.ok(best < 1000, `opens in ${best} ms`);
 });

@@ -109,6 +109,7 @@ export class FigureCard {
       this.setState(result.evaluation.passed ? 'pass' : 'fail');
       this.drawnFor = null;
       if (this.visible) await this.draw();
+      else if (!this.figures.length) fill(this.plots, h('p', { class: 'muted figure-empty', text: 'The plots are drawn when the card comes on screen.' }));
     } catch (e) {
       this.setState('error');
       this.resultLine.textContent = e.message;
