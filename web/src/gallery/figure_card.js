@@ -108,7 +108,8 @@ export class FigureCard {
       this.showChecks(result.evaluation);
       this.setState(result.evaluation.passed ? 'pass' : 'fail');
       this.drawnFor = null;
-      if (this.visible) await this.draw();
+      // not awaited: the page's next mark is read while this card's samples load and draw
+      if (this.visible) this.draw();
       else if (!this.figures.length) fill(this.plots, h('p', { class: 'muted figure-empty', text: 'The plots are drawn when the card comes on screen.' }));
     } catch (e) {
       this.setState('error');
