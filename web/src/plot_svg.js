@@ -23,6 +23,9 @@ const GRID = '#e5e7eb';
 const LEGEND_ROWS = 6;
 // Average advance of a 12 px legend character, to shorten names to their column.
 const CHAR_PX = 6.6;
+// A line plot's side margins: the y tick labels and the axis label on the left.
+const LEFT = 76;
+const RIGHT = 16;
 
 export function escapeXml(s) {
   return String(s).replace(/[<>&"']/g, (c) => ({ '<': '&lt;', '>': '&gt;', '&': '&amp;', '"': '&quot;', "'": '&apos;' })[c]);
@@ -137,9 +140,9 @@ function logTicks(lo, hi) {
 
 export function lineSvg(model, { width = 720, height, plotHeight = 300, id } = {}) {
   const series = model.series || [];
-  const legend = legendLayout(series, width - 92);
+  const legend = legendLayout(series, width - LEFT - RIGHT);
   const legendH = legend.rows * 16;
-  const m = { left: 76, right: 16, top: model.title ? 30 : 12, bottom: 48 + (legendH ? legendH + 8 : 0) };
+  const m = { left: LEFT, right: RIGHT, top: model.title ? 30 : 12, bottom: 48 + (legendH ? legendH + 8 : 0) };
   const total = height ?? m.top + plotHeight + m.bottom;
   const box = { left: m.left, top: m.top, width: Math.max(40, width - m.left - m.right), height: Math.max(40, total - m.top - m.bottom) };
   let xs = axisScale(model.x || {}, series.map((s) => s.x), false);
