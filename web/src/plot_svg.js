@@ -24,7 +24,7 @@ const LEGEND_ROWS = 6;
 // Average advance of a 12 px legend character, to shorten names to their column.
 const CHAR_PX = 6.6;
 // A line plot's side margins: the y tick labels and the axis label on the left.
-const LEFT = 76;
+const LEFT = 84;
 const RIGHT = 16;
 
 export function escapeXml(s) {
