@@ -11,7 +11,7 @@ import { mapPool } from '../studies/fetch_pool.js';
 const RUN_POINTS = 800;
 const MEMBER_POINTS = 250;
 // Members whose samples a channel plot reads at most (a multi-start figure has a few dozen).
-export const MEMBERS_PLOTTED = 60;
+const MEMBERS_PLOTTED = 60;
 const FETCHES_IN_FLIGHT = 4;
 
 // null (never run), {kind, record, running: true}, or {kind, record, rows, columns, evaluation}.
