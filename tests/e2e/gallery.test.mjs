@@ -87,12 +87,10 @@ function assertOnSamples(svgSeries, tol, rows, col) {
 before(async () => {
   server = await startServer(process.env.ROLLOUT_SERVER, ['--figures', fixture]);
   browser = await launchBrowser();
-  if (fs.existsSync(catalogue)) {
-    real = await startServer(process.env.ROLLOUT_SERVER, ['--figures', catalogue]);
-    realRun = runCatalogue(real.base, JSON.parse(fs.readFileSync(catalogue, 'utf8')).figures, 90000);
-    // a failure is the load test's to report
-    realRun.catch(() => {});
-  }
+  real = await startServer(process.env.ROLLOUT_SERVER, ['--figures', catalogue]);
+  realRun = runCatalogue(real.base, JSON.parse(fs.readFileSync(catalogue, 'utf8')).figures, 90000);
+  // a failure is the load test's to report
+  realRun.catch(() => {});
 });
 
 after(async () => {
@@ -321,7 +319,7 @@ async function openGallery(base) {
   return { page, errors, ms };
 }
 
-test('the gallery with the repository\'s catalogue, every entry run, opens in under a second', { skip: !fs.existsSync(catalogue) && 'no api/figures.json' }, async () => {
+test('the gallery with the repository\'s catalogue, every entry run, opens in under a second', async () => {
   const figures = JSON.parse(fs.readFileSync(catalogue, 'utf8')).figures;
   // the entries were submitted when the tests began: by now most have run
   const ranMs = await realRun;

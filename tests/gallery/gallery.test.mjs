@@ -8,7 +8,6 @@
 //   ROLLOUT_GALLERY_ONLY=regex limits the entries run (for working on one figure).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { startServer, repoRoot } from '../e2e/harness.mjs';
@@ -25,13 +24,6 @@ const entries = catalogue.figures.filter((e) => !only || only.test(e.id));
 const budgetMs = 1000 * Number(process.env.ROLLOUT_GALLERY_BUDGET_S || 80);
 
 const binary = process.env.ROLLOUT_SERVER;
-const servesFigures = (() => {
-  try {
-    return execFileSync(binary, ['--help'], { encoding: 'utf8' }).includes('--figures');
-  } catch {
-    return false;
-  }
-})();
 
 let server;
 let started;
@@ -43,7 +35,7 @@ const pendingMutants = new Map();
 const settle = (p) => p.then((value) => ({ ok: true, value }), (error) => ({ ok: false, error }));
 
 before(async () => {
-  server = await startServer(binary, servesFigures ? ['--figures', catalogueFile] : []);
+  server = await startServer(binary, ['--figures', catalogueFile]);
   started = Date.now();
   for (const e of entries) pending.set(e.id, settle(submitEntry(server.base, e)));
   for (const e of entries) {
@@ -75,7 +67,7 @@ test('the catalogue is well formed (ids, run or study, names the scenarios have)
   assert.match(problems, /unknown name no_such_figure/);
 });
 
-test('GET /api/figures serves api/figures.json unchanged', { skip: servesFigures ? false : 'this server binary has no --figures option' }, async () => {
+test('GET /api/figures serves api/figures.json unchanged', async () => {
   const all = await api(server.base, '/api/figures');
   assert.equal(all.status, 200);
   assert.deepEqual(all.body, catalogue);
