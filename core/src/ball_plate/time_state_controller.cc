@@ -159,81 +159,35 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
   }
 
   const bool starting = m.phase == Phase::kNotStarted;
-  bool decided = false;     // a tau = 0 decision was taken at this instant
-  bool stop = false;
-  bool changed = false;
-  double change_angle = 0.0;
-  SupervisorErrors decision;
-
-  if (starting) {
-    if (config_.change_at_start) {
-      // Section 5, last paragraph: one Lemma-4 change at t = 0 makes v0 = 0.
-      Measure(x, noise, m);
-      change_angle = Lemma4Angle(m.measured.u, m.measured.v);
-      decision = m.errors;
-      changed = true;
-    }
-  } else {
+  SupervisorStep step;
+  if (!starting) {
     ++m.steps_in_phase;
     m.tau_ref = m.tau_start + m.u0 * config_.Ts * static_cast<double>(m.steps_in_phase);
-    if (m.steps_in_phase == steps_per_phase_) {
-      if (m.phase == Phase::kForward) {
-        // Reversal at tau = L (section 3, Control Strategy 1).
-        m.phase = Phase::kBackward;
-        m.steps_in_phase = 0;
-        m.tau_ref = config_.L;
-        m.tau_start = config_.L;
-        m.u0 = -config_.L / config_.Th;
-        m.fit_n = 0;
-        m.fit_sx = m.fit_sxx = 0.0;
-        m.fit_sy.fill(0.0);
-        m.fit_sxy.fill(0.0);
-        events.push_back({t, "reversal", "tau = L", {{"tau_ref", m.tau_ref}}});
-      } else {
-        // tau_ref = 0: the supervisor (section 8).
-        m.tau_ref = 0.0;
-        ++m.cycle;
-        decided = true;
-        const StateControlValues est = Estimate(m);
-        decision = CalcErrors(est.xi, est.eta);
-        if (std::max(decision.e_c, decision.e_u) < config_.eps_stop ||
-            m.cycle >= config_.max_cycles) {
-          stop = true;
-        } else if (has_neglected_variable() && m.cycle - m.last_change >= config_.n_min &&
-                   decision.e_u > decision.e_c) {
-          const Chart p = EstimateContactPoint(est.xi, est.eta);
-          change_angle = Lemma4Angle(p.u, p.v);
-          changed = true;
-          m.last_change = m.cycle;
-        }
-      }
-    }
+    if (m.steps_in_phase == steps_per_phase_) step = EndPhase(t, m, events);
+  } else if (config_.change_at_start) {
+    // Section 5, last paragraph: one Lemma-4 change at t = 0 makes v0 = 0.
+    Measure(x, noise, m);
+    step.change_angle = Lemma4Angle(m.measured.u, m.measured.v);
+    step.errors = m.errors;
+    step.changed = true;
   }
 
-  if (changed) {
-    SetCoordinateAngle(m.A + change_angle, m);
+  if (step.changed) {
+    SetCoordinateAngle(m.A + step.change_angle, m);
     m.v_c_ref = 0.0;  // v' = 0 after the change; psi moves by O(u v) and keeps its branch
   }
   const ControllerFrameCoordinates truth = Measure(x, noise, m);
 
-  if (stop) {
-    const bool converged = std::max(decision.e_c, decision.e_u) < config_.eps_stop;
-    m.phase = Phase::kStopped;
-    m.u0 = 0.0;
-    u.setZero();
-    events.push_back({t, "stop", converged ? "converged" : "max_cycles",
-                      {{"e_c", decision.e_c},
-                       {"e_u", decision.e_u},
-                       {"cycle", static_cast<double>(m.cycle)},
-                       {"reason", converged ? kStopConverged : kStopMaxCycles}}});
+  if (step.stop) {
+    Stop(t, step, m, u, events);
     return SampledDecision::kFinished;
   }
-  if (changed) {
+  if (step.changed) {
     events.push_back({t, "coordinate_change", "Lemma 4",
-                      {{"angle", change_angle},
+                      {{"angle", step.change_angle},
                        {"A", m.A},
-                       {"e_c", decision.e_c},
-                       {"e_u", decision.e_u},
+                       {"e_c", step.errors.e_c},
+                       {"e_u", step.errors.e_u},
                        {"u_after", m.measured.u},
                        {"v_after", m.measured.v},
                        {"e_u_after", m.errors.e_u}}});
@@ -244,17 +198,18 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
     s0.xi = XiVector::Zero(xi_size());
     FormStateControl(truth, s0);
     StartForwardPhase(s0.tau, m);
-  } else if (decided) {
+  } else if (step.decided) {
     // Orientation control: the time scale yb_c was rotated; restart from its measured value.
-    StartForwardPhase(changed && time_scale_jumps_at_change() ? m.values.tau : 0.0, m);
+    StartForwardPhase(step.changed && time_scale_jumps_at_change() ? m.values.tau : 0.0, m);
     events.push_back({t, "reversal", "tau = 0",
                       {{"tau_ref", m.tau_ref},
-                       {"e_c", decision.e_c},
-                       {"e_u", decision.e_u},
+                       {"e_c", step.errors.e_c},
+                       {"e_u", step.errors.e_u},
                        {"cycle", static_cast<double>(m.cycle)}}});
   }
 
-  // mu = -Kf xi (tau increasing) or -Kb xi (tau decreasing), section 3.
+  // mu = -Kf xi (tau increasing) or -Kb xi (tau decreasing), section 3. (In line: it runs every
+  // period, and a call here costs ~3 % of a ball-plate run's instructions.)
   MuVector mu;
   if (m.phase == Phase::kForward) {
     mu.noalias() = -Kf_ * m.values.xi;
@@ -262,11 +217,70 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
     mu.noalias() = -Kb_ * m.values.xi;
   }
   CalcPhysicalInputs(m.measured, m.u0, mu, m.rot_minus_A, u);
-
+  // The last T_avg of a backward phase feeds the tau = 0 estimate (section 8.2).
   if (m.phase == Phase::kBackward && steps_per_phase_ - m.steps_in_phase <= fit_window_) {
     Accumulate(m);
   }
   return SampledDecision::kContinue;
+}
+
+SupervisorStep TimeStateController::EndPhase(double t, TimeStateMemory& m,
+                                             std::vector<Event>& events) const {
+  if (m.phase == Phase::kForward) {
+    ReverseAtL(t, m, events);
+    return {};
+  }
+  return DecideAtTauZero(m);
+}
+
+// Reversal at tau = L (section 3, Control Strategy 1): the backward phase starts, and with it
+// the regression of section 8.2.
+void TimeStateController::ReverseAtL(double t, TimeStateMemory& m,
+                                     std::vector<Event>& events) const {
+  m.phase = Phase::kBackward;
+  m.steps_in_phase = 0;
+  m.tau_ref = config_.L;
+  m.tau_start = config_.L;
+  m.u0 = -config_.L / config_.Th;
+  m.fit_n = 0;
+  m.fit_sx = m.fit_sxx = 0.0;
+  m.fit_sy.fill(0.0);
+  m.fit_sxy.fill(0.0);
+  events.push_back({t, "reversal", "tau = L", {{"tau_ref", m.tau_ref}}});
+}
+
+// tau_ref = 0: the supervisor of section 8 (steps 2-5) on the estimated xi and eta.
+SupervisorStep TimeStateController::DecideAtTauZero(TimeStateMemory& m) const {
+  m.tau_ref = 0.0;
+  ++m.cycle;
+  SupervisorStep step;
+  step.decided = true;
+  const StateControlValues est = Estimate(m);
+  step.errors = CalcErrors(est.xi, est.eta);
+  if (std::max(step.errors.e_c, step.errors.e_u) < config_.eps_stop ||
+      m.cycle >= config_.max_cycles) {
+    step.stop = true;
+  } else if (has_neglected_variable() && m.cycle - m.last_change >= config_.n_min &&
+             step.errors.e_u > step.errors.e_c) {
+    const Chart p = EstimateContactPoint(est.xi, est.eta);
+    step.change_angle = Lemma4Angle(p.u, p.v);
+    step.changed = true;
+    m.last_change = m.cycle;
+  }
+  return step;
+}
+
+void TimeStateController::Stop(double t, const SupervisorStep& step, TimeStateMemory& m,
+                               VecRef u, std::vector<Event>& events) const {
+  const bool converged = std::max(step.errors.e_c, step.errors.e_u) < config_.eps_stop;
+  m.phase = Phase::kStopped;
+  m.u0 = 0.0;
+  u.setZero();
+  events.push_back({t, "stop", converged ? "converged" : "max_cycles",
+                    {{"e_c", step.errors.e_c},
+                     {"e_u", step.errors.e_u},
+                     {"cycle", static_cast<double>(m.cycle)},
+                     {"reason", converged ? kStopConverged : kStopMaxCycles}}});
 }
 
 void TimeStateController::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,

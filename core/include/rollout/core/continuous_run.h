@@ -11,7 +11,9 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -174,157 +176,217 @@ class ResetSchedule {
   std::size_t next_ = 0;
 };
 
-// Continuous feedback law: adaptive Dormand-Prince 5(4) with dense output; samples at exactly
-// k * output_dt; switching surfaces and scheduled resets cut the integration exactly
-// (tbg-arm-unicycle.md 6).
-// State: std::vector<double> (any size) or std::array<double, N> (odeint gives the same bits for
-// both: the same operations element by element). rhs(s, sdot, t, memory) evaluates the closed loop.
+// The continuous loop of one run (SimulateContinuousWith below): adaptive Dormand-Prince 5(4)
+// with dense output; samples at exactly k * output_dt; switching surfaces and scheduled resets
+// cut the integration exactly (tbg-arm-unicycle.md 6). Each step is one method; every method that
+// can end the run returns its final (finished) status, nullopt while it goes on.
 template <class State, class Rhs>
-SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunControl* control,
-                                 Rhs&& closed_loop) {
-  namespace odeint = boost::numeric::odeint;
-  const Plant& plant = *model.plant;
-  const FeedbackLaw& law = *model.law;
-  const IntegrationOptions& opt = model.integration;
-  const double t_end = model.t_end;
-  const double dt_out = opt.output_dt;
-  const long n_out = static_cast<long>(std::floor(t_end / dt_out + 1e-9));
+class ContinuousLoop {
+ public:
+  ContinuousLoop(const SimulationModel& model, Sink& sink, RunControl* control, Rhs& closed_loop)
+      : law_(*model.law),
+        opt_(model.integration),
+        t_end_(model.t_end),
+        control_(control),
+        closed_loop_(closed_loop),
+        out_(model, sink),
+        mem_(law_.MakeMemory(model.x0)),
+        n_(static_cast<Eigen::Index>(model.x0.size())),
+        xs_(StateFrom<State>(model.x0)),
+        xtmp_(xs_),
+        xt_(xtmp_.data(), n_),
+        u_out_(Eigen::VectorXd::Zero(model.plant->num_inputs())),
+        resets_(model.resets),
+        dense_(boost::numeric::odeint::make_dense_output(
+            opt_.abs_tol, opt_.rel_tol, opt_.max_step,
+            boost::numeric::odeint::runge_kutta_dopri5<State>())),
+        n_out_(static_cast<long>(std::floor(t_end_ / opt_.output_dt + 1e-9))),
+        last_k_(std::abs(n_out_ * opt_.output_dt - t_end_) > 1e-9 * opt_.output_dt ? n_out_ + 1
+                                                                                    : n_out_) {}
+  ContinuousLoop(const ContinuousLoop&) = delete;  // xt_ views xtmp_'s storage
+  ContinuousLoop& operator=(const ContinuousLoop&) = delete;
 
-  RunOutput out(model, sink);
-  auto mem = law.MakeMemory(model.x0);
-  const auto n = static_cast<Eigen::Index>(model.x0.size());
-  State xs = StateFrom<State>(model.x0);
-  State xtmp = xs;
-  Eigen::Map<Eigen::VectorXd> xt(xtmp.data(), n);
-  Eigen::VectorXd u_out = Eigen::VectorXd::Zero(plant.num_inputs());
-  std::vector<Event> events;
-  ResetSchedule resets(model.resets);
+  SimStatus Run() {
+    if (auto end = Start()) return *end;
+    while (true) {
+      if (auto end = TakeLiveCommands()) return *end;
+      if (auto end = Step()) return *end;
+    }
+  }
 
-  auto rhs = [&](const State& s, State& ds, double t) { closed_loop(s, ds, t, *mem); };
-  auto dense = odeint::make_dense_output(opt.abs_tol, opt.rel_tol, opt.max_step,
-                                         odeint::runge_kutta_dopri5<State>());
-  SimStatus status;
-  long k_out = 0;  // next output index
-  auto emit_state = [&](double t, const ConstVecRef& x) {
-    law.CalcInput(t, x, *mem, u_out);
-    return out.Emit(t, x, u_out, *mem, status);
+ private:
+  enum class Cut { kNone, kSwitch, kReset, kEnd };
+  struct CutPoint {
+    double t;
+    Cut kind;
   };
-  auto output_time = [&](long k) { return k >= n_out + 1 ? t_end : k * dt_out; };
-  const bool extra_final = std::abs(n_out * dt_out - t_end) > 1e-9 * dt_out;
-  const long last_k = extra_final ? n_out + 1 : n_out;
+  static constexpr long kMaxSteps = 50'000'000;
 
   // Scheduled resets at t = 0 act before the first sample.
-  double t = 0.0;
-  {
-    Eigen::Map<Eigen::VectorXd> x(xs.data(), n);
-    resets.ApplyDue(0.0, 0.0, out, x, events);
-    out.Flush(events);
-    if (!out.CheckState(0.0, x, status)) return out.Finish(status);
-    if (!emit_state(0.0, x)) return out.Finish(status);
-    k_out = 1;
+  std::optional<SimStatus> Start() {
+    Eigen::Map<Eigen::VectorXd> x(xs_.data(), n_);
+    resets_.ApplyDue(0.0, 0.0, out_, x, events_);
+    out_.Flush(events_);
+    if (!out_.CheckState(0.0, x, status_)) return out_.Finish(status_);
+    if (!EmitState(0.0, x)) return out_.Finish(status_);
+    k_out_ = 1;
+    dense_.initialize(xs_, t_, std::min(opt_.first_step, opt_.max_step));
+    return std::nullopt;
   }
-  dense.initialize(xs, t, std::min(opt.first_step, opt.max_step));
-  long steps = 0;
-  const long max_steps = 50'000'000;
 
-  while (true) {
-    if (control != nullptr) {
-      if (control->cancel_requested()) {
-        return out.Finish(Ended(EndReason::kCancelled, t, "cancelled at t = " + FormatNumber(t) + " s"));
-      }
-      auto live = control->TakeResets(t);
-      if (!live.empty()) {
-        xtmp = dense.current_state();
-        out.ApplyResets(t, live, xt, events, false);
-        out.Flush(events);
-        dense.initialize(xtmp, t, dense.current_time_step());
-      }
+  // A cancel ends the run; live state resets act at once and restart the integrator there.
+  std::optional<SimStatus> TakeLiveCommands() {
+    if (control_ == nullptr) return std::nullopt;
+    if (control_->cancel_requested()) {
+      return out_.Finish(
+          Ended(EndReason::kCancelled, t_, "cancelled at t = " + FormatNumber(t_) + " s"));
     }
+    auto live = control_->TakeResets(t_);
+    if (!live.empty()) {
+      xtmp_ = dense_.current_state();
+      out_.ApplyResets(t_, live, xt_, events_, false);
+      out_.Flush(events_);
+      dense_.initialize(xtmp_, t_, dense_.current_time_step());
+    }
+    return std::nullopt;
+  }
+
+  // One integrator step, then the samples and the action of its first cut.
+  std::optional<SimStatus> Step() {
     std::pair<double, double> span;
     try {
-      span = dense.do_step(rhs);
+      span = dense_.do_step([this](const State& s, State& ds, double t) {
+        closed_loop_(s, ds, t, *mem_);
+      });
     } catch (const std::exception& e) {
-      return out.Finish(Ended(EndReason::kStepFailed, t,
-                              std::string("step failed at t = ") + FormatNumber(t) + " s: " + e.what()));
+      return out_.Finish(Ended(EndReason::kStepFailed, t_,
+                               std::string("step failed at t = ") + FormatNumber(t_) +
+                                   " s: " + e.what()));
     }
-    if (++steps > max_steps || span.second - span.first < 1e-15 * std::max(1.0, t)) {
-      return out.Finish(Ended(EndReason::kStepFailed, t,
-                              "step failed at t = " + FormatNumber(t) + " s: no progress"));
+    if (++steps_ > kMaxSteps || span.second - span.first < 1e-15 * std::max(1.0, t_)) {
+      return out_.Finish(Ended(EndReason::kStepFailed, t_,
+                               "step failed at t = " + FormatNumber(t_) + " s: no progress"));
     }
     const double t0 = span.first;
     const double t1 = span.second;
     {
-      Eigen::Map<const Eigen::VectorXd> x1(dense.current_state().data(), n);
-      if (!out.CheckState(t1, x1, status)) return out.Finish(status);
+      Eigen::Map<const Eigen::VectorXd> x1(dense_.current_state().data(), n_);
+      if (!out_.CheckState(t1, x1, status_)) return out_.Finish(status_);
     }
-
-    // The first cut inside (t0, t1]: a switching surface, a scheduled reset, or the end.
-    double t_cut = t1;
-    enum class Cut { kNone, kSwitch, kReset, kEnd } cut = Cut::kNone;
-    {
-      Eigen::Map<const Eigen::VectorXd> x1(dense.current_state().data(), n);
-      if (law.SwitchingFunction(t1, x1, *mem) <= 0.0) {
-        double lo = t0, hi = t1;  // g(lo) > 0 >= g(hi); bisection on the dense output
-        for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, hi); ++it) {
-          const double mid = 0.5 * (lo + hi);
-          dense.calc_state(mid, xtmp);
-          (law.SwitchingFunction(mid, xt, *mem) > 0.0 ? lo : hi) = mid;
-        }
-        t_cut = hi;
-        cut = Cut::kSwitch;
-      }
-    }
-    if (resets.next_time() <= t_cut) {
-      t_cut = resets.next_time();
-      cut = Cut::kReset;
-    }
-    if (t_end <= t_cut) {
-      t_cut = t_end;
-      cut = Cut::kEnd;
-    }
-
-    // Samples strictly before the cut (a cut's own instant is logged after its action).
-    while (k_out <= last_k && output_time(k_out) < t_cut - 1e-12 * std::max(1.0, t_cut)) {
-      const double to = output_time(k_out);
-      dense.calc_state(to, xtmp);
-      if (!emit_state(to, xt)) return out.Finish(status);
-      ++k_out;
-    }
-
-    if (t_cut == t1 && cut == Cut::kNone) {
-      xtmp = dense.current_state();
-    } else {
-      dense.calc_state(t_cut, xtmp);
-    }
-    const std::string failure = law.AfterStep(t0, t_cut, xt, *mem, events);
-    out.Flush(events);
-    if (!failure.empty()) {
-      events.push_back({t_cut, "numerical_failure", failure, {}});
-      out.Flush(events);
-      return out.Finish(Ended(EndReason::kNumericalFailure, t_cut,
-                              "numerical failure at t = " + FormatNumber(t_cut) + " s: " + failure));
-    }
-    if (cut == Cut::kSwitch) {
-      law.OnSwitch(t_cut, xt, *mem, events);
-    } else if (cut == Cut::kReset) {
-      resets.ApplyDue(t_cut, t_cut, out, xt, events);
-    }
-    out.Flush(events);
-    if (cut != Cut::kNone &&
-        k_out <= last_k && std::abs(output_time(k_out) - t_cut) <= 1e-12 * std::max(1.0, t_cut)) {
-      if (!emit_state(t_cut, xt)) return out.Finish(status);
-      ++k_out;
-    }
-    if (cut == Cut::kEnd) {
-      return out.Finish(Ended(EndReason::kReachedEnd, t_end, "reached the end"));
-    }
-    t = t_cut;
-    if (cut != Cut::kNone) {
-      // Restart the integrator at the cut with the (possibly reset) state.
-      const double dt = std::min(dense.current_time_step(), opt.max_step);
-      dense.initialize(xtmp, t, std::max(dt, 1e-12));
-    }
+    const CutPoint cut = FindCut(t0, t1);
+    if (!EmitSamplesBefore(cut.t)) return out_.Finish(status_);
+    return ActAtCut(t0, t1, cut);
   }
+
+  // The first cut inside (t0, t1]: a switching surface, a scheduled reset, or the end.
+  CutPoint FindCut(double t0, double t1) {
+    CutPoint cut{t1, Cut::kNone};
+    Eigen::Map<const Eigen::VectorXd> x1(dense_.current_state().data(), n_);
+    if (law_.SwitchingFunction(t1, x1, *mem_) <= 0.0) {
+      double lo = t0, hi = t1;  // g(lo) > 0 >= g(hi); bisection on the dense output
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, hi); ++it) {
+        const double mid = 0.5 * (lo + hi);
+        dense_.calc_state(mid, xtmp_);
+        (law_.SwitchingFunction(mid, xt_, *mem_) > 0.0 ? lo : hi) = mid;
+      }
+      cut = {hi, Cut::kSwitch};
+    }
+    if (resets_.next_time() <= cut.t) cut = {resets_.next_time(), Cut::kReset};
+    if (t_end_ <= cut.t) cut = {t_end_, Cut::kEnd};
+    return cut;
+  }
+
+  // Samples strictly before the cut (a cut's own instant is logged after its action).
+  bool EmitSamplesBefore(double t_cut) {
+    while (k_out_ <= last_k_ && OutputTime(k_out_) < t_cut - 1e-12 * std::max(1.0, t_cut)) {
+      const double to = OutputTime(k_out_);
+      dense_.calc_state(to, xtmp_);
+      if (!EmitState(to, xt_)) return false;
+      ++k_out_;
+    }
+    return true;
+  }
+
+  // The law's bookkeeping up to the cut, then the cut's action (a switch, the resets due, the
+  // end), the sample at the cut's instant, and the integrator restarted there.
+  std::optional<SimStatus> ActAtCut(double t0, double t1, const CutPoint& cut) {
+    if (cut.t == t1 && cut.kind == Cut::kNone) {
+      xtmp_ = dense_.current_state();
+    } else {
+      dense_.calc_state(cut.t, xtmp_);
+    }
+    const std::string failure = law_.AfterStep(t0, cut.t, xt_, *mem_, events_);
+    out_.Flush(events_);
+    if (!failure.empty()) {
+      events_.push_back({cut.t, "numerical_failure", failure, {}});
+      out_.Flush(events_);
+      return out_.Finish(Ended(EndReason::kNumericalFailure, cut.t,
+                               "numerical failure at t = " + FormatNumber(cut.t) + " s: " +
+                                   failure));
+    }
+    if (cut.kind == Cut::kSwitch) {
+      law_.OnSwitch(cut.t, xt_, *mem_, events_);
+    } else if (cut.kind == Cut::kReset) {
+      resets_.ApplyDue(cut.t, cut.t, out_, xt_, events_);
+    }
+    out_.Flush(events_);
+    if (cut.kind != Cut::kNone && k_out_ <= last_k_ &&
+        std::abs(OutputTime(k_out_) - cut.t) <= 1e-12 * std::max(1.0, cut.t)) {
+      if (!EmitState(cut.t, xt_)) return out_.Finish(status_);
+      ++k_out_;
+    }
+    if (cut.kind == Cut::kEnd) {
+      return out_.Finish(Ended(EndReason::kReachedEnd, t_end_, "reached the end"));
+    }
+    t_ = cut.t;
+    if (cut.kind != Cut::kNone) {
+      // Restart the integrator at the cut with the (possibly reset) state.
+      const double dt = std::min(dense_.current_time_step(), opt_.max_step);
+      dense_.initialize(xtmp_, t_, std::max(dt, 1e-12));
+    }
+    return std::nullopt;
+  }
+
+  bool EmitState(double t, const ConstVecRef& x) {
+    law_.CalcInput(t, x, *mem_, u_out_);
+    return out_.Emit(t, x, u_out_, *mem_, status_);
+  }
+  double OutputTime(long k) const { return k >= n_out_ + 1 ? t_end_ : k * opt_.output_dt; }
+
+  using DenseOutput = decltype(boost::numeric::odeint::make_dense_output(
+      1.0, 1.0, 1.0, boost::numeric::odeint::runge_kutta_dopri5<State>()));
+
+  const FeedbackLaw& law_;
+  const IntegrationOptions& opt_;
+  const double t_end_;
+  RunControl* control_;
+  Rhs& closed_loop_;  // rhs(s, sdot, t, memory): the closed loop
+  RunOutput out_;
+  std::unique_ptr<ControllerMemory> mem_;
+  const Eigen::Index n_;
+  State xs_;
+  State xtmp_;  // states at cuts and samples, seen through xt_
+  Eigen::Map<Eigen::VectorXd> xt_;
+  Eigen::VectorXd u_out_;
+  std::vector<Event> events_;
+  ResetSchedule resets_;
+  DenseOutput dense_;
+  const long n_out_;   // output instants k * output_dt <= t_end
+  const long last_k_;  // n_out_, or n_out_ + 1 when t_end is not one of them (a final sample)
+  SimStatus status_;
+  double t_ = 0.0;     // where the integrator stands
+  long k_out_ = 0;     // next output index
+  long steps_ = 0;
+};
+
+// Runs a continuous feedback law. State: std::vector<double> (any size) or std::array<double, N>
+// (odeint gives the same bits for both: the same operations element by element).
+// rhs(s, sdot, t, memory) evaluates the closed loop.
+template <class State, class Rhs>
+SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunControl* control,
+                                 Rhs&& closed_loop) {
+  ContinuousLoop<State, std::remove_reference_t<Rhs>> loop(model, sink, control, closed_loop);
+  return loop.Run();
 }
 
 }  // namespace rollout::core::detail

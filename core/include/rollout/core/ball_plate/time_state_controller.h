@@ -91,6 +91,15 @@ struct TimeStateMemory final : ControllerMemory {
   double v_c_ref = 0.0, psi_c_ref = 0.0;
 };
 
+// What the supervisor did at one control instant (section 8).
+struct SupervisorStep {
+  bool decided = false;       // a tau = 0 decision was taken
+  bool stop = false;          // ... and it stops the run
+  bool changed = false;       // a Lemma 4 coordinate change by change_angle (section 7)
+  double change_angle = 0.0;
+  SupervisorErrors errors;    // the errors the decision was taken on
+};
+
 class TimeStateController : public SampledController {
  public:
   const TimeStateConfig& config() const { return config_; }
@@ -147,6 +156,13 @@ class TimeStateController : public SampledController {
   ControllerFrameCoordinates Measure(const ConstVecRef& x, NoiseSource& noise,
                                      TimeStateMemory& m) const;
   void StartForwardPhase(double tau_start, TimeStateMemory& m) const;
+  // The end of a phase (section 3): the reversal at tau = L, or the decisions at tau = 0.
+  SupervisorStep EndPhase(double t, TimeStateMemory& m, std::vector<Event>& events) const;
+  void ReverseAtL(double t, TimeStateMemory& m, std::vector<Event>& events) const;
+  SupervisorStep DecideAtTauZero(TimeStateMemory& m) const;
+  // The run's end: inputs 0 and the "stop" event.
+  void Stop(double t, const SupervisorStep& step, TimeStateMemory& m, VecRef u,
+            std::vector<Event>& events) const;
   static void SetCoordinateAngle(double A, TimeStateMemory& m);
   void Accumulate(TimeStateMemory& m) const;
   StateControlValues Estimate(const TimeStateMemory& m) const;
