@@ -7,6 +7,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -30,6 +31,17 @@ const char* kStudyTfGrid = R"({"scenario":"unicycle.circle_start","keep":"summar
                     {"param":"start_angle_deg","range":{"from":0,"to":330,"steps":12}}]}})";
 
 // Polls GET /api/studies/{id} until it has finished (bounded).
+// "2026-12-23T20:31:40.996Z" -> milliseconds since the epoch.
+long long StudyTestUnixMs(const std::string& iso) {
+  std::tm tm{};
+  int ms = 0;
+  REQUIRE(std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                      &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms) == 7);
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return static_cast<long long>(timegm(&tm)) * 1000 + ms;
+}
+
 json WaitStudyFinished(HttpClient& client, const std::string& id, std::chrono::seconds limit) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
   json study;
@@ -295,15 +307,23 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
   CHECK(study["counts"]["succeeded"].get<int>() + study["counts"]["cancelled"].get<int>() +
             study["counts"]["failed"].get<int>() == 2000);
   CHECK(client.Post("/api/studies/" + id + "/cancel", "").status == 409);
-  // Members created (submitted) after the person's run started after it.
+  // Members created (submitted) after the person's run were dequeued after it (FIFO), so they
+  // started after it, give or take the stamping race between two workers that dequeue one after
+  // the other: each stamps started_at itself, a few ms apart (8 ms seen under TSan). 200 ms of
+  // slack still fails a queue that let members overtake the run (each member runs ~1-3 ms).
   auto runs = client.Get("/api/runs?study=" + id + "&limit=500").json()["runs"];
-  const std::string p_created = p["created_at"], p_started = p["started_at"];
+  const std::string p_created = p["created_at"];
+  const long long p_started = StudyTestUnixMs(p["started_at"]);
+  // Not starved: it waited for at most the members in flight (a few ms each; 1 s of slack).
+  CHECK(p_started - StudyTestUnixMs(p_created) < 1000);
   int later_submitted = 0;
   for (const auto& r : runs) {
     if (r["started_at"].is_null()) continue;
     if (r["created_at"].get<std::string>() > p_created) {
       ++later_submitted;
-      CHECK(r["started_at"].get<std::string>() >= p_started);
+      INFO(r["id"].get<std::string>() << " started at " << r["started_at"].get<std::string>()
+                                      << ", the person's run at " << p["started_at"]);
+      CHECK(StudyTestUnixMs(r["started_at"]) >= p_started - 200);
     }
   }
   CHECK(later_submitted > 0);
