@@ -31,6 +31,14 @@ std::string FormatDouble(double v) {
   return std::string(buf, r.ptr);
 }
 
+void AppendJsonNumber(std::string& out, double v) {
+  if (std::isfinite(v)) {
+    out += FormatDouble(v);
+  } else {
+    out += "null";
+  }
+}
+
 Json ToJson(const core::ParamValue& value) {
   if (const double* d = std::get_if<double>(&value)) return std::isfinite(*d) ? Json(*d) : Json();
   if (const auto* s = std::get_if<std::string>(&value)) return *s;

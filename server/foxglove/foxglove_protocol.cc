@@ -49,10 +49,6 @@ bool AsU32(const Json& j, std::uint32_t& out) {
   return false;
 }
 
-void AppendNumber(std::string& out, double v) {
-  out += std::isfinite(v) ? api::FormatDouble(v) : "null";
-}
-
 OrderedJson Vec3(const core::SceneVec3& v) { return {{"x", v.x}, {"y", v.y}, {"z", v.z}}; }
 OrderedJson Pose(const core::SceneShape& s) {
   return {{"position", Vec3(s.position)},
@@ -180,7 +176,7 @@ std::string RowEncoder::Encode(const double* row) const {
   for (size_t c = 0; c < keys_.size(); ++c) {
     if (c) out += ',';
     out += keys_[c];
-    AppendNumber(out, row[c]);
+    api::AppendJsonNumber(out, row[c]);
   }
   out += '}';
   return out;

@@ -14,14 +14,6 @@ Message Share(const Json& j) {
   return std::make_shared<const std::string>(j.dump(-1, ' ', false, Json::error_handler_t::replace));
 }
 
-void AppendNumber(std::string& out, double v) {
-  if (std::isfinite(v)) {
-    out += api::FormatDouble(v);
-  } else {
-    out += "null";  // never expected: the core stops before a non-finite sample
-  }
-}
-
 }  // namespace
 
 Message MakeMeta(const RunRecord& run) {
@@ -45,7 +37,7 @@ Message MakeFrames(std::int64_t first_index, int width, const double* values, st
     const double* row = values + r * width;
     for (int c = 0; c < width; ++c) {
       if (c) out += ',';
-      AppendNumber(out, row[c]);
+      api::AppendJsonNumber(out, row[c]);  // null never expected: the core stops first
     }
     out += ']';
   }

@@ -2,6 +2,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -88,4 +90,24 @@ TEST_CASE("summaries encode non-finite values as null", "[codec]") {
   const auto j = api::ToJson(core::Summary{{"a", 1.5}, {"b", std::nan("")}});
   CHECK(j["a"] == 1.5);
   CHECK(j["b"].is_null());
+}
+
+TEST_CASE("a JSON number is the shortest round-trip text, null when not finite", "[codec]") {
+  std::string out;
+  for (const double v : {0.1, -0.0, 1e-320, 123456789.125, -2.5e300}) {
+    out.clear();
+    api::AppendJsonNumber(out, v);
+    // strtod: nlohmann reads "-0" as the integer 0 and would lose the sign.
+    const double back = std::strtod(out.c_str(), nullptr);
+    INFO(out);
+    CHECK(std::memcmp(&back, &v, sizeof v) == 0);  // bit for bit, -0.0 and the denormal too
+  }
+  out = "[";
+  api::AppendJsonNumber(out, std::nan(""));
+  out += ",";
+  api::AppendJsonNumber(out, -INFINITY);
+  out += ",";
+  api::AppendJsonNumber(out, 0.1);
+  out += "]";
+  CHECK(out == "[null,null,0.1]");
 }

@@ -52,5 +52,7 @@ core::Result<core::ParamValue> ParamFromText(const core::ParamSpec& spec, const 
 void WriteCsvHeader(std::ostream& out, const std::vector<core::ChannelInfo>& channels);
 void WriteCsvRow(std::ostream& out, const double* row, size_t n);
 std::string FormatDouble(double v);  // shortest round-trip text; "nan"/"inf" never expected
+// Appends v as a JSON number (FormatDouble), or null when it is not finite (JSON has no NaN).
+void AppendJsonNumber(std::string& out, double v);
 
 }  // namespace rollout::api
