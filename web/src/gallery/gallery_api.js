@@ -31,9 +31,8 @@ export function getRecord(kind, id) {
 
 export const memberRows = (studyId) => studiesApi.allMembers(studyId);
 
-export function isDone(kind, record) {
-  return kind === 'run' ? isFinished(record.status) : ['succeeded', 'failed', 'cancelled', 'interrupted'].includes(record.status);
-}
+// Runs and studies end in the same four statuses.
+export const isDone = (kind, record) => isFinished(record.status);
 
 // A Retry-After header (seconds) in ms; absent or unreadable: null.
 function retryAfterMs(e) {
