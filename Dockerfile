@@ -34,6 +34,7 @@ COPY web/package.json web/package-lock.json /src/web/
 RUN cd web && npm ci --omit=dev --no-audit --no-fund --loglevel=error
 
 COPY CMakeLists.txt /src/
+COPY cmake /src/cmake
 COPY core /src/core
 COPY api /src/api
 COPY server /src/server

@@ -8,8 +8,10 @@
 #include "server/handlers/routes.h"
 #include "server/store/db_uri.h"
 #include "server/store/postgres_run_store.h"
-#include "server/studies/study_service.h"
 #include "server/store/sqlite_run_store.h"
+#include "server/studies/postgres_study_store.h"
+#include "server/studies/sqlite_study_store.h"
+#include "server/studies/study_service.h"
 
 namespace rollout::server::app {
 namespace {
@@ -42,6 +44,20 @@ ServiceResult<std::shared_ptr<RunStore>> OpenStore(const Config& config) {
   return std::shared_ptr<RunStore>(std::move(store).value());
 }
 
+// The studies' store in the run store's database (opened and migrated by OpenStore first).
+ServiceResult<std::unique_ptr<StudyStore>> OpenStudyStore(const Config& config) {
+  auto uri = ParseDbUri(config.db);
+  if (!uri.ok()) return uri.error();
+  if (uri->kind == DbUri::Kind::kPostgres) {
+    auto store = PostgresStudyStore::Open(uri->target);
+    if (!store.ok()) return store.error();
+    return std::unique_ptr<StudyStore>(std::move(store).value());
+  }
+  auto store = SqliteStudyStore::Open(uri->target);
+  if (!store.ok()) return store.error();
+  return std::unique_ptr<StudyStore>(std::move(store).value());
+}
+
 }  // namespace
 
 Server::Server(Config config) : config_(std::move(config)), ioc_(config_.io_threads) {}
@@ -66,20 +82,14 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
 
   std::unique_ptr<Server> server(new Server(config));
   server->service_ = std::move(service).value();
-  // Studies are stored in the SQLite file only (server/studies/study_store.h): on PostgreSQL
-  // the server runs without the /api/studies routes (404).
-  if (auto uri = ParseDbUri(config.db); uri.ok() && uri->kind == DbUri::Kind::kSqlite) {
-    auto study_store = StudyStore::Open(uri->target);
-    if (!study_store.ok()) return study_store.error();
-    StudyServiceOptions study_options;
-    study_options.max_members = config.max_study_members;
-    auto studies = StudyService::Create(*server->service_, std::move(study_store).value(),
-                                        study_options);
-    if (!studies.ok()) return studies.error();
-    server->studies_ = std::move(studies).value();
-  } else {
-    spdlog::warn("studies are not available on a PostgreSQL database: /api/studies is not served");
-  }
+  auto study_store = OpenStudyStore(config);
+  if (!study_store.ok()) return study_store.error();
+  StudyServiceOptions study_options;
+  study_options.max_members = config.max_study_members;
+  auto studies =
+      StudyService::Create(*server->service_, std::move(study_store).value(), study_options);
+  if (!studies.ok()) return studies.error();
+  server->studies_ = std::move(studies).value();
 
   handlers::Deps deps;
   deps.service = server->service_.get();

@@ -26,7 +26,7 @@ class Server {
   unsigned short port() const { return port_; }
   const Config& config() const { return config_; }
   RunService& service() { return *service_; }
-  StudyService* studies() { return studies_.get(); }  // null on PostgreSQL
+  StudyService* studies() { return studies_.get(); }
   // Open HTTP + WebSocket connections (the connection bound, server/net/limits.h).
   std::size_t open_connections() const { return listener_ ? listener_->open_connections() : 0; }
 

@@ -10,6 +10,7 @@
 #include <thread>
 #include <utility>
 
+#include "server/store/postgres_errors.h"
 #include "server/store/postgres_schema.h"
 #include "server/store/run_columns.h"
 #include "server/store/sample_chunk.h"
@@ -49,7 +50,7 @@ const char* NullOr(const std::optional<std::string>& s) { return s ? s->c_str() 
 constexpr const char* kPgRunColumns =
     "seq, id, scenario, system, params, seed, mode, speed, status, label, created_ms, "
     "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, error, "
-    "end_status";
+    "end_status, study_id, member_idx, keep_rows";
 
 RunRecord ReadPgRun(const pqxx::row& row) {
   RunRecord r;
@@ -71,15 +72,11 @@ RunRecord ReadPgRun(const pqxx::row& row) {
   r.num_events = row[16].as<std::int64_t>();
   ReadDocuments(r, TextOrNull(row[4]), TextOrNull(row[17]), TextOrNull(row[18]),
                 TextOrNull(row[19]), TextOrNull(row[20]));
+  if (!row[21].is_null()) {
+    r.study = StudyMembership{row[21].as<std::string>(), row[22].as<std::int64_t>()};
+  }
+  r.keep_rows = row[23].as<std::int64_t>();
   return r;
-}
-
-// SQLSTATE classes (PostgreSQL manual, appendix A) of failures outside the program: connection
-// (08), insufficient resources such as a full disk (53), operator intervention such as a server
-// shutdown (57), transaction rollback such as a deadlock (40).
-bool TransientPgState(const std::string& sqlstate) {
-  const std::string c = sqlstate.substr(0, 2);
-  return c == "08" || c == "53" || c == "57" || c == "40";
 }
 
 struct PgRunCounters {
@@ -99,19 +96,10 @@ template <class F>
 auto PostgresRunStore::Guarded(const std::string& what, F&& f) -> decltype(f()) {
   try {
     return f();
-  } catch (const pqxx::broken_connection& e) {
-    return ServiceError::Unavailable(uri_.Scrub(std::string(e.what()) + " (" + what + ")"));
-  } catch (const pqxx::in_doubt_error& e) {
-    return ServiceError::Unavailable(uri_.Scrub(std::string(e.what()) + " (" + what + ")"));
-  } catch (const pqxx::sql_error& e) {
-    std::string msg = uri_.Scrub(std::string(e.what()) + " (" + what + ")");
-    if (e.sqlstate() == "23505") return ServiceError::Conflict(std::move(msg));
-    // data_corrupted, index_corrupted (appendix A, class XX): the database's own pages.
-    if (e.sqlstate() == "XX001" || e.sqlstate() == "XX002") NoteDamage(msg);
-    if (TransientPgState(e.sqlstate())) return ServiceError::Unavailable(std::move(msg));
-    return ServiceError::Internal(std::move(msg));
-  } catch (const std::exception& e) {
-    return ServiceError::Internal(uri_.Scrub(what + ": " + e.what()));
+  } catch (...) {
+    PostgresFailure failure = CurrentPostgresFailure(what, uri_);
+    if (failure.damaged) NoteDamage(failure.error.message);
+    return std::move(failure.error);
   }
 }
 
@@ -181,13 +169,15 @@ ServiceResult<Done> PostgresRunStore::Insert(RunRecord& run) {
     const pqxx::result r = tx.exec_params(
         "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, status, label, "
         "created_ms, started_ms, finished_ms, t, progress, num_samples, num_events, layout, "
-        "summary, error, end_status) VALUES ($1,$2,$3,$4,$5,$6,$7::float8,$8,$9,$10,$11,$12,"
-        "$13::float8,$14::float8,$15,$16,$17,$18,$19,$20) ON CONFLICT (id) DO NOTHING "
-        "RETURNING seq",
+        "summary, error, end_status, study_id, member_idx, keep_rows) VALUES ($1,$2,$3,$4,$5,$6,"
+        "$7::float8,$8,$9,$10,$11,$12,$13::float8,$14::float8,$15,$16,$17,$18,$19,$20,$21,$22,"
+        "$23) ON CONFLICT (id) DO NOTHING RETURNING seq",
         run.id, run.scenario, run.system, docs.params, static_cast<std::int64_t>(run.seed),
         ToString(run.mode), Num(run.speed), ToString(run.status), run.label, run.created_ms,
         run.started_ms, run.finished_ms, Num(run.t), Num(run.progress), run.num_samples,
-        run.num_events, docs.layout, NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end));
+        run.num_events, docs.layout, NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end),
+        run.study ? run.study->study.c_str() : nullptr,
+        run.study ? std::optional<std::int64_t>(run.study->member) : std::nullopt, run.keep_rows);
     if (r.empty()) return ServiceError::Conflict("run '" + run.id + "' already exists");
     tx.commit();
     run.seq = r[0][0].as<std::int64_t>();
@@ -240,8 +230,7 @@ ServiceResult<RunPage> PostgresRunStore::List(const RunFilter& f) {
     if (f.scenario) sql += " AND scenario = " + param(*f.scenario);
     if (f.system) sql += " AND system = " + param(*f.system);
     if (f.label) sql += " AND label = " + param(*f.label);
-    // Study members are stored in SQLite files only (server/studies/): none here.
-    if (f.study) sql += " AND FALSE";
+    if (f.study) sql += " AND study_id = " + param(*f.study);
     if (!f.statuses.empty()) {
       sql += " AND status IN (";
       for (size_t i = 0; i < f.statuses.size(); ++i) {

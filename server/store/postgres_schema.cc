@@ -90,6 +90,28 @@ const std::vector<const char*>& PostgresMigrations() {
           FROM runs AS r, jsonb_each(r.summary::jsonb) AS s
           WHERE r.summary IS NOT NULL AND jsonb_typeof(r.summary::jsonb) = 'object';
       )sql",
+      // 3: studies (server/studies/study_store.h), as migration 5 of the SQLite store: a member
+      // run names its study and member index and the rows it keeps (-1 every row); deleting a
+      // study's runs deletes their chunks and events (ON DELETE CASCADE above).
+      R"sql(
+        ALTER TABLE runs ADD COLUMN study_id TEXT;
+        ALTER TABLE runs ADD COLUMN member_idx BIGINT;
+        ALTER TABLE runs ADD COLUMN keep_rows BIGINT NOT NULL DEFAULT -1;
+        CREATE INDEX study_member_runs ON runs(study_id, member_idx) WHERE study_id IS NOT NULL;
+        CREATE TABLE studies (
+          seq         BIGSERIAL PRIMARY KEY,
+          id          TEXT NOT NULL UNIQUE,
+          scenario    TEXT NOT NULL,
+          label       TEXT NOT NULL DEFAULT '',
+          spec        TEXT NOT NULL,
+          status      TEXT NOT NULL,
+          members     BIGINT NOT NULL,
+          created_ms  BIGINT NOT NULL,
+          finished_ms BIGINT NOT NULL DEFAULT 0);
+        CREATE INDEX studies_by_status   ON studies(status, seq);
+        CREATE INDEX studies_by_scenario ON studies(scenario, seq);
+        CREATE INDEX studies_by_label    ON studies(label, seq);
+      )sql",
   };
   return m;
 }

@@ -37,14 +37,18 @@ RunDocuments DocumentsOf(const RunRecord& run) {
   return d;
 }
 
+std::optional<core::Summary> ReadSummaryDocument(const std::optional<std::string>& summary) {
+  if (const Json s = ParseDocument(summary); s.is_object()) return api::SummaryFromJson(s);
+  return std::nullopt;
+}
+
 void ReadDocuments(RunRecord& run, const std::optional<std::string>& params,
                    const std::optional<std::string>& layout,
                    const std::optional<std::string>& summary,
                    const std::optional<std::string>& error, const std::optional<std::string>& end) {
   run.params = api::ParamSetFromJson(ParseDocument(params));
   run.layout = api::RunLayoutFromJson(ParseDocument(layout));
-  run.summary.reset();
-  if (const Json s = ParseDocument(summary); s.is_object()) run.summary = api::SummaryFromJson(s);
+  run.summary = ReadSummaryDocument(summary);
   run.error.reset();
   if (const Json e = ParseDocument(error); e.is_object()) {
     RunError value;

@@ -29,6 +29,10 @@ void ReadDocuments(RunRecord& run, const std::optional<std::string>& params,
                    const std::optional<std::string>& summary,
                    const std::optional<std::string>& error, const std::optional<std::string>& end);
 
+// The summary column alone (a study's member table reads only it); nullopt for NULL or text that
+// is not a summary object.
+std::optional<core::Summary> ReadSummaryDocument(const std::optional<std::string>& summary);
+
 // The error column of a run found `running` at start-up.
 std::string InterruptedErrorDocument();
 

@@ -1,17 +1,16 @@
 #pragma once
-// The studies table (migration 5 of sqlite_run_store.cc) and the study columns of `runs`
-// (study_id, member_idx), on a connection of its own to the run store's file: study writes are
-// rare (one per submit and per status change), and WAL lets this connection read while the run
-// store's writer writes. Every write is one IMMEDIATE transaction (no lock upgrade, so BUSY only
-// waits, up to the busy timeout).
+// The seam between the studies and their storage: the studies table and the study columns of
+// `runs` (study_id, member_idx, keep_rows), in the run store's own database. Two
+// implementations, each beside the run store of its database: SqliteStudyStore
+// (sqlite_study_store.h) and PostgresStudyStore (postgres_study_store.h); one contract suite
+// (tests/server/study_store_contract_test.cc) runs against both.
 //
 // Storage only, like the run store's seam (server/store/run_store.h): it names no request or
 // wire format. Failures are ServiceErrors: kNotFound for an unknown id, kUnavailable when the
-// database cannot be read or written (busy beyond the timeout, disk full, read-only), kInternal
-// for a damaged file.
+// database cannot be read or written (busy beyond the timeout, disk full, read-only, the server
+// gone), kInternal for a damaged database. Every method may be called from any thread.
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,10 +19,6 @@
 #include "rollout/core/channels.h"
 #include "server/store/run_record.h"
 #include "server/store/service_result.h"
-
-namespace SQLite {
-class Database;
-}
 
 namespace rollout::server {
 
@@ -69,30 +64,26 @@ struct StudyPage {
   std::optional<std::int64_t> next_before_seq;  // the next page's before_seq; none: the last
 };
 
+// The refusal both stores give a filter they cannot serve (today: a limit outside 1..500).
+std::optional<ServiceError> RefusedStudyFilter(const StudyFilter& filter);
+
 class StudyStore {
  public:
-  // The file must have been opened (and so migrated) by SqliteRunStore first.
-  static ServiceResult<std::unique_ptr<StudyStore>> Open(const std::string& path,
-                                                         int busy_timeout_ms = 5000);
-  ~StudyStore();
+  virtual ~StudyStore() = default;
 
   // Stores a new study; fills `study.seq`.
-  ServiceResult<Done> Insert(StudyRecord& study);
-  ServiceResult<Done> UpdateStatus(const std::string& id, StudyStatus status,
-                                   std::int64_t finished_ms);
-  ServiceResult<StudyRecord> Get(const std::string& id);
-  ServiceResult<StudyPage> List(const StudyFilter& filter);
+  virtual ServiceResult<Done> Insert(StudyRecord& study) = 0;
+  virtual ServiceResult<Done> UpdateStatus(const std::string& id, StudyStatus status,
+                                           std::int64_t finished_ms) = 0;
+  virtual ServiceResult<StudyRecord> Get(const std::string& id) = 0;
+  // kInvalid (naming `limit`) for a limit outside 1..500.
+  virtual ServiceResult<StudyPage> List(const StudyFilter& filter) = 0;
   // Studies still queued or running (start-up recovery), oldest first.
-  ServiceResult<std::vector<StudyRecord>> Unfinished();
+  virtual ServiceResult<std::vector<StudyRecord>> Unfinished() = 0;
   // Every run of the study, by member index.
-  ServiceResult<std::vector<StudyMemberRun>> Members(const std::string& id);
+  virtual ServiceResult<std::vector<StudyMemberRun>> Members(const std::string& id) = 0;
   // The study and every member run with its samples and events, in one transaction.
-  ServiceResult<Done> Delete(const std::string& id);
-
- private:
-  StudyStore() = default;
-  std::mutex mutex_;
-  std::unique_ptr<SQLite::Database> db_;
+  virtual ServiceResult<Done> Delete(const std::string& id) = 0;
 };
 
 }  // namespace rollout::server

@@ -2,7 +2,8 @@
 // t_f grid (every member arrives at t_f), its stream, members table (JSON, CSV, sort, paging),
 // the members as ordinary runs, bit-identical repeats, the CLI's summaries equal the server's,
 // 422s naming the pointer with nothing stored, cancel and delete, a person's run not starved,
-// and kill -9 in the middle of a study followed by a restart.
+// and kill -9 in the middle of a study followed by a restart; on PostgreSQL, the same members and
+// summaries as on SQLite, and the same restart.
 #include <catch2/catch.hpp>
 
 #include <csignal>
@@ -17,6 +18,7 @@
 #include <thread>
 
 #include "http_client.h"
+#include "postgres_server.h"
 #include "rollout_build_paths.h"
 #include "server_binary.h"
 #include "temp_dir.h"
@@ -329,10 +331,11 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
   CHECK(later_submitted > 0);
 }
 
-TEST_CASE("studies over HTTP: kill -9 mid-study, restart: finished members kept, none twice",
-          "[studies][http][crash]") {
-  rollout::test::TempDir dir;
-  const std::string db = dir.file("rollout.db");
+namespace {
+
+// Kills the server (kill -9) while a 600-member study runs on database `db`, restarts it on the
+// same database, and checks what the restart did.
+void CheckStudySurvivesKill(const rollout::test::TempDir& dir, const std::string& db) {
   const std::string spec = R"({"scenario":"unicycle.circle_start","keep":"decimated",
       "vary":{"grid":[{"param":"t_f","range":{"from":1,"to":3,"steps":20}},
                       {"param":"start_angle_deg","range":{"from":1,"to":359,"steps":30}}]}})";
@@ -389,4 +392,67 @@ TEST_CASE("studies over HTTP: kill -9 mid-study, restart: finished members kept,
     CHECK(run["samples"].get<int>() > 0);
     CHECK(run["samples"].get<int>() <= 1000);
   }
+}
+
+}  // namespace
+
+TEST_CASE("studies over HTTP: kill -9 mid-study, restart: finished members kept, none twice",
+          "[studies][http][crash]") {
+  rollout::test::TempDir dir;
+  CheckStudySurvivesKill(dir, dir.file("rollout.db"));
+}
+
+TEST_CASE("studies over HTTP on PostgreSQL: kill -9 mid-study, restart: none twice",
+          "[studies][http][crash][postgres]") {
+  rollout::test::TempDir dir;
+  rollout::test::TempDatabase database;
+  CheckStudySurvivesKill(dir, database.uri());
+}
+
+TEST_CASE("studies over HTTP on PostgreSQL: the same members and summaries as on SQLite",
+          "[studies][http][postgres]") {
+  rollout::test::TempDir dir;
+  rollout::test::TempDatabase database;
+  std::vector<json> on_sqlite, on_postgres;
+  json summary_sqlite, summary_postgres;
+  std::string pg_id;
+  for (const bool postgres : {false, true}) {
+    ServerBinary server(postgres ? database.uri() : dir.file("rollout.db"), dir.file("web"));
+    REQUIRE(server.started());
+    HttpClient client(server.port());
+    auto post = client.Post("/api/studies", kStudyTfGrid);
+    REQUIRE(post.status == 202);
+    const std::string id = post.json()["id"];
+    const json study = WaitStudyFinished(client, id, std::chrono::seconds(60));
+    CHECK(study["status"] == "succeeded");
+    CHECK(study["counts"]["succeeded"] == 36);
+    auto rows = AllStudyMembers(client, id);
+    for (auto& row : rows) row.erase("run_id");
+    (postgres ? on_postgres : on_sqlite) = rows;
+    (postgres ? summary_postgres : summary_sqlite) = study["summary"];
+    if (!postgres) continue;
+    pg_id = id;
+    // The members are runs of the PostgreSQL database, listed by study.
+    const json runs = client.Get("/api/runs?study=" + id + "&limit=100").json()["runs"];
+    CHECK(runs.size() == 36);
+    const json list = client.Get("/api/studies?scenario=unicycle.circle_start").json();
+    REQUIRE(list["studies"].size() == 1);
+    CHECK(list["studies"][0]["id"] == id);
+    auto csv = client.Get("/api/studies/" + id + "/members?format=csv");
+    CHECK(csv.status == 200);
+  }
+  REQUIRE(on_postgres.size() == 36);
+  CHECK(on_postgres == on_sqlite);
+  CHECK(summary_postgres == summary_sqlite);
+
+  // A restarted server on the same database serves the finished study, and deletes it with its
+  // members' runs.
+  ServerBinary server(database.uri(), dir.file("web"));
+  REQUIRE(server.started());
+  HttpClient client(server.port());
+  CHECK(client.Get("/api/studies/" + pg_id).json()["status"] == "succeeded");
+  CHECK(client.Delete("/api/studies/" + pg_id).status == 204);
+  CHECK(client.Get("/api/studies/" + pg_id).status == 404);
+  CHECK(client.Get("/api/runs?study=" + pg_id).json()["runs"].empty());
+  CHECK(client.Get("/api/runs").json()["runs"].empty());
 }
