@@ -51,7 +51,7 @@ fail=0
 [ "$mb" -lt "$max_mb" ] || { echo "FAIL: the image is $mb MB (limit $max_mb MB)"; fail=1; }
 ctr="$(buildah from --pull=false "$image")"
 wrapper="$(mktemp)"
-cleanup() { buildah rm "$ctr" > /dev/null 2>&1 || true; rm -f "$wrapper"; }
+cleanup() { buildah rm "$ctr" > /dev/null 2>&1 || true; rm -f "$wrapper"; rm -rf "${piddir:-}"; }
 trap cleanup EXIT
 run_in() { buildah run --isolation chroot --network host "$ctr" -- "$@"; }
 user="$(run_in id -un)"
@@ -63,10 +63,22 @@ stage "README tour against the server in the image"
 # readme_tour.sh starts "$server --port 0 --db HOST_TMP/tour.db --web HOST/web": this stand-in
 # runs the image's server instead, on the host's loopback (--network host), with its database in
 # the container and the image's web root and API document (ROLLOUT_WEB, ROLLOUT_OPENAPI).
+# buildah run answers a SIGTERM by killing its process, so the stand-in forwards the tour's
+# SIGTERM to the server itself (chroot isolation shares the host's PID namespace): the shell that
+# becomes the server writes its PID to a folder mounted from the host.
+piddir="$(mktemp -d)"
+chmod 1777 "$piddir"
 cat > "$wrapper" <<EOF
 #!/usr/bin/env bash
-exec buildah run --isolation chroot --network host "$ctr" -- \
-  /usr/local/bin/rollout-server --host 127.0.0.1 --port 0 --db /tmp/tour.db
+rm -f "$piddir/pid"
+buildah run --isolation chroot --network host -v "$piddir:/run/rollout-pid" "$ctr" -- \
+  sh -c 'echo \$\$ > /run/rollout-pid/pid; exec /usr/local/bin/rollout-server --host 127.0.0.1 --port 0 --db /tmp/tour.db' &
+child=\$!
+forward() { [ -s "$piddir/pid" ] && kill -TERM "\$(cat "$piddir/pid")"; }
+trap forward TERM INT
+rc=0
+while kill -0 "\$child" 2>/dev/null; do wait "\$child"; rc=\$?; done
+exit "\$rc"
 EOF
 chmod +x "$wrapper"
 bash tests/tour/readme_tour.sh "$wrapper" || fail=1

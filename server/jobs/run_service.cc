@@ -723,10 +723,14 @@ RunRecord RunService::FinalRecord(ActiveRun& run, const RunSink& sink, const Run
     r.status = end.status;
     r.error = end.error;
   });
-  // Counters come from the store (AppendBatch owns them).
-  if (auto stored = store_->Get(final_record.id); stored.ok()) {
-    final_record.num_samples = stored->num_samples;
-    final_record.num_events = stored->num_events;
+  // The counters are the store's (AppendBatch owns them). The record holds them as of the last
+  // batch the store took (RunSink sets them after each), so the store is read again only when a
+  // batch failed, and with it whatever that batch may have left.
+  if (run.store_failed()) {
+    if (auto stored = store_->Get(final_record.id); stored.ok()) {
+      final_record.num_samples = stored->num_samples;
+      final_record.num_events = stored->num_events;
+    }
   }
   return final_record;
 }

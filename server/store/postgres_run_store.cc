@@ -194,7 +194,7 @@ ServiceResult<Done> PostgresRunStore::UpdateOnce(const RunRecord& run) {
   return Guarded("store: update run " + run.id, [&]() -> ServiceResult<Done> {
     auto lease = connections_.Acquire();
     pqxx::work tx(lease.get());
-    const RunDocuments docs = DocumentsOf(run);
+    const RunDocuments docs = FinalDocumentsOf(run);
     const pqxx::result r = tx.exec_params(
         "UPDATE runs SET status = $1, speed = $2::float8, started_ms = $3, finished_ms = $4, "
         "t = $5::float8, progress = $6::float8, summary = $7, error = $8, end_status = $9 "

@@ -28,9 +28,14 @@ Json RunErrorDocument(const RunError& error) {
 }  // namespace
 
 RunDocuments DocumentsOf(const RunRecord& run) {
-  RunDocuments d;
+  RunDocuments d = FinalDocumentsOf(run);
   d.params = DumpDocument(api::ToJson(run.params));
   d.layout = DumpDocument(api::ToJson(run.layout));
+  return d;
+}
+
+RunDocuments FinalDocumentsOf(const RunRecord& run) {
+  RunDocuments d;
   if (run.summary) d.summary = DumpDocument(api::ToJson(*run.summary));
   if (run.error) d.error = DumpDocument(RunErrorDocument(*run.error));
   if (run.end) d.end = DumpDocument(api::ToJson(*run.end));

@@ -23,6 +23,9 @@ struct RunDocuments {
 };
 
 RunDocuments DocumentsOf(const RunRecord& run);
+// Only the columns an update writes (summary, error, end; params and layout left empty): a
+// run's params and layout never change after its insert.
+RunDocuments FinalDocumentsOf(const RunRecord& run);
 // Sets run.params, layout, summary, error and end from the columns' text (nullopt: NULL).
 void ReadDocuments(RunRecord& run, const std::optional<std::string>& params,
                    const std::optional<std::string>& layout,

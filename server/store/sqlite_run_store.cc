@@ -16,6 +16,7 @@
 
 #include "server/store/run_columns.h"
 #include "server/store/sample_chunk.h"
+#include "server/store/statement_cache.h"
 #include "server/store/store_arguments.h"
 
 namespace rollout::server {
@@ -192,12 +193,12 @@ void BindFinalColumns(SQLite::Statement& q, int first, const RunDocuments& docs)
 struct RunCounters {
   std::int64_t seq, num_samples, num_events;
 };
-std::optional<RunCounters> FindCounters(SQLite::Database& db, const std::string& id) {
-  SQLite::Statement q(db, "SELECT seq, num_samples, num_events FROM runs WHERE id = ?");
-  q.bind(1, id);
-  if (!q.executeStep()) return std::nullopt;
-  return RunCounters{q.getColumn(0).getInt64(), q.getColumn(1).getInt64(),
-                     q.getColumn(2).getInt64()};
+std::optional<RunCounters> FindCounters(StatementCache& writer, const std::string& id) {
+  auto q = writer.Prepare("SELECT seq, num_samples, num_events FROM runs WHERE id = ?");
+  q->bind(1, id);
+  if (!q->executeStep()) return std::nullopt;
+  return RunCounters{q->getColumn(0).getInt64(), q->getColumn(1).getInt64(),
+                     q->getColumn(2).getInt64()};
 }
 
 // The row number (runs.seq) a run's chunks and events refer to; nullopt for an unknown id.
@@ -250,14 +251,15 @@ void SqliteRunStore::WithReserve(F&& f) {
   std::lock_guard lock(writer_mutex_);
   SQLite::Database& db = *writer_;
   const std::int64_t raised = limit_pages_ + kFinalRecordReserveBytes / page_bytes_;
-  db.exec("PRAGMA max_page_count = " + std::to_string(raised));
+  writer_statements_->Prepare("PRAGMA max_page_count = " + std::to_string(raised))->executeStep();
+  const std::string lower = "PRAGMA max_page_count = " + std::to_string(limit_pages_);
   try {
     f(db);
   } catch (...) {
-    db.exec("PRAGMA max_page_count = " + std::to_string(limit_pages_));
+    writer_statements_->Prepare(lower)->executeStep();
     throw;
   }
-  db.exec("PRAGMA max_page_count = " + std::to_string(limit_pages_));
+  writer_statements_->Prepare(lower)->executeStep();
 }
 
 void SqliteRunStore::NoteDamage(const std::string& problem) {
@@ -384,6 +386,7 @@ ServiceResult<std::unique_ptr<SqliteRunStore>> SqliteRunStore::Open(const std::s
   store->lock_ = std::move(lock);
   try {
     store->writer_ = store->OpenConnection(/*writer=*/true);
+    store->writer_statements_ = std::make_unique<StatementCache>(*store->writer_);
     SQLite::Database& db = *store->writer_;
     // Before WAL and before any table: only then does a new file take the page size.
     db.exec("PRAGMA page_size = " + std::to_string(options.page_size));
@@ -457,16 +460,11 @@ void SqliteRunStore::ReleaseReader(std::unique_ptr<SQLite::Database> db) {
 
 ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
   return Guarded("store: insert run " + run.id, [&]() -> ServiceResult<Done> {
+    const RunDocuments docs = DocumentsOf(run);
     std::lock_guard lock(writer_mutex_);
     SQLite::Database& db = *writer_;
-    {
-      SQLite::Statement q(db, "SELECT 1 FROM runs WHERE id = ?");
-      q.bind(1, run.id);
-      if (q.executeStep()) return ServiceError::Conflict("run '" + run.id + "' already exists");
-    }
-    const RunDocuments docs = DocumentsOf(run);
     const bool study_columns = schema_version_ >= 5;
-    SQLite::Statement q(db, std::string("INSERT INTO runs (id, scenario, system, params, seed, "
+    auto use = writer_statements_->Prepare(std::string("INSERT INTO runs (id, scenario, system, params, seed, "
                                         "mode, speed, status, label, created_ms, started_ms, "
                                         "finished_ms, t, progress, num_samples, num_events, "
                                         "layout, summary, error, end_status") +
@@ -474,6 +472,7 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
                                                  "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"
                                                : ") VALUES "
                                                  "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"));
+    SQLite::Statement& q = *use;
     q.bind(1, run.id);
     q.bind(2, run.scenario);
     q.bind(3, run.system);
@@ -502,7 +501,15 @@ ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
       }
       q.bind(23, run.keep_rows);
     }
-    q.exec();
+    try {
+      q.exec();
+    } catch (const SQLite::Exception& e) {
+      // The id's UNIQUE constraint: the one conflict an insert can meet.
+      if (e.getExtendedErrorCode() == SQLITE_CONSTRAINT_UNIQUE) {
+        return ServiceError::Conflict("run '" + run.id + "' already exists");
+      }
+      throw;
+    }
     run.seq = db.getLastInsertRowid();
     return Done{};
   });
@@ -516,14 +523,14 @@ ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
 ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
   return Guarded("store: update run " + run.id, [&]() -> ServiceResult<Done> {
     int changed = 0;
-    const RunDocuments docs = DocumentsOf(run);
+    const RunDocuments docs = FinalDocumentsOf(run);
     // A run's status change is small and must be storable at the size limit (a run stopped by
     // it is stored `failed`): it may use the reserve.
-    WithReserve([&](SQLite::Database& db) {
-      SQLite::Statement q(db,
-                          "UPDATE runs SET status = ?, speed = ?, started_ms = ?, "
-                          "finished_ms = ?, t = ?, progress = ?, summary = ?, error = ?, "
-                          "end_status = ? WHERE id = ?");
+    WithReserve([&](SQLite::Database&) {
+      auto use = writer_statements_->Prepare(
+          "UPDATE runs SET status = ?, speed = ?, started_ms = ?, finished_ms = ?, t = ?, "
+          "progress = ?, summary = ?, error = ?, end_status = ? WHERE id = ?");
+      SQLite::Statement& q = *use;
       q.bind(1, ToString(run.status));
       q.bind(2, run.speed);
       q.bind(3, run.started_ms);
@@ -608,7 +615,7 @@ ServiceResult<Done> SqliteRunStore::Delete(const std::string& id) {
     // Deleting frees space, so it must work at the size limit (freelist pages may be new).
     WithReserve([&](SQLite::Database& db) {
       SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
-      const auto counters = FindCounters(db, id);
+      const auto counters = FindCounters(*writer_statements_, id);
       if (!counters) return;
       found = true;
       for (const char* sql : {"DELETE FROM sample_chunks WHERE run_seq = ?",
@@ -632,9 +639,9 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
   }
   return Guarded("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
     std::lock_guard lock(writer_mutex_);
-    SQLite::Database& db = *writer_;
-    SQLite::Transaction tx(db, SQLite::TransactionBehavior::IMMEDIATE);
-    const auto counters = FindCounters(db, b.run_id);
+    StatementCache& writer = *writer_statements_;
+    CachedTransaction tx(writer);
+    const auto counters = FindCounters(writer, b.run_id);
     if (!counters) return UnknownRunId(b.run_id);
     if (counters->num_samples != b.first_index) {
       return ServiceError::Internal("store: run " + b.run_id + " has " +
@@ -644,11 +651,12 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
     }
     if (rows > 0) {
       // Schema 3 added the checksum; a store opened at an older version (tests) writes without.
-      SQLite::Statement q(db, schema_version_ >= 3
-                                  ? "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
-                                    "width, t_first, t_last, data, crc) VALUES (?,?,?,?,?,?,?,?)"
-                                  : "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
-                                    "width, t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
+      auto use = writer.Prepare(schema_version_ >= 3
+                                    ? "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
+                                      "width, t_first, t_last, data, crc) VALUES (?,?,?,?,?,?,?,?)"
+                                    : "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
+                                      "width, t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
+      SQLite::Statement& q = *use;
       q.bind(1, counters->seq);
       q.bind(2, b.first_index);
       q.bind(3, rows);
@@ -661,9 +669,9 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
       q.exec();
     }
     if (!b.events.empty()) {
-      SQLite::Statement q(db,
-                          "INSERT INTO events (run_seq, idx, t, type, detail, vals) "
-                          "VALUES (?,?,?,?,?,?)");
+      auto use = writer.Prepare(
+          "INSERT INTO events (run_seq, idx, t, type, detail, vals) VALUES (?,?,?,?,?,?)");
+      SQLite::Statement& q = *use;
       std::int64_t idx = counters->num_events;
       for (const core::Event& e : b.events) {
         q.bind(1, counters->seq);
@@ -676,9 +684,9 @@ ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
         q.reset();
       }
     }
-    SQLite::Statement u(db,
-                        "UPDATE runs SET t = ?, progress = ?, num_samples = ?, num_events = ? "
-                        "WHERE seq = ?");
+    auto update = writer.Prepare(
+        "UPDATE runs SET t = ?, progress = ?, num_samples = ?, num_events = ? WHERE seq = ?");
+    SQLite::Statement& u = *update;
     u.bind(1, b.t);
     u.bind(2, b.progress);
     u.bind(3, counters->num_samples + rows);

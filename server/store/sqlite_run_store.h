@@ -32,6 +32,8 @@ class Database;
 
 namespace rollout::server {
 
+class StatementCache;
+
 struct SqliteStoreOptions {
   int busy_timeout_ms = 5000;
   int max_readers = 4;  // idle reader connections kept open (more are opened on demand)
@@ -126,6 +128,8 @@ class SqliteRunStore final : public RunStore {
   int schema_version_ = 0;
   std::mutex writer_mutex_;
   std::unique_ptr<SQLite::Database> writer_;
+  // The writer's prepared statements (under writer_mutex_); destroyed before writer_.
+  std::unique_ptr<StatementCache> writer_statements_;
   std::mutex checkpoint_mutex_;
   std::unique_ptr<SQLite::Database> checkpointer_;
   // The checkpoint thread (background_checkpoints): woken by commits that grew the WAL past

@@ -169,13 +169,19 @@ void StreamHub::PublishStatus(const std::string& run_id, const LiveState& state)
 }
 
 void StreamHub::PublishRunChanged(const RunRecord& run) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = runs_.find(run.id); it != runs_.end()) {
+      std::lock_guard ch_lock(it->second->mutex);
+      it->second->run = run;
+      it->second->state.status = run.status;
+    }
+    // The run's JSON is built only for someone listening: a study's members change status
+    // thousands of times a second, usually with nobody on /api/stream.
+    if (lifecycle_.empty()) return;
+  }
   Message m = MakeRunChanged(run);
   std::lock_guard lock(mutex_);
-  if (auto it = runs_.find(run.id); it != runs_.end()) {
-    std::lock_guard ch_lock(it->second->mutex);
-    it->second->run = run;
-    it->second->state.status = run.status;
-  }
   lifecycle_.erase(std::remove_if(lifecycle_.begin(), lifecycle_.end(),
                                   [&](const std::weak_ptr<Subscription>& w) {
                                     auto s = w.lock();
