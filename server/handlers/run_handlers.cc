@@ -6,7 +6,6 @@
 #include "server/handlers/run_requests.h"
 #include "server/handlers/samples_stream.h"
 #include "server/handlers/service_problem.h"
-#include "server/handlers/samples_export.h"
 #include "server/net/content_coding.h"
 
 namespace rollout::server::handlers {
@@ -100,21 +99,7 @@ message_generator GetSamples(RunService& service, const RequestContext& ctx) {
   const bool gzip = format != "mcap" &&
                     net::ChooseContentCoding(ctx.request[net::http::field::accept_encoding]) ==
                         net::ContentCoding::kGzip;
-  if (format == "mcap" || format == "arrow") {
-    // The binary exports are encoded whole (bounded by the value cap, max_sample_values).
-    auto table = service.Samples(id, *query);
-    if (!table.ok()) return Fail(ctx, table.error());
-    const bool mcap = format == "mcap";
-    std::string body = mcap ? SamplesToMcap(*table) : SamplesToArrow(*table);
-    auto res = net::TextResponse(ctx.request, status::ok, mcap ? kMcapMediaType : kArrowMediaType,
-                                 gzip ? net::Gzip(body) : std::move(body));
-    res.set(net::http::field::vary, "Accept-Encoding");
-    if (gzip) res.set(net::http::field::content_encoding, "gzip");
-    res.set(net::http::field::content_disposition,
-            "inline; filename=\"" + id + (mcap ? ".mcap\"" : ".arrows\""));
-    return res;
-  }
-  // JSON and CSV: decided before a row is read (the value cap included), then streamed page by
+  // Every format: decided before a row is read (the value cap included), then streamed page by
   // page, gzip-coded piece by piece when accepted.
   auto plan = service.PlanSamples(id, *query);
   if (!plan.ok()) return Fail(ctx, plan.error());
@@ -125,8 +110,9 @@ message_generator GetSamples(RunService& service, const RequestContext& ctx) {
   auto res = net::StreamResponse(ctx.request, status::ok, std::move(source));
   res.set(net::http::field::vary, "Accept-Encoding");
   if (gzip) res.set(net::http::field::content_encoding, "gzip");
-  if (format == "csv") {
-    res.set(net::http::field::content_disposition, "inline; filename=\"" + id + ".csv\"");
+  if (format != "json") {
+    const char* extension = format == "csv" ? ".csv" : format == "mcap" ? ".mcap" : ".arrows";
+    res.set(net::http::field::content_disposition, "inline; filename=\"" + id + extension + "\"");
   }
   return res;
 }

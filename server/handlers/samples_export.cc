@@ -36,7 +36,9 @@ api::McapOptions McapExportOptions(const RunRecord& run) {
 }
 
 api::ArrowOptions ArrowExportOptions(const RunRecord& run) {
-  return api::ArrowOptions{ExportMetadata(run), 65536};
+  // 16 Ki rows per batch: a response holds one open batch (3 MiB at 23 channels), and a reader
+  // still gets few, long column chunks.
+  return api::ArrowOptions{ExportMetadata(run), 16384};
 }
 
 std::string SamplesToMcap(const SampleTable& table) {

@@ -3,7 +3,7 @@
 // and Arrow IPC encoders (rollout/api/mcap_writer.h, arrow_stream_writer.h).
 //   MCAP:  topic /rollout/{run}/{scenario}, schema rollout.{scenario}, a Metadata record
 //          "rollout" holding ExportMetadata.
-//   Arrow: record batches of up to 65 536 rows, ExportMetadata as the schema's metadata.
+//   Arrow: record batches of up to 16 384 rows, ExportMetadata as the schema's metadata.
 #include <string>
 #include <utility>
 #include <vector>

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "rollout/api/codec.h"
+#include "server/handlers/samples_export.h"
 #include "server/handlers/samples_format.h"
 
 namespace rollout::server::handlers {
@@ -143,11 +144,63 @@ class CsvSamplesSource final : public net::ChunkSource {
   bool done_ = false;
 };
 
+// A binary export (MCAP, Arrow IPC stream) through its incremental writer: rows go in one at a
+// time as the pager reads them, and the writer's complete bytes go out about a piece at a time.
+// Memory per response: a page of values, the writer's open chunk (MCAP: up to its chunk_bytes)
+// or batch (Arrow: batch_rows rows), and one piece.
+template <class Writer>
+class EncodedSamplesSource final : public net::ChunkSource {
+ public:
+  EncodedSamplesSource(Writer writer, std::string media_type, SamplePager pager)
+      : writer_(std::move(writer)), media_type_(std::move(media_type)), cursor_(std::move(pager)) {}
+  std::string content_type() const override { return media_type_; }
+  std::string error() const override { return cursor_.error(); }
+
+  bool Next(std::string& out) override {
+    out.clear();
+    if (done_) return false;
+    if (!begun_) {
+      writer_.Begin(out);
+      begun_ = true;
+    }
+    while (out.size() < net::kChunkBytes) {
+      std::int64_t index = 0;
+      const double* row = cursor_.NextRow(&index);
+      if (row == nullptr) {
+        if (!cursor_.error().empty()) return false;
+        writer_.Finish(out);
+        done_ = true;
+        return true;
+      }
+      writer_.AddRows(row, 1, out);
+    }
+    return true;
+  }
+
+ private:
+  Writer writer_;
+  std::string media_type_;
+  SampleCursor cursor_;
+  bool begun_ = false;
+  bool done_ = false;
+};
+
 }  // namespace
 
 std::shared_ptr<net::ChunkSource> MakeSamplesSource(const std::string& format, SamplePager pager) {
   if (format == "json") return std::make_shared<JsonSamplesSource>(std::move(pager));
   if (format == "csv") return std::make_shared<CsvSamplesSource>(std::move(pager));
+  const SamplesPlan& plan = pager.plan();
+  if (format == "mcap") {
+    api::McapWriter writer(plan.channels, McapExportOptions(plan.run));
+    return std::make_shared<EncodedSamplesSource<api::McapWriter>>(std::move(writer),
+                                                                   kMcapMediaType, std::move(pager));
+  }
+  if (format == "arrow") {
+    api::ArrowStreamWriter writer(plan.channels, ArrowExportOptions(plan.run));
+    return std::make_shared<EncodedSamplesSource<api::ArrowStreamWriter>>(
+        std::move(writer), kArrowMediaType, std::move(pager));
+  }
   return nullptr;
 }
 

@@ -1,9 +1,10 @@
 #pragma once
 // The bodies of GET /api/runs/{id}/samples as streamed responses (net/chunk_body.h): each
 // format is a ChunkSource that formats the pages of a SamplePager (jobs/sample_pager.h) as they
-// are read, about net::kChunkBytes of text per piece. Memory per response: one page of values
-// (OpenSamples' page_values) plus one piece. The bytes are those of SamplesToJson /
-// SamplesToCsv (samples_format.h) for the same selection; a test compares them.
+// are read, about net::kChunkBytes per piece. Memory per response: one page of values
+// (OpenSamples' page_values) plus one piece, and for MCAP and Arrow the encoder's open chunk or
+// record batch. The bytes are those of SamplesToJson / SamplesToCsv (samples_format.h) and
+// SamplesToMcap / SamplesToArrow (samples_export.h) for the same selection; a test compares them.
 //
 // A new format is one more ChunkSource over a SampleCursor, registered in MakeSamplesSource.
 #include <memory>
@@ -32,7 +33,7 @@ class SampleCursor {
   std::string error_;
 };
 
-// "json" or "csv" (the formats ParseSamplesQuery accepts); null for any other name.
+// "json", "csv", "mcap" or "arrow"; null for any other name.
 std::shared_ptr<net::ChunkSource> MakeSamplesSource(const std::string& format, SamplePager pager);
 
 }  // namespace rollout::server::handlers

@@ -1,7 +1,7 @@
 // GET /api/runs/{id}/samples as a streamed response, on the real server at 127.0.0.1 with a real
 // SQLite file: the bytes equal those of the in-memory formatting of the same selection read the
 // way the route read it before streaming (one ReadSamples of everything, SamplesToJson /
-// SamplesToCsv), for several queries; repeated channels and over-cap selections are refused
+// SamplesToCsv, SamplesToMcap, SamplesToArrow), for several queries; repeated channels and over-cap selections are refused
 // before a row is read; and a large download does not delay other requests.
 #include <catch2/catch.hpp>
 
@@ -13,6 +13,7 @@
 #include "domain_test_support.h"
 #include "http_client.h"
 #include "server/handlers/run_requests.h"
+#include "server/handlers/samples_export.h"
 #include "server/handlers/samples_format.h"
 #include "test_server.h"
 
@@ -78,8 +79,11 @@ std::string WholeTableSamples(rollout::server::RunService& service, const std::s
   REQUIRE(rows.ok());
   table.rows = std::move(*rows);
   if (table.rows.width == 0) table.rows.width = static_cast<int>(table.channels.size());
-  return format == "csv" ? rollout::server::handlers::SamplesToCsv(table)
-                         : rollout::server::handlers::SamplesToJson(table, query->every);
+  namespace h = rollout::server::handlers;
+  if (format == "csv") return h::SamplesToCsv(table);
+  if (format == "mcap") return h::SamplesToMcap(table);
+  if (format == "arrow") return h::SamplesToArrow(table);
+  return h::SamplesToJson(table, query->every);
 }
 
 }  // namespace
@@ -108,7 +112,7 @@ TEST_CASE("streamed samples are byte for byte the whole-table formatting of the 
       "every=9223372036854775807",
       "from=2&to=2",           // exactly one row at t = 2
   };
-  for (const std::string& format : {std::string("json"), std::string("csv")}) {
+  for (const std::string format : {"json", "csv", "mcap", "arrow"}) {
     for (const std::string& q : queries) {
       INFO(format << " ?" << q);
       const std::string target =
