@@ -3,8 +3,9 @@
 # core, the codec, the server and the libFuzzer targets again with clang under ASan+UBSan and runs
 # their tests (and the README tour) once more, builds the server under ThreadSanitizer and runs the
 # server tests, and fuzzes every input parser for a fixed total time with the sanitizer build's
-# targets (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 60).
-# Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer and fuzzing passes)
+# targets (scripts/fuzz.sh; ROLLOUT_FUZZ_SECONDS, default 60), and builds the container image and
+# runs the README tour inside it (scripts/image-check.sh).
+# Usage: scripts/test.sh [--quick]  (--quick: skip the sanitizer, fuzzing and image passes)
 # Each stage prints the time it starts at; the total must stay under 50 minutes on 2 cores.
 #
 # All three builds are unity builds (CMAKE_UNITY_BUILD): on a 2-core CI machine they take about half
@@ -71,5 +72,10 @@ if [ "${1:-}" != "--quick" ]; then
 
   stage "fuzzing (${ROLLOUT_FUZZ_SECONDS:-60} s in total)"
   ROLLOUT_FUZZ_BUILD=build/asan bash scripts/fuzz.sh "${ROLLOUT_FUZZ_SECONDS:-60}"
+
+  stage "container image (build with Buildah, size, user, the README tour inside)"
+  # Last: it builds the Dockerfile's two stages from this tree (a Release build of the server in
+  # the build stage) and runs the tour against the server in the runtime image.
+  bash scripts/image-check.sh
 fi
 stage "done"
