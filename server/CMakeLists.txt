@@ -21,7 +21,7 @@ if(ROLLOUT_BUILD_SERVER)
        ${CMAKE_CURRENT_SOURCE_DIR}/handlers/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc
        ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/*.cc
        ${CMAKE_CURRENT_SOURCE_DIR}/codec/*.cc
-       ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cc)
+       ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cc)
   # Foxglove's published JSON Schema of foxglove.SceneUpdate, compiled in as a string.
   set(scene_schema ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/scene_update.schema.json)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scene_schema})

@@ -10,6 +10,8 @@ using net::RequestContext;
 
 // meta_handlers.cc
 message_generator Health(const Deps& deps, const RequestContext& ctx);
+// metrics_handlers.cc
+message_generator Metrics(const Deps& deps, const RequestContext& ctx);
 message_generator OpenApi(const Deps& deps, const RequestContext& ctx);
 message_generator ListScenarios(const RequestContext& ctx);
 message_generator ListFigures(const Deps& deps, const RequestContext& ctx);

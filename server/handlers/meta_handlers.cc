@@ -103,6 +103,7 @@ message_generator GetScenario(const RequestContext& ctx) {
 void AddRoutes(net::HttpApp& app, const Deps& deps) {
   RunService& service = *deps.service;
   app.Get("/api/health", [deps](const RequestContext& c) { return Health(deps, c); });
+  app.Get("/metrics", [deps](const RequestContext& c) { return Metrics(deps, c); });
   app.Get("/api/openapi.json", [deps](const RequestContext& c) { return OpenApi(deps, c); });
   app.Get("/api/scenarios", ListScenarios);
   app.Get("/api/scenarios/{id}", GetScenario);

@@ -12,6 +12,7 @@
 
 #include "rollout/api/codec.h"
 #include "rollout/api/run_request.h"
+#include "server/metrics/metered_run_store.h"
 #include "rollout/core/scenario.h"
 #include "server/codec/run_json.h"
 #include "server/jobs/active_run.h"
@@ -116,7 +117,8 @@ core::Status RunServiceOptions::Validate() const {
 }
 
 RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions options)
-    : store_(std::move(store)),
+    : metrics_(std::make_shared<RunMetrics>()),
+      store_(std::make_shared<MeteredRunStore>(std::move(store), metrics_)),
       options_(options),
       hub_(std::make_unique<StreamHub>(store_, options_.hub)),
       run_json_(options_.run_cache_entries),
@@ -137,10 +139,10 @@ ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<Ru
   if (!queued->empty()) spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
   service->final_retry_ = std::thread([s = service.get()] { s->FinalRetryLoop(); });
   for (int i = 0; i < options.workers; ++i) {
-    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->queue_); });
+    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->queue_, s->busy_batch_); });
   }
   for (int i = 0; i < options.live_workers; ++i) {
-    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->live_queue_); });
+    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->live_queue_, s->busy_live_); });
   }
   return service;
 }
@@ -631,8 +633,13 @@ ServiceResult<std::shared_ptr<Subscription>> RunService::SubscribeLifecycle() {
   return hub_->SubscribeLifecycle();
 }
 
-void RunService::WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue) {
-  while (auto run = queue.Pop()) Execute(*run);
+void RunService::WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue, std::atomic<int>& busy) {
+  while (auto run = queue.Pop()) {
+    metrics_->RunClaimed();
+    ++busy;
+    Execute(*run);
+    --busy;
+  }
 }
 
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
@@ -650,6 +657,7 @@ void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final
                     stored.error().message);
       unstored_finals_.Hold(final_record);
     }
+    metrics_->RunFinished(final_record.status, final_record.t);
     hub_->CloseRun(final_record);
     std::lock_guard lock(active_mutex_);
     active_.erase(final_record.id);

@@ -41,6 +41,7 @@
 //
 // Threads: all methods are thread-safe and never block on a simulation; workers simulate and
 // write the store, never touch sockets (STYLE.md 11).
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -59,6 +60,7 @@
 #include "server/jobs/run_json_cache.h"
 #include "server/jobs/unstored_finals.h"
 #include "server/jobs/sample_pager.h"
+#include "server/metrics/run_metrics.h"
 #include "server/store/run_store.h"
 #include "server/stream/stream_hub.h"
 
@@ -209,6 +211,10 @@ class RunService {
   StreamHub& hub() { return *hub_; }
   RunJsonCache& run_json_cache() { return run_json_; }
   RunStore& store() { return *store_; }
+  // GET /metrics (metrics/run_metrics.h): counters since start-up, and the gauges below.
+  const RunMetrics& metrics() const { return *metrics_; }
+  std::size_t queue_depth(bool live) const { return live ? live_queue_.size() : queue_.size(); }
+  int busy_workers(bool live) const { return (live ? busy_live_ : busy_batch_).load(); }
   // Final records the store refused, held and retried (jobs/unstored_finals.h).
   std::size_t unstored_finals() const { return unstored_finals_.size(); }
 
@@ -217,7 +223,7 @@ class RunService {
   // A run found queued at start-up: its model rebuilt from the stored parameters, then queued
   // (or failed at once when this build refuses them).
   void Requeue(RunRecord r);
-  void WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue);
+  void WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue, std::atomic<int>& busy);
   JobQueue<std::shared_ptr<ActiveRun>>& QueueFor(bool live) { return live ? live_queue_ : queue_; }
   // A worker's whole handling of one run: MarkRunning, Simulate, then Finalize the FinalRecord.
   void Execute(const std::shared_ptr<ActiveRun>& run);
@@ -235,6 +241,8 @@ class RunService {
   // Every kFinalRetryPeriod until Shutdown: the held final records are offered to the store.
   void FinalRetryLoop();
 
+  // Before store_: the store is wrapped in a MeteredRunStore that records into it.
+  std::shared_ptr<RunMetrics> metrics_;
   std::shared_ptr<RunStore> store_;
   RunServiceOptions options_;
   std::unique_ptr<StreamHub> hub_;
@@ -244,6 +252,8 @@ class RunService {
   std::mutex active_mutex_;
   std::map<std::string, std::shared_ptr<ActiveRun>> active_;  // queued or running
   std::vector<std::thread> workers_;
+  std::atomic<int> busy_batch_{0};  // workers executing a run, per pool
+  std::atomic<int> busy_live_{0};
   // Held by Finalize from storing a run's final record to announcing its end, and by Delete:
   // so a run cannot be deleted between the two, which made /api/stream say `deleted` before
   // `succeeded` (the lifecycle test caught it now and then).

@@ -11,9 +11,25 @@ namespace {
 enum Stage { kMeta = 0, kFrames = 1, kEvents = 2, kSnapshot = 3, kDone = 4 };
 }  // namespace
 
-Subscription::Subscription(std::size_t capacity) : capacity_(std::max<std::size_t>(1, capacity)) {}
+namespace {
+// Process-wide, for GET /metrics: every subscription is one WebSocket stream's queue.
+std::atomic<std::int64_t> g_open_subscriptions{0};
+std::atomic<std::uint64_t> g_dropped_subscriptions{0};
+}  // namespace
 
-Subscription::~Subscription() = default;
+Subscription::Subscription(std::size_t capacity) : capacity_(std::max<std::size_t>(1, capacity)) {
+  g_open_subscriptions.fetch_add(1, std::memory_order_relaxed);
+}
+
+Subscription::~Subscription() { g_open_subscriptions.fetch_sub(1, std::memory_order_relaxed); }
+
+std::int64_t Subscription::open_count() {
+  return g_open_subscriptions.load(std::memory_order_relaxed);
+}
+
+std::uint64_t Subscription::dropped_count() {
+  return g_dropped_subscriptions.load(std::memory_order_relaxed);
+}
 
 void Subscription::SetHistory(History history) {
   std::lock_guard lock(mutex_);
@@ -160,6 +176,7 @@ bool Subscription::Push(Message message) {
                                    " messages): the client did not keep up"));
       closed_ = true;
       drop_reason_ = DropReason::kQueueFull;
+      g_dropped_subscriptions.fetch_add(1, std::memory_order_relaxed);
       accepted = false;
       notify = notify_;
     } else {

@@ -58,6 +58,11 @@ class Subscription {
   std::size_t capacity() const { return capacity_; }
   std::size_t queued();  // live messages waiting (tests)
 
+  // Subscriptions that exist now, in this process (each is one WebSocket stream), and those
+  // dropped so far for a full queue (GET /metrics).
+  static std::int64_t open_count();
+  static std::uint64_t dropped_count();
+
   // The consumer is gone (socket closed): publishers stop pushing to it, and the hub forgets it
   // at once (the on-close hook), so its viewer slot is free whatever the run is doing.
   void Close();

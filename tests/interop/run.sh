@@ -8,7 +8,7 @@ test_file="${1:?usage: tests/interop/run.sh FILE.test.mjs}"
 if [ ! -d "$here/node_modules/@mcap/core" ] || [ ! -d "$here/node_modules/apache-arrow" ] ||
    [ ! -d "$here/node_modules/@seriousme/openapi-schema-validator" ] ||
    [ ! -d "$here/node_modules/@foxglove/ws-protocol" ] || [ ! -d "$here/node_modules/@foxglove/schemas" ] ||
-   [ ! -d "$here/node_modules/ws" ]; then
+   [ ! -d "$here/node_modules/ws" ] || [ ! -d "$here/node_modules/parse-prometheus-text-format" ]; then
   (cd "$here" && { npm ci --no-audit --no-fund --loglevel=error || npm install --no-audit --no-fund --loglevel=error; })
 fi
 cd "$here"

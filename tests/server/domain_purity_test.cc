@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 TEST_CASE("no header of the server's domain includes JSON or the API layer", "[purity]") {
   const std::regex forbidden(R"(^\s*#\s*include\s*[<"](nlohmann/.*|rollout/api/.*)[>"])");
   int headers = 0;
-  for (const char* dir : {"server/jobs", "server/stream", "server/store"}) {
+  for (const char* dir : {"server/jobs", "server/stream", "server/store", "server/metrics"}) {
     for (const auto& entry : fs::recursive_directory_iterator(fs::path(ROLLOUT_SOURCE_DIR) / dir)) {
       if (!entry.is_regular_file() || entry.path().extension() != ".h") continue;
       ++headers;
