@@ -1,19 +1,24 @@
 // Viewer benchmark (not a test; BENCHMARKS.md, "Viewer"): a 30 s run at 1 kHz (30 001 samples)
 // in headless Chromium against the real server.
-//   node tests/e2e/bench_viewer.mjs PATH/TO/rollout-server [scenario] [formats]
-// Prints, for the stored run: time to open it (route -> data fetched, plotted, drawn, two
-// animation frames later) with each samples form in `formats` (default "json,arrow": the JSON
-// document and the Arrow IPC stream, opened alternately, five times each), the cost of one slider move (seek: animation + values + plot cursors),
-// and the frame intervals while the replay plays at 1x; for a live run of the same length at
-// 10x: the per-frame cost of live updates (new frames appended, animation redrawn, and every
-// 250 ms the plots re-decimated), and the frame intervals meanwhile. Costs are the viewer's own
-// User Timing measures (run_view.js, enabled by __rolloutPerf); intervals come from rAF.
+//   node tests/e2e/bench_viewer.mjs PATH/TO/rollout-server [scenario] [formats] [opens]
+// Prints, for the stored run: time to open it with each samples form in `formats` (default
+// "json,arrow": the JSON document and the Arrow IPC stream), `opens` times each (default 5),
+// alternating, after one uncounted first open per form (module compilation and texture warm-up,
+// printed as first_open). click_to_plotted runs from setting the page's hash to the run (what a
+// click on its link does) until the page has fetched the samples, built and plotted the views and
+// two animation frames have passed (the plotted frame is on screen); its parts are the viewer's
+// User Timing measures. Then the cost of one slider move (seek: animation + values + plot
+// cursors), and the frame intervals while the replay plays at 1x; for a live run of the same
+// length at 10x: the per-frame cost of live updates (new frames appended, animation redrawn, and
+// every 250 ms the plots re-decimated), and the frame intervals meanwhile. Costs are the viewer's
+// own User Timing measures (run_view.js, enabled by __rolloutPerf); intervals come from rAF.
 import path from 'node:path';
 import { startServer, launchBrowser, until } from './harness.mjs';
 
 const binary = path.resolve(process.argv[2] || process.env.ROLLOUT_SERVER);
 const scenario = process.argv[3] || 'unicycle.straight';
 const formats = (process.argv[4] || 'json,arrow').split(',');
+const opens = Number(process.argv[5] || 5);
 const PARAMS = { duration: 30, output_dt: 0.001 };
 
 function stats(xs) {
@@ -46,16 +51,32 @@ function frameIntervals(page, ms) {
   }), ms);
 }
 
-async function arrowFromJson(doc) {
-  const A = await import('../../web/node_modules/apache-arrow/Arrow.node.mjs');
-  const schema = new A.Schema(doc.channels.map((c) => new A.Field(c.name, new A.Float64(), false, new Map([['unit', c.unit || ''], ['description', c.description || '']]))));
-  const n = doc.rows.length;
-  const children = doc.channels.map((_, k) => A.makeData({ type: new A.Float64(), length: n, nullCount: 0, data: Float64Array.from(doc.rows, (r) => (r[k] === null ? NaN : r[k])) }));
-  const batch = new A.RecordBatch(schema, A.makeData({ type: new A.Struct(schema.fields), length: n, nullCount: 0, children }));
-  return A.tableToIPC(new A.Table(schema, [batch]), 'stream');
-}
-
 const measures = (page, name) => page.evaluate((n) => performance.getEntriesByName(n).map((e) => e.duration), name);
+
+// Opens the stored run from the new-run page with the given samples form: the ms from setting the
+// hash to two animation frames after the summary is ready, the open's User Timing measures, and
+// the samples request's first and last byte (Resource Timing, ms after the hash was set).
+async function openStored(page, id, format) {
+  await page.evaluate((f) => { globalThis.__rolloutSamplesFormat = f; location.hash = '#/new'; }, format);
+  await page.waitForSelector('.param-row');
+  await page.evaluate(() => { performance.clearMeasures(); performance.clearResourceTimings(); });
+  return page.evaluate((rid) => new Promise((resolve) => {
+    const t0 = performance.now();
+    location.hash = `#/runs/${rid}`;
+    const done = () => {
+      const ms = performance.now() - t0;
+      const measures = Object.fromEntries(['rollout:open-stored', 'rollout:open-fetch+decode', 'rollout:open-setup'].map((n) => [n, performance.getEntriesByName(n).map((e) => e.duration)]));
+      const r = performance.getEntriesByType('resource').find((e) => /\/samples\?/.test(e.name));
+      const samples = r && { firstByte: r.responseStart - t0, lastByte: r.responseEnd - t0, transferred: r.encodedBodySize };
+      resolve({ ms, measures, samples });
+    };
+    const poll = () => {
+      if (document.querySelector('[data-testid=summary][data-ready=true]')) requestAnimationFrame(() => requestAnimationFrame(done));
+      else setTimeout(poll, 2);
+    };
+    poll();
+  }), id);
+}
 
 const server = await startServer(binary);
 const browser = await launchBrowser();
@@ -75,46 +96,29 @@ try {
     });
   })();
 
-  // open the stored run, five times per form, alternating (the first includes module and
-  // texture warm-up)
-  const open = Object.fromEntries(formats.map((f) => [f, []]));
-  const openApp = Object.fromEntries(formats.map((f) => [f, []]));
+  // the bytes of each form from the server's route, decoded (a form the server does not answer
+  // is an error, not a figure)
   const bytes = {};
-  const openParts = {};
-  let arrowSource = 'server';
   for (const f of formats) {
     const res = await fetch(`${server.base}/api/runs/${id}/samples?format=${f}`);
-    bytes[f] = res.ok ? (await res.arrayBuffer()).byteLength : `HTTP ${res.status}`;
-    if (f === 'arrow' && !res.ok) {
-      // A server without the Arrow route: the same bytes its writer would send (one non-nullable
-      // float64 field per channel, unit/description metadata), written by apache-arrow here and
-      // handed to the page by Playwright's request interception (through the DevTools protocol,
-      // no faster than the socket).
-      const body = await arrowFromJson(await (await fetch(`${server.base}/api/runs/${id}/samples?format=json`)).json());
-      bytes[f] = body.byteLength;
-      arrowSource = 'intercepted (written by apache-arrow in node from the JSON samples)';
-      await page.route(/\/samples\?format=arrow$/, (route) => route.fulfill({ status: 200, contentType: 'application/vnd.apache.arrow.stream', body: Buffer.from(body) }));
-    }
+    if (!res.ok) throw new Error(`GET samples?format=${f}: HTTP ${res.status} ${await res.text()}`);
+    bytes[f] = (await res.arrayBuffer()).byteLength;
   }
-  for (let k = 0; k < 5; k++) for (const format of formats) {
-    await page.evaluate((f) => { globalThis.__rolloutSamplesFormat = f; location.hash = '#/new'; }, format);
-    await page.waitForSelector('.param-row');
-    await page.evaluate(() => performance.clearMeasures());
-    const ms = await page.evaluate((rid) => new Promise((resolve) => {
-      const t0 = performance.now();
-      location.hash = `#/runs/${rid}`;
-      const poll = () => {
-        if (document.querySelector('[data-testid=summary][data-ready=true]')) {
-          requestAnimationFrame(() => requestAnimationFrame(() => resolve(performance.now() - t0)));
-        } else {
-          setTimeout(poll, 2);
-        }
-      };
-      poll();
-    }), id);
-    open[format].push(ms);
-    openApp[format].push(...(await measures(page, 'rollout:open-stored')));
-    for (const m of ['rollout:open-fetch+decode', 'rollout:open-setup']) ((openParts[format] ||= {})[m] ||= []).push(...(await measures(page, m)));
+  const first = {};
+  const open = Object.fromEntries(formats.map((f) => [f, []]));
+  const openApp = Object.fromEntries(formats.map((f) => [f, []]));
+  const openParts = {};
+  const samplesTransfer = Object.fromEntries(formats.map((f) => [f, []]));
+  for (let k = -1; k < opens; k++) for (const format of formats) {
+    const o = await openStored(page, id, format);
+    if (k < 0) {
+      first[format] = Math.round(o.ms);
+      continue;
+    }
+    open[format].push(o.ms);
+    openApp[format].push(...o.measures['rollout:open-stored']);
+    for (const m of ['rollout:open-fetch+decode', 'rollout:open-setup']) ((openParts[format] ||= {})[m] ||= []).push(...o.measures[m]);
+    if (o.samples) samplesTransfer[format].push(o.samples);
   }
   // how many points each plot draws per series (decimated) against the samples it holds
   const plotPoints = await page.evaluate(() => [...document.querySelectorAll('.plot')].map((p) => Number(p.dataset.points)));
@@ -167,8 +171,12 @@ try {
   });
 
   console.log(JSON.stringify({
-    scenario, params: PARAMS, stored_rows: rows, samples_bytes: bytes, arrow_source: formats.includes('arrow') ? arrowSource : undefined, live_rows_on_page: liveRows, webgl_renderer: gpu, points_per_plot: plotPoints,
-    open_stored_ms: Object.fromEntries(formats.map((f) => [f, { wall_to_drawn: stats(open[f]), app_synchronous: stats(openApp[f]), parts: Object.fromEntries(Object.entries(openParts[f] || {}).map(([m, v]) => [m, stats(v)])), runs: open[f].map((v) => Math.round(v)) }])),
+    scenario, params: PARAMS, stored_rows: rows, samples_bytes: bytes, samples_source: 'server', live_rows_on_page: liveRows, webgl_renderer: gpu, points_per_plot: plotPoints,
+    open_stored_ms: Object.fromEntries(formats.map((f) => [f, {
+      click_to_plotted: stats(open[f]), runs: open[f].map((v) => Math.round(v)), first_open: first[f],
+      app_synchronous: stats(openApp[f]), parts: Object.fromEntries(Object.entries(openParts[f] || {}).map(([m, v]) => [m, stats(v)])),
+      samples_request: { first_byte: stats(samplesTransfer[f].map((x) => x.firstByte)), last_byte: stats(samplesTransfer[f].map((x) => x.lastByte)), transferred_bytes: samplesTransfer[f].length ? samplesTransfer[f][0].transferred : undefined },
+    }])),
     slider_move_ms: { seek_cost: stats(seek), frame_interval: stats(seekFrames) },
     replay_1x_frame_interval_ms: stats(playFrames),
     live_10x_ms: { frame_cost: stats(live), frame_cost_with_plot_refresh: stats(livePlots), frame_interval: stats(liveFrames), breakdown: liveBreakdown },

@@ -370,6 +370,94 @@ test('the browser reads a stored run from Arrow IPC bytes through apache-arrow a
   await closePage(p);
 });
 
+// The samples requests a page makes, with the form each answer came in.
+function samplesRequests(page) {
+  const seen = [];
+  page.on('response', (res) => {
+    const url = new URL(res.url());
+    if (/^\/api\/runs\/[^/]+\/samples$/.test(url.pathname)) seen.push({ format: url.searchParams.get('format'), accept: res.request().headers().accept || '', status: res.status(), type: res.headers()['content-type'] || '' });
+  });
+  return seen;
+}
+
+// The values table's cells by channel name, and the row the cursor is on.
+function valuesAtCursor(page) {
+  return page.evaluate(() => ({
+    cursor: Number(document.querySelector('.page').dataset.cursor),
+    cells: Object.fromEntries([...document.querySelectorAll('.values-table tr')].map((tr) => [tr.dataset.channel, tr.children[1].textContent])),
+  }));
+}
+
+test('a stored run opens from the Arrow route: the plots and the values table show the stored JSON samples', async () => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  // 101 rows: fewer than a plot's buckets, so every row is a plotted point
+  const id = await storedRun(sc.id, { duration: 5, output_dt: 0.05 }, 'e2e-arrow-open');
+  const doc = (await api(`/api/runs/${id}/samples?format=json`)).body;
+  const names = doc.channels.map((c) => c.name);
+  const col = (name) => names.indexOf(name);
+  const p = await openPage('/#/new');
+  const { page } = p;
+  await page.waitForSelector('.param-row');
+  const requests = samplesRequests(page);
+  await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
+  await page.waitForSelector('[data-testid=summary][data-ready=true]');
+  assert.deepEqual(requests.map((r) => [r.format, r.status, r.type]), [['arrow', 200, 'application/vnd.apache.arrow.stream']], 'one samples request, answered with the Arrow stream');
+  assert.match(requests[0].accept, /^application\/vnd\.apache\.arrow\.stream\b/);
+  assert.equal(Number(await page.getAttribute('.page[data-samples]', 'data-samples')), doc.rows.length);
+  // the replay: the values table at the first, a middle and the last row, as formatNumber writes
+  // the stored values
+  const expectRow = (i) => page.evaluate(async ([row, chs]) => {
+    const { formatNumber } = await import('/src/channels.js');
+    return Object.fromEntries(chs.map((c, k) => [c, formatNumber(row[k], 6)]));
+  }, [doc.rows[i], names]);
+  await page.focus('#replay-slider');
+  for (const key of ['Home', 'PageUp', 'PageUp', 'End']) {
+    await page.keyboard.press(key);
+    const at = await valuesAtCursor(page);
+    assert.deepEqual(at.cells, await expectRow(at.cursor), `values table at row ${at.cursor}`);
+  }
+  // the plots: the position plot's last point is the last row's time, bit for bit, and hovering
+  // it shows the stored x and y of the row under the pointer (uPlot's legend: 3 decimals)
+  const plot = page.locator('.plot[data-group=pose]');
+  assert.equal(Number(await plot.getAttribute('data-t-last')), doc.rows.at(-1)[0]);
+  const box = await plot.locator('.u-over').boundingBox();
+  const checked = [];
+  for (const f of [0.1, 0.35, 0.6, 0.9]) {
+    await page.mouse.move(box.x + f * box.width, box.y + box.height / 2);
+    const legend = await plot.locator('.u-legend .u-series').evaluateAll((rows) => rows.map((r) => [r.querySelector('.u-label').textContent, r.querySelector('.u-value').textContent]));
+    const num = (label) => Number(legend.find(([l]) => l === label)[1].replace(/,/g, ''));
+    const t = num('t [s]');
+    const row = doc.rows.reduce((best, r) => (Math.abs(r[0] - t) < Math.abs(best[0] - t) ? r : best));
+    assert.ok(Math.abs(row[0] - t) < 1e-9 + 5e-4, `a stored row at t = ${t}`);
+    for (const c of ['x', 'y']) assert.ok(Math.abs(num(c) - row[col(c)]) <= 5e-4 + 1e-12, `${c} at t = ${t}: plotted ${num(c)}, stored ${row[col(c)]}`);
+    checked.push(t);
+  }
+  assert.equal(new Set(checked).size, checked.length, `four different rows hovered: ${checked}`);
+  await closePage(p);
+});
+
+test('a run deleted while its page opens: the Arrow request\'s problem+json is shown as an error', async () => {
+  const id = await storedRun(scenarioFor('unicycle', ['unicycle.straight']).id, undefined, 'e2e-arrow-gone');
+  const { page, errors } = await newPage(browser.context, { expected: [404] });
+  await page.goto(`${server.base}/#/new`);
+  await page.waitForSelector('.param-row');
+  const requests = samplesRequests(page);
+  // the run's own document is answered by the server as it was; the run is deleted before the page
+  // gets it, so the samples request that follows meets the real 404
+  await page.route((url) => url.pathname === `/api/runs/${id}`, async (route) => {
+    const res = await route.fetch();
+    assert.equal((await api(`/api/runs/${encodeURIComponent(id)}`, { method: 'DELETE' })).status, 204);
+    await route.fulfill({ response: res });
+  });
+  await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
+  const alert = page.locator('.page [role=alert]');
+  await alert.waitFor();
+  assert.equal(await alert.textContent(), `Run ${id} was not found.`);
+  assert.deepEqual(requests.map((r) => [r.format, r.status, r.type.split(';')[0]]), [['arrow', 404, 'application/problem+json']]);
+  assert.deepEqual(errors, [], 'no console errors but the 404');
+  await page.close();
+});
+
 test('replay of a stored run moves the animation with the slider and plays', async () => {
   const id = await storedRun(scenarioFor('ball_plate', ['ball_plate.position']).id);
   const p = await openPage(`/#/runs/${encodeURIComponent(id)}`);
@@ -456,6 +544,7 @@ test('compare overlays two runs on the same plots and paths (the TBG unicycle ag
   await waitRun(b.id);
   const p = await openPage('/#/history?label=cmp-a');
   const { page } = p;
+  const requests = samplesRequests(page);
   // pick both from the history table
   await page.goto(`${server.base}/#/history`);
   await page.waitForSelector(`tr[data-run="${a.id}"]`);
@@ -467,6 +556,7 @@ test('compare overlays two runs on the same plots and paths (the TBG unicycle ag
   await page.focus('[data-action=compare]');
   await page.keyboard.press('Enter');
   await page.waitForSelector('.page[data-compared="2"]');
+  assert.deepEqual(requests.map((r) => [r.format, r.status]), [['arrow', 200], ['arrow', 200]], 'each run\'s samples from the Arrow route');
   const legend = await page.textContent('[data-testid=compare-legend]');
   assert.ok(legend.includes(a.id) && legend.includes(b.id));
   // each plot carries a series of each run

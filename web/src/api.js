@@ -5,10 +5,10 @@ import { authHeaders, getToken, requestToken } from './token.js';
 import { ARROW_MEDIA_TYPE, parseArrowSamples } from './samples_load.js';
 
 // The form the viewer reads a stored run's samples in for its plots and replay (samples_load.js):
-// 'arrow' (the Arrow IPC stream: about 1 % of the JSON's decoding CPU and under half its bytes,
-// BENCHMARKS.md, Viewer) once the server it ships with answers format=arrow; 'json' until then,
-// since asking a server without that route would be an error response on every open.
-export const STORED_SAMPLES_FORMAT = 'json';
+// the Arrow IPC stream, whose columns are adopted as they arrive where JSON is megabytes of text to
+// parse (BENCHMARKS.md, Viewer). What reads a few values or a thinned selection (studies, gallery)
+// asks for JSON.
+export const STORED_SAMPLES_FORMAT = 'arrow';
 
 export class ApiError extends Error {
   constructor(status, problem, fallback) {
@@ -154,7 +154,8 @@ async function readBody(res) {
   return doc;
 }
 
-// A samples response in the form it says it has (Content-Type): Arrow bytes or JSON.
+// A samples response in the form it says it has (Content-Type): Arrow bytes or JSON; an error
+// (problem+json) is thrown as an ApiError whichever form was asked for.
 async function readSamples(res) {
   const type = res.headers.get('Content-Type') || '';
   if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return parseArrowSamples(await res.arrayBuffer());
