@@ -5,7 +5,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 // web/node_modules (the viewer's own copy; tests/web has no node_modules of its own)
 import { Schema, Field, Float64, Int32, Struct, RecordBatch, Table, makeData, tableToIPC } from '../../web/node_modules/apache-arrow/Arrow.node.mjs';
-import { parseArrowSamples } from '../../web/src/samples_load.js';
+import { parseArrowSamples, readBytes } from '../../web/src/samples_load.js';
 
 
 const channels = [
@@ -74,4 +74,34 @@ test('a field that is not float64 is refused with its name', async () => {
   const table = new Table(schema, [batchOf(schema, [Float64Array.of(0, 1), Int32Array.of(1, 2)])]);
   await assert.rejects(parseArrowSamples(tableToIPC(table, 'stream')), /field mode is Int32, not float64/);
   await assert.rejects(parseArrowSamples(new Uint8Array([1, 2, 3])));
+});
+
+// A response whose body arrives in the given pieces, as a socket delivers it.
+function chunkedResponse(pieces) {
+  return new Response(new ReadableStream({
+    start(controller) {
+      for (const p of pieces) controller.enqueue(p);
+      controller.close();
+    },
+  }));
+}
+
+test('a body read as a stream is the bytes sent, joined into one aligned buffer', async () => {
+  const t = Float64Array.from({ length: 3000 }, (_, i) => i / 1000);
+  const bytes = tableToIPC(tableOf(channels, [[t, Float64Array.from(t, Math.sin), Float64Array.from(t, Math.cos)]]), 'stream');
+  // uneven pieces, the first not at an 8-byte offset of its buffer
+  const cuts = [0, 5, 4096, 9000, bytes.length];
+  const pieces = cuts.slice(1).map((end, k) => bytes.slice(cuts[k], end));
+  const joined = await readBytes(chunkedResponse(pieces));
+  assert.deepEqual(joined, bytes);
+  assert.equal(joined.byteOffset % 8, 0);
+  const store = await parseArrowSamples(joined);
+  assert.deepEqual(bits(store.column('x')), bits(Float64Array.from(t, Math.sin)));
+  // one piece at an odd offset of a larger buffer is copied, not viewed
+  const odd = new Uint8Array(bytes.length + 3);
+  odd.set(bytes, 3);
+  const one = await readBytes(chunkedResponse([odd.subarray(3)]));
+  assert.equal(one.byteOffset % 8, 0);
+  assert.deepEqual(one, bytes);
+  assert.equal((await readBytes(new Response(new Uint8Array(0)))).length, 0);
 });

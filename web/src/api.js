@@ -2,7 +2,7 @@
 // problem+json errors (RFC 9457). No DOM; `fetch` is the platform's.
 import { SeriesStore } from './series.js';
 import { authHeaders, getToken, requestToken } from './token.js';
-import { ARROW_MEDIA_TYPE, parseArrowSamples } from './samples_load.js';
+import { ARROW_MEDIA_TYPE, loadArrow, parseArrowSamples, readBytes } from './samples_load.js';
 
 // The form the viewer reads a stored run's samples in for its plots and replay (samples_load.js):
 // the Arrow IPC stream, whose columns are adopted as they arrive where JSON is megabytes of text to
@@ -158,7 +158,7 @@ async function readBody(res) {
 // (problem+json) is thrown as an ApiError whichever form was asked for.
 async function readSamples(res) {
   const type = res.headers.get('Content-Type') || '';
-  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return parseArrowSamples(await res.arrayBuffer());
+  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return parseArrowSamples(await readBytes(res));
   return parseSamples(await readBody(res));
 }
 
@@ -179,8 +179,11 @@ export const api = {
   samples: async (id) => parseSamples(await request('GET', samplesPath(id, 'json'))),
   // A stored run's samples for plotting (STORED_SAMPLES_FORMAT), as a SeriesStore.
   // The viewer benchmark compares the forms in one sitting by setting __rolloutSamplesFormat.
-  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT) => request('GET', samplesPath(id, format), undefined,
-    { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples }),
+  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT) => {
+    // apache-arrow's modules load while the server writes the samples, not after
+    if (format === 'arrow') loadArrow().catch(() => {});
+    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples });
+  },
   events: async (id) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`)),
   cancelRun: (id) => request('POST', `/api/runs/${encodeURIComponent(id)}/cancel`),
   deleteRun: (id) => request('DELETE', `/api/runs/${encodeURIComponent(id)}`),

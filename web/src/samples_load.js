@@ -35,6 +35,31 @@ export function storeFromArrowTable(table) {
   return SeriesStore.fromFloat64Columns(channels, columns);
 }
 
+// A response's body as one Uint8Array, read as a stream: Chromium hands over a body of a few MB
+// read this way within ~10 ms of its last byte, and 60-100 ms later through arrayBuffer()
+// (BENCHMARKS.md, Viewer). The chunks are joined with one copy into a fresh buffer, so the Arrow
+// columns viewed in it are 8-byte aligned.
+export async function readBytes(res) {
+  if (!res.body) return new Uint8Array(await res.arrayBuffer());
+  const chunks = [];
+  let size = 0;
+  const reader = res.body.getReader();
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    size += value.byteLength;
+  }
+  if (chunks.length === 1 && chunks[0].byteOffset % 8 === 0) return chunks[0];
+  const bytes = new Uint8Array(size);
+  let at = 0;
+  for (const c of chunks) {
+    bytes.set(c, at);
+    at += c.byteLength;
+  }
+  return bytes;
+}
+
 // bytes: an ArrayBuffer or Uint8Array of an Arrow IPC stream.
 export async function parseArrowSamples(bytes) {
   const { tableFromIPC } = await loadArrow();
