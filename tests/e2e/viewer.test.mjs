@@ -485,6 +485,33 @@ test('replay of a stored run moves the animation with the slider and plays', asy
   await closePage(p);
 });
 
+test('the 3-D ball is handed from one run page to the next: drawn on each, turning with its slider', async () => {
+  const sc = scenarioFor('ball_plate', ['ball_plate.position']).id;
+  const ids = [await storedRun(sc, undefined, 'e2e-ball-a'), await storedRun(sc, { psi0: 0.6 }, 'e2e-ball-b')];
+  const p = await openPage('/#/new');
+  const { page } = p;
+  const pictures = [];
+  for (const id of [ids[0], ids[1], ids[0]]) {
+    await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
+    await page.waitForSelector(`.page[data-samples] [data-testid=summary][data-ready=true]`);
+    await until(async () => (await page.$$('.ball-canvas')).length === 1, { message: 'one ball canvas on the page' });
+    assert.equal(await page.getAttribute('.ball-canvas', 'data-renderer'), 'webgl');
+    // (on a software rasterizer the ball redraws at most every 100 ms: poll)
+    await until(async () => (await canvasInk(page, '.ball-canvas')) > 0.05, { timeout: 3000, message: `the ball drawn on the page of ${id}` });
+    await page.waitForTimeout(150);
+    const atEnd = await seen(page, '.ball-canvas');
+    pictures.push(atEnd);
+    await page.focus('#replay-slider');
+    await page.keyboard.press('Home');
+    await until(async () => !(await seen(page, '.ball-canvas')).equals(atEnd), { timeout: 3000, message: `the ball of ${id} turned with the slider` });
+    await page.evaluate(() => { location.hash = '#/new'; });
+    await page.waitForSelector('.param-row');
+  }
+  // the second run ends in another attitude than the first, and reopening the first shows its own
+  assert.ok(!pictures[1].equals(pictures[0]), 'the second page shows its own run');
+  await closePage(p);
+});
+
 test('history filters by label and status, pages with a cursor, updates live, deletes', async () => {
   const sc = scenarioFor('unicycle', ['unicycle.straight']) || scenarios[0];
   const label = `e2e-page-${Date.now()}`;  // unique, so a reused server's older runs do not match

@@ -107,20 +107,18 @@ function caption(container, text) {
   return c;
 }
 
-class Ball3D {
-  constructor(container, { antialias = true, minFrameMs = 0 } = {}) {
-    this.minFrameMs = minFrameMs;
-    this.lastDraw = -Infinity;
-    this.kind = 'webgl';
-    this.container = container;
+// The canvas, WebGL renderer and scene of the 3-D ball. Building one compiles the shaders and
+// uploads the texture; on a CPU rasterizer that and the first frame cost ~300 ms of the GPU
+// process, which the page's next frame waits for (BENCHMARKS.md, Viewer). So one is built per
+// page load and handed from run page to run page; a second ball on screen at once builds its own.
+class BallScene {
+  constructor(antialias) {
     this.canvas = document.createElement('canvas');
     this.canvas.className = 'world-canvas ball-canvas';
     this.canvas.setAttribute('role', 'img');
     this.canvas.setAttribute('aria-label', 'Ball attitude in 3-D');
     this.canvas.dataset.renderer = 'webgl';
     this.canvas.dataset.antialias = String(antialias);
-    container.append(this.canvas);
-    this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red ring: contact');
     this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias, alpha: true });
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(32, 1, 0.1, 50);
@@ -157,9 +155,72 @@ class Ball3D {
     addAxis([1, 0, 0], 0xd9480f);
     addAxis([0, 1, 0], 0x2f9e44);
     this.scene.add(axes);
+    this.w = 0;
+    this.h = 0;
+    this.inUse = false;
+  }
+
+  setRotation(R) {
+    this.ball.matrix.set(R[0][0], R[0][1], R[0][2], 0, R[1][0], R[1][1], R[1][2], 0, R[2][0], R[2][1], R[2][2], 0, 0, 0, 0, 1);
+    this.ball.matrixWorldNeedsUpdate = true;
+  }
+
+  draw(w, h) {
+    const dpr = globalThis.devicePixelRatio || 1;
+    if (this.w !== w || this.h !== h || this.dpr !== dpr) {
+      this.renderer.setPixelRatio(dpr);
+      this.renderer.setSize(w, h, false);
+      this.camera.aspect = w / h;
+      this.camera.updateProjectionMatrix();
+      this.w = w; this.h = h; this.dpr = dpr;
+    }
+    this.renderer.render(this.scene, this.camera);
+  }
+
+  dispose() {
+    this.scene.traverse((o) => {
+      if (o.geometry) o.geometry.dispose();
+      if (o.material) {
+        if (o.material.map) o.material.map.dispose();
+        o.material.dispose();
+      }
+    });
+    this.renderer.dispose();
+    // release the WebGL context now: browsers keep only ~16 and warn when the oldest is lost
+    this.renderer.forceContextLoss();
+    this.canvas.remove();
+  }
+}
+
+// The scene kept between pages (null until the first ball is shown).
+let keptScene = null;
+
+function acquireScene(antialias) {
+  if (keptScene && !keptScene.inUse) {
+    keptScene.inUse = true;
+    return { scene: keptScene, kept: true };
+  }
+  const scene = new BallScene(antialias);
+  scene.inUse = true;
+  if (keptScene) return { scene, kept: false };
+  keptScene = scene;
+  return { scene, kept: true };
+}
+
+class Ball3D {
+  constructor(container, { antialias = true, minFrameMs = 0 } = {}) {
+    this.minFrameMs = minFrameMs;
+    this.lastDraw = -Infinity;
+    this.kind = 'webgl';
+    this.container = container;
+    ({ scene: this.three, kept: this.kept } = acquireScene(antialias));
+    this.canvas = this.three.canvas;
+    container.append(this.canvas);
+    this.caption = caption(container, 'Ball from below the plate · green: desired contact point Q · red ring: contact');
     // The size comes from the observer, never from getBoundingClientRect() in draw(): a replay
-    // frame changes the values table first, and reading layout then would force a reflow.
-    this.size = [1, 1];
+    // frame changes the values table first, and reading layout then would force a reflow. Nothing
+    // is drawn before it is known, so a kept scene shown at its last size keeps its buffers.
+    this.size = null;
     this.ro = new ResizeObserver((entries) => {
       const r = entries[entries.length - 1].contentRect;
       this.size = [Math.max(1, Math.round(r.width)), Math.max(1, Math.round(r.height))];
@@ -171,9 +232,7 @@ class Ball3D {
 
   setAttitude(u, v, psi) {
     if (![u, v, psi].every(Number.isFinite)) return;
-    const R = chartToRotation(u, v, psi);
-    this.ball.matrix.set(R[0][0], R[0][1], R[0][2], 0, R[1][0], R[1][1], R[1][2], 0, R[2][0], R[2][1], R[2][2], 0, 0, 0, 0, 1);
-    this.ball.matrixWorldNeedsUpdate = true;
+    this.three.setRotation(chartToRotation(u, v, psi));
     this.requestDraw();
   }
 
@@ -188,34 +247,22 @@ class Ball3D {
   }
 
   draw() {
+    if (this.destroyed || !this.size) return;
     this.lastDraw = performance.now();
-    const [w, h] = this.size;
-    const dpr = globalThis.devicePixelRatio || 1;
-    if (this.w !== w || this.h !== h) {
-      this.renderer.setPixelRatio(dpr);
-      this.renderer.setSize(w, h, false);
-      this.camera.aspect = w / h;
-      this.camera.updateProjectionMatrix();
-      this.w = w; this.h = h;
-    }
-    this.renderer.render(this.scene, this.camera);
+    this.three.draw(...this.size);
   }
 
   destroy() {
+    this.destroyed = true;
     clearTimeout(this.timer);
     this.ro.disconnect();
-    this.scene.traverse((o) => {
-      if (o.geometry) o.geometry.dispose();
-      if (o.material) {
-        if (o.material.map) o.material.map.dispose();
-        o.material.dispose();
-      }
-    });
-    this.renderer.dispose();
-    // release the WebGL context now: browsers keep only ~16 and warn when the oldest is lost
-    this.renderer.forceContextLoss();
-    this.canvas.remove();
     this.caption.remove();
+    if (this.kept) {
+      this.canvas.remove();
+      this.three.inUse = false;
+    } else {
+      this.three.dispose();
+    }
   }
 }
 
