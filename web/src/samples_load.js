@@ -36,7 +36,7 @@ export function storeFromArrowTable(table) {
 }
 
 // A response's body as one Uint8Array, read as a stream: Chromium hands over a body of a few MB
-// read this way within ~10 ms of its last byte, and 60-100 ms later through arrayBuffer()
+// read this way a few ms after its last byte, and 60-100 ms after it through arrayBuffer()
 // (BENCHMARKS.md, Viewer). The chunks are joined with one copy into a fresh buffer, so the Arrow
 // columns viewed in it are 8-byte aligned.
 export async function readBytes(res) {
