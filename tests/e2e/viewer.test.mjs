@@ -493,7 +493,11 @@ test('the 3-D ball is handed from one run page to the next: drawn on each, turni
   const pictures = [];
   for (const id of [ids[0], ids[1], ids[0]]) {
     await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
-    await page.waitForSelector(`.page[data-samples] [data-testid=summary][data-ready=true]`);
+    await page.waitForSelector(`.page[data-samples] [data-testid=summary][data-ready=true]`).catch(async (e) => {
+      const shown = (await page.textContent('main').catch(() => '')).replace(/\s+/g, ' ').slice(0, 200);
+      const at = await page.evaluate(() => location.hash).catch(() => '?');
+      throw new Error(`the page of ${id} did not open: ${e.message}\npage errors: ${p.errors.join('\n') || 'none'}\nlocation: ${at}, visit ${pictures.length + 1}\npage shows: ${shown}`);
+    });
     await until(async () => (await page.$$('.ball-canvas')).length === 1, { message: 'one ball canvas on the page' });
     assert.equal(await page.getAttribute('.ball-canvas', 'data-renderer'), 'webgl');
     // (on a software rasterizer the ball redraws at most every 100 ms: poll)

@@ -1,5 +1,6 @@
 // The viewer's entry: a hash router over the pages — new run (scenario picker and generated
 // form), one run (live or replay), history, compare, studies (list, new, one study), gallery.
+import { replaceOwnHash } from './hash.js';
 import { api } from './api.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
 import { HistoryPage } from './history.js';
@@ -168,7 +169,7 @@ class NewRunPage {
   pick(id) {
     const s = scenarios.find((x) => x.id === id);
     this.scenario = s;
-    history.replaceState(null, '', `#/new?scenario=${encodeURIComponent(id)}`);
+    replaceOwnHash('new', `#/new?scenario=${encodeURIComponent(id)}`);
     fill(this.details, 
       h('h3', { text: s.title }),
       h('p', { class: 'muted' }, h('code', { text: s.id }), ` · ${s.controller || ''}`, s.figures ? ` · reproduces ${s.figures}` : ''),

@@ -1,6 +1,7 @@
 // Past runs: filters (scenario, system, status, label, creation date), cursor paging (newest first), open,
 // delete, CSV download, pick several to compare; the list refreshes when /api/stream announces
 // a change.
+import { replaceOwnHash } from './hash.js';
 import { api, dayRange } from './api.js';
 import { LifecycleStream } from './stream.js';
 import { formatNumber } from './channels.js';
@@ -70,7 +71,7 @@ export class HistoryPage {
     for (const k of ['scenario', 'system', 'status', 'label', 'from', 'to']) this.filters[k] = String(fd.get(k) || '').trim();
     this.filters.limit = Number(fd.get('limit')) || 20;
     const q = new URLSearchParams(Object.entries(this.filters).filter(([k, v]) => v !== '' && !(k === 'limit' && v === 20)));
-    history.replaceState(null, '', `#/history${q.toString() ? `?${q}` : ''}`);
+    replaceOwnHash('history', `#/history${q.toString() ? `?${q}` : ''}`);
   }
 
   async load() {
