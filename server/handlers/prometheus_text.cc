@@ -1,7 +1,8 @@
 #include "server/handlers/prometheus_text.h"
 
-#include <charconv>
 #include <cmath>
+
+#include "rollout/api/codec.h"
 
 namespace rollout::server::handlers {
 namespace {
@@ -22,13 +23,11 @@ std::string EscapedLabelValue(const std::string& value) {
   return out;
 }
 
-// Shortest round-trip text; the format's spelling of the non-finite values.
+// The codec's shortest round-trip text; the format's spelling of the non-finite values.
 std::string Number(double v) {
   if (std::isnan(v)) return "NaN";
   if (std::isinf(v)) return v > 0 ? "+Inf" : "-Inf";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  return api::FormatDouble(v);
 }
 
 std::string LabelSet(const MetricLabels& labels) {

@@ -1,6 +1,6 @@
 // The viewer's entry: a hash router over the pages — new run (scenario picker and generated
 // form), one run (live or replay), history, compare, studies (list, new, one study), gallery.
-import { replaceOwnHash } from './hash.js';
+import { parseHash, replaceOwnHash } from './hash.js';
 import { api } from './api.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
 import { HistoryPage } from './history.js';
@@ -30,16 +30,10 @@ function navigate(hash) {
   else location.hash = hash;
 }
 
-function parseHash() {
-  const raw = location.hash.replace(/^#/, '') || '/new';
-  const [path, qs] = raw.split('?');
-  return { parts: path.split('/').filter(Boolean).map(decodeURIComponent), query: Object.fromEntries(new URLSearchParams(qs || '')) };
-}
-
 async function route() {
   if (page && page.destroy) page.destroy();
   page = null;
-  const { parts, query } = parseHash();
+  const { parts, query } = parseHash(location.hash);
   const root = h('div', { class: 'page' });
   fill(main, root);
   for (const a of document.querySelectorAll('nav a')) a.setAttribute('aria-current', a.dataset.page === parts[0] ? 'page' : 'false');
