@@ -1,8 +1,11 @@
 #pragma once
-// A bounded multi-producer multi-consumer FIFO for the job runner (STYLE.md 10).
+// A bounded multi-producer multi-consumer queue for the job runner (STYLE.md 10).
 // BOUND AND OVERFLOW POLICY: at most `capacity` items (counting reserved slots); TryReserve
 // fails when full and the caller refuses the job (kQueueFull) BEFORE doing anything with it.
 // A reservation is then either Push-ed or Release-d. PushUnbounded is for start-up recovery.
+// ORDER: two lanes, each FIFO. Pop takes a kForeground item (a run a person submitted) before
+// any kBackground one (a study member), so a study's queued members never delay a person's run
+// beyond the run a worker is finishing; the bound counts both lanes.
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -12,6 +15,8 @@
 
 namespace rollout::server {
 
+enum class QueueLane { kForeground, kBackground };
+
 template <class T>
 class JobQueue {
  public:
@@ -19,7 +24,7 @@ class JobQueue {
 
   bool TryReserve() {
     std::lock_guard lock(mutex_);
-    if (closed_ || items_.size() + reserved_ >= capacity_) return false;
+    if (closed_ || items_.size() + background_.size() + reserved_ >= capacity_) return false;
     ++reserved_;
     return true;
   }
@@ -28,38 +33,41 @@ class JobQueue {
     --reserved_;
   }
   // Fills a reserved slot.
-  void Push(T item) {
+  void Push(T item, QueueLane lane = QueueLane::kForeground) {
     {
       std::lock_guard lock(mutex_);
       --reserved_;
-      items_.push_back(std::move(item));
+      Lane(lane).push_back(std::move(item));
     }
     cv_.notify_one();
   }
-  void PushUnbounded(T item) {
+  void PushUnbounded(T item, QueueLane lane = QueueLane::kForeground) {
     {
       std::lock_guard lock(mutex_);
-      items_.push_back(std::move(item));
+      Lane(lane).push_back(std::move(item));
     }
     cv_.notify_one();
   }
   // Blocks until an item is available or the queue is closed (then nullopt).
   std::optional<T> Pop() {
     std::unique_lock lock(mutex_);
-    cv_.wait(lock, [&] { return closed_ || !items_.empty(); });
+    cv_.wait(lock, [&] { return closed_ || !items_.empty() || !background_.empty(); });
     if (closed_) return std::nullopt;
-    T item = std::move(items_.front());
-    items_.pop_front();
+    std::deque<T>& from = items_.empty() ? background_ : items_;
+    T item = std::move(from.front());
+    from.pop_front();
     return item;
   }
   // Removes the first item for which pred is true (a cancelled queued run).
   template <class Pred>
   bool RemoveIf(Pred pred) {
     std::lock_guard lock(mutex_);
-    for (auto it = items_.begin(); it != items_.end(); ++it) {
-      if (pred(*it)) {
-        items_.erase(it);
-        return true;
+    for (std::deque<T>* lane : {&items_, &background_}) {
+      for (auto it = lane->begin(); it != lane->end(); ++it) {
+        if (pred(*it)) {
+          lane->erase(it);
+          return true;
+        }
       }
     }
     return false;
@@ -74,15 +82,19 @@ class JobQueue {
   }
   std::size_t size() const {
     std::lock_guard lock(mutex_);
-    return items_.size();
+    return items_.size() + background_.size();
   }
   std::size_t capacity() const { return capacity_; }
 
  private:
+  std::deque<T>& Lane(QueueLane lane) {
+    return lane == QueueLane::kBackground ? background_ : items_;
+  }
   const std::size_t capacity_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<T> items_;
+  std::deque<T> items_;       // kForeground
+  std::deque<T> background_;  // kBackground
   std::size_t reserved_ = 0;
   bool closed_ = false;
 };

@@ -171,7 +171,7 @@ void RunService::Requeue(RunRecord r) {
     std::lock_guard lock(active_mutex_);
     active_[r.id] = run;
   }
-  QueueFor(run->live()).PushUnbounded(run);
+  QueueFor(run->live()).PushUnbounded(run, r.study ? QueueLane::kBackground : QueueLane::kForeground);
 }
 
 RunService::~RunService() { Shutdown(); }
@@ -242,6 +242,40 @@ void RunService::SetFinishListener(std::function<void(const RunRecord&)> listene
 
 ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request,
                                             const RunOrigin& origin) {
+  auto admitted = Admit(request, origin);
+  if (!admitted.ok()) return admitted.error();
+  std::vector<Admission> one;
+  one.push_back(std::move(*admitted));
+  return std::move(Enqueue(std::move(one), request.mode == RunMode::kLive,
+                           origin.study ? QueueLane::kBackground : QueueLane::kForeground)
+                       .front());
+}
+
+std::vector<ServiceResult<RunRecord>> RunService::SubmitMembers(
+    const std::vector<std::pair<SubmitRequest, RunOrigin>>& members) {
+  std::vector<ServiceResult<RunRecord>> results(members.size(), ServiceResult<RunRecord>(RunRecord{}));
+  std::vector<Admission> admitted;
+  std::vector<std::size_t> where;  // admitted[k] is members[where[k]]
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    if (members[i].first.mode != RunMode::kBatch) {
+      results[i] = ServiceError::InvalidField("/mode", "a study member is a batch run");
+      continue;
+    }
+    auto one = Admit(members[i].first, members[i].second);
+    if (!one.ok()) {
+      results[i] = one.error();
+      continue;
+    }
+    admitted.push_back(std::move(*one));
+    where.push_back(i);
+  }
+  auto queued = Enqueue(std::move(admitted), false, QueueLane::kBackground);
+  for (std::size_t k = 0; k < queued.size(); ++k) results[where[k]] = std::move(queued[k]);
+  return results;
+}
+
+ServiceResult<RunService::Admission> RunService::Admit(const SubmitRequest& request,
+                                                       const RunOrigin& origin) {
   {
     std::lock_guard lock(shutdown_mutex_);
     if (shut_down_) return ServiceError::Unavailable("the server is shutting down");
@@ -264,16 +298,8 @@ ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request,
   if (auto capped = CheckRowCap(*scenario, layout, options_.max_run_rows); !capped.ok()) {
     return capped.error();
   }
-
-  // The bound (job_queue.h): refuse before anything is stored.
-  const bool live = request.mode == RunMode::kLive;
-  JobQueue<std::shared_ptr<ActiveRun>>& queue = QueueFor(live);
-  if (!queue.TryReserve()) {
-    return ServiceError::QueueFull(std::string("the ") + (live ? "live" : "batch") +
-                                   " job queue is full (" + std::to_string(queue.capacity()) +
-                                   " runs waiting); retry later");
-  }
-  RunRecord r;
+  Admission a;
+  RunRecord& r = a.record;
   r.created_ms = NowUnixMs();
   r.id = NewRunId(r.created_ms);
   r.scenario = scenario->info.id;
@@ -288,30 +314,57 @@ ServiceResult<RunRecord> RunService::Submit(const SubmitRequest& request,
   r.study = origin.study;
   r.keep_rows = origin.keep_rows;
   r.layout = layout;
+  a.model = std::move(*model);
+  return a;
+}
 
-  // Visible to viewers and controls before it is visible in the store, so no request can see
-  // a stored queued run that the runner does not know. The model built here is the one that
-  // runs (Execute).
-  auto run = std::make_shared<ActiveRun>(r, std::move(*model));
-  hub_->OpenRun(r);
-  {
+std::vector<ServiceResult<RunRecord>> RunService::Enqueue(std::vector<Admission> admitted,
+                                                          bool live, QueueLane lane) {
+  std::vector<ServiceResult<RunRecord>> results;
+  // The bound (job_queue.h): refuse before anything is stored.
+  JobQueue<std::shared_ptr<ActiveRun>>& queue = QueueFor(live);
+  std::size_t reserved = 0;
+  while (reserved < admitted.size() && queue.TryReserve()) ++reserved;
+  std::vector<RunRecord> records;
+  std::vector<std::shared_ptr<ActiveRun>> runs;
+  for (std::size_t k = 0; k < reserved; ++k) {
+    // Visible to viewers and controls before it is visible in the store, so no request can see
+    // a stored queued run that the runner does not know. The model built here is the one that
+    // runs (Execute).
+    records.push_back(admitted[k].record);
+    runs.push_back(std::make_shared<ActiveRun>(admitted[k].record, std::move(admitted[k].model)));
+    hub_->OpenRun(records.back());
     std::lock_guard lock(active_mutex_);
-    active_[r.id] = run;
+    active_[records.back().id] = runs.back();
   }
-  auto stored = store_->Insert(r);
+  // One run alone is an Insert; many, one transaction.
+  auto stored = records.size() == 1 ? store_->Insert(records.front()) : store_->InsertMany(records);
   if (!stored.ok()) {
-    {
-      std::lock_guard lock(active_mutex_);
-      active_.erase(r.id);
+    for (const RunRecord& r : records) {
+      {
+        std::lock_guard lock(active_mutex_);
+        active_.erase(r.id);
+      }
+      queue.Release();
+      hub_->DiscardRun(r.id);
     }
-    queue.Release();
-    hub_->DiscardRun(r.id);
-    return stored.error();
   }
-  run->Mutate([&](RunRecord& rec) { rec.seq = r.seq; });
-  hub_->PublishRunChanged(r);
-  queue.Push(run);
-  return r;
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    if (!stored.ok()) {
+      results.emplace_back(stored.error());
+      continue;
+    }
+    runs[k]->Mutate([&](RunRecord& rec) { rec.seq = records[k].seq; });
+    hub_->PublishRunChanged(records[k]);
+    queue.Push(runs[k], lane);
+    results.emplace_back(std::move(records[k]));
+  }
+  for (std::size_t k = reserved; k < admitted.size(); ++k) {
+    results.emplace_back(ServiceError::QueueFull(
+        std::string("the ") + (live ? "live" : "batch") + " job queue is full (" +
+        std::to_string(queue.capacity()) + " runs waiting); retry later"));
+  }
+  return results;
 }
 
 ServiceResult<RunRecord> RunService::Get(const std::string& id) {
@@ -325,6 +378,7 @@ ServiceResult<RunRecord> RunService::Get(const std::string& id) {
       return *held;
     }
     if (auto run = FindActive(id)) stored->speed = run->state().speed;
+    OverlayStart(*stored);
   }
   return stored;
 }
@@ -342,7 +396,12 @@ ServiceResult<std::shared_ptr<const std::string>> RunService::GetJson(const std:
 
 ServiceResult<RunPage> RunService::List(const RunFilter& filter) {
   auto page = store_->List(filter);
-  if (page.ok()) unstored_finals_.Overlay(*page);
+  if (!page.ok()) return page;
+  unstored_finals_.Overlay(*page);
+  // (Not under a status filter: the page holds the runs the store found with those statuses.)
+  if (filter.statuses.empty()) {
+    for (RunRecord& run : page->runs) OverlayStart(run);
+  }
   return page;
 }
 
@@ -643,6 +702,11 @@ void RunService::WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue, std::at
 }
 
 void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record) {
+  EndRun(run, final_record, nullptr);
+}
+
+bool RunService::EndRun(const std::shared_ptr<ActiveRun>& run, const RunRecord& final_record,
+                        RunSink* last) {
   (void)run;
   {
     std::lock_guard finish(finish_mutex_);
@@ -650,8 +714,11 @@ void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final
     // and a reader that sees the stored final status (its generation taken after this bump) must be
     // able to cache it. Invalidating after the write refused the first reader's text at random.
     run_json_.Invalidate(final_record.id);
-    auto stored = store_->Update(final_record);
-    if (!stored.ok()) {
+    if (last != nullptr) {
+      // Rolled back as a whole when refused: the caller stores the two apart.
+      if (!store_->Finish(*last->PendingBatch(), final_record).ok()) return false;
+      last->BatchStored();
+    } else if (auto stored = store_->Update(final_record); !stored.ok()) {
       // Held and served from memory, and retried until the store takes it (unstored_finals.h).
       spdlog::error("run {}: final status not stored, held for retry: {}", final_record.id,
                     stored.error().message);
@@ -665,6 +732,30 @@ void RunService::Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final
   // After finish_mutex_ is released: the listener may call back into this service.
   std::lock_guard listener(listener_mutex_);
   if (finish_listener_) finish_listener_(final_record);
+  return true;
+}
+
+void RunService::Conclude(const std::shared_ptr<ActiveRun>& run, RunSink& sink,
+                          RunEndFacts facts) {
+  if (const SampleBatch* last = sink.PendingBatch()) {
+    RunRecord final_record = FinalRecord(*run, sink, facts);
+    final_record.num_samples += last->rows();
+    final_record.num_events += static_cast<std::int64_t>(last->events.size());
+    if (EndRun(run, final_record, &sink)) return;
+    // Refused as one: the batch alone, as any batch (a refusal marks the store failed, and the
+    // run then ends failed), then the final record alone, with Update's reserve and retries.
+    sink.Flush();
+    if (run->store_failed()) facts.store_error = run->store_error().message;
+  }
+  Finalize(run, FinalRecord(*run, sink, facts));
+}
+
+void RunService::OverlayStart(RunRecord& stored) {
+  if (stored.status != RunStatus::kQueued) return;
+  const std::shared_ptr<ActiveRun> run = FindActive(stored.id);
+  if (!run || run->state().status != RunStatus::kRunning) return;
+  stored.status = RunStatus::kRunning;
+  stored.started_ms = run->record().started_ms;
 }
 
 void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
@@ -677,18 +768,19 @@ void RunService::Execute(const std::shared_ptr<ActiveRun>& run) {
     }));
     return;
   }
-  if (!MarkRunning(run)) return;
   RunSink sink(*store_, *hub_, *run, options_);
-  const RunEndFacts facts = Simulate(*run, sink);
-  Finalize(run, FinalRecord(*run, sink, facts));
+  if (!MarkRunning(run, sink)) return;
+  Conclude(run, sink, Simulate(*run, sink));
 }
 
-bool RunService::MarkRunning(const std::shared_ptr<ActiveRun>& run) {
+bool RunService::MarkRunning(const std::shared_ptr<ActiveRun>& run, RunSink& sink) {
   RunRecord running = run->Mutate([](RunRecord& r) {
     r.status = RunStatus::kRunning;
     r.started_ms = NowUnixMs();
   });
-  if (auto s = store_->Update(running); !s.ok()) {
+  if (!run->live()) {
+    sink.StartWithFirstBatch(running.started_ms);
+  } else if (auto s = store_->Update(running); !s.ok()) {
     Finalize(run, run->Mutate([&](RunRecord& r) {
       r.status = RunStatus::kFailed;
       r.finished_ms = NowUnixMs();

@@ -175,6 +175,13 @@ class RunService {
   ServiceResult<RunRecord> Submit(const SubmitRequest& request);
   // A study member: a batch run that records its study, member index and row bound.
   ServiceResult<RunRecord> Submit(const SubmitRequest& request, const RunOrigin& origin);
+  // Study members, many at once: each is checked as Submit checks it, and those accepted are
+  // stored in one transaction (RunStore::InsertMany) and queued in the background lane
+  // (job_queue.h), behind every run a person submits. One result per request, in order: a
+  // refused member does not stop the others; when the queue has fewer free slots than
+  // members, the members beyond them get kQueueFull; a store failure refuses them all.
+  std::vector<ServiceResult<RunRecord>> SubmitMembers(
+      const std::vector<std::pair<SubmitRequest, RunOrigin>>& members);
   // Called on the worker thread after each run's final record is stored and announced (no lock
   // of this service held). One listener (the study service); nullptr removes it.
   void SetFinishListener(std::function<void(const RunRecord&)> listener);
@@ -223,21 +230,43 @@ class RunService {
   // A run found queued at start-up: its model rebuilt from the stored parameters, then queued
   // (or failed at once when this build refuses them).
   void Requeue(RunRecord r);
+  // A run checked and resolved (Submit's checks), neither stored nor queued yet.
+  struct Admission {
+    RunRecord record;
+    core::SimulationModel model;
+  };
+  ServiceResult<Admission> Admit(const SubmitRequest& request, const RunOrigin& origin);
+  // Reserves queue slots for the admissions (those beyond the free slots: kQueueFull), stores
+  // them in one transaction and queues them; results in the admissions' order.
+  std::vector<ServiceResult<RunRecord>> Enqueue(std::vector<Admission> admitted, bool live,
+                                                QueueLane lane);
   void WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue, std::atomic<int>& busy);
   JobQueue<std::shared_ptr<ActiveRun>>& QueueFor(bool live) { return live ? live_queue_ : queue_; }
-  // A worker's whole handling of one run: MarkRunning, Simulate, then Finalize the FinalRecord.
+  // A worker's whole handling of one run: MarkRunning, Simulate, then Conclude.
   void Execute(const std::shared_ptr<ActiveRun>& run);
-  // Stores and announces the run as running; false (and the run finalized failed) when the
-  // store refuses.
-  bool MarkRunning(const std::shared_ptr<ActiveRun>& run);
+  // Announces the run as running. A live run's start is stored at once (false, and the run
+  // finalized failed, when the store refuses); a batch run's goes with its first batch
+  // (RunSink::StartWithFirstBatch): a batch run found `queued` at start-up is run again, which
+  // is what its recovery would do anyway, and it saves a commit per run.
+  bool MarkRunning(const std::shared_ptr<ActiveRun>& run, RunSink& sink);
   RunEndFacts Simulate(ActiveRun& run, RunSink& sink);
   RunRecord FinalRecord(ActiveRun& run, const RunSink& sink, const RunEndFacts& facts);
+  // The run's end: its last batch and its final record in one transaction (RunStore::Finish);
+  // if the store refuses that, the batch alone (as any batch) and then the final record alone.
+  void Conclude(const std::shared_ptr<ActiveRun>& run, RunSink& sink, RunEndFacts facts);
+  // A stored `queued` run that a worker has started (its start not stored yet): as running.
+  void OverlayStart(RunRecord& stored);
   std::shared_ptr<ActiveRun> FindActive(const std::string& id);
   ServiceResult<std::shared_ptr<ActiveRun>> FindLive(const std::string& id);
   // Pace, pause and resume: the change to the live run, then its new state announced.
   ServiceResult<LiveState> ApplyAndAnnounce(const std::string& id,
                                             const std::function<void(ActiveRun&)>& change);
   void Finalize(const std::shared_ptr<ActiveRun>& run, RunRecord final_record);
+  // Finalize's work. With `last`, the sink's pending batch is stored with the final record
+  // (RunStore::Finish) and false is returned, with nothing stored or announced, if the store
+  // refuses; without, the final record is stored alone, or held for retry (always true).
+  bool EndRun(const std::shared_ptr<ActiveRun>& run, const RunRecord& final_record,
+              RunSink* last);
   // Every kFinalRetryPeriod until Shutdown: the held final records are offered to the store.
   void FinalRetryLoop();
 

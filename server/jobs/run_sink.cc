@@ -31,12 +31,25 @@ void RunSink::OnStart(const core::RunLayout& layout) {
   }
 }
 
-void RunSink::Flush() {
-  if (batch_.values.empty() && batch_.events.empty()) return;
-  if (run_.store_failed()) return;
+void RunSink::StartWithFirstBatch(std::int64_t started_ms) { batch_.started_ms = started_ms; }
+
+bool RunSink::HasPending() const {
+  // Without a layout (the run failed before its first step) there is no batch: the final
+  // record alone says everything, its start included.
+  if (width_ == 0 || run_.store_failed()) return false;
+  return !batch_.values.empty() || !batch_.events.empty() || batch_.started_ms.has_value();
+}
+
+const SampleBatch* RunSink::PendingBatch() {
+  if (!HasPending()) return nullptr;
   batch_.first_index = next_index_;
   batch_.t = t_;
   batch_.progress = t_end_ > 0 ? std::clamp(t_ / t_end_, 0.0, 1.0) : 0.0;
+  return &batch_;
+}
+
+void RunSink::Flush() {
+  if (PendingBatch() == nullptr) return;
   auto stored = store_.AppendBatch(batch_);
   if (!stored.ok()) {
     // The simulation stops at its next step; the run is stored as failed if the store lets us.
@@ -45,9 +58,16 @@ void RunSink::Flush() {
     batch_.events.clear();
     return;
   }
+  BatchStored();
+}
+
+void RunSink::BatchStored() {
+  batch_.started_ms.reset();
   const std::int64_t rows = batch_.rows();
-  hub_.PublishBatch(batch_.run_id, next_index_, width_, batch_.values.data(), rows, next_event_,
-                    batch_.events);
+  if (rows > 0 || !batch_.events.empty()) {  // (a batch of progress alone has nothing to show)
+    hub_.PublishBatch(batch_.run_id, next_index_, width_, batch_.values.data(), rows,
+                      next_event_, batch_.events);
+  }
   next_index_ += rows;
   next_event_ += static_cast<std::int64_t>(batch_.events.size());
   run_.set_progress(batch_.t, batch_.progress, next_index_, next_event_);
@@ -82,6 +102,7 @@ void RunSink::OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) {
     ++rows_seen_;
     if (!keep) {
       t_ = row[0];
+      if (batch_.started_ms && Clock::now() >= next_flush_) Flush();
       return;
     }
   }
@@ -114,7 +135,6 @@ void RunSink::OnEvent(const core::Event& event) {
 }
 
 void RunSink::OnFinish(const core::SimStatus& status, const core::Summary& summary) {
-  Flush();
   status_ = status;
   summary_ = summary;
   finished_ = true;

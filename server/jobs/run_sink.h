@@ -20,7 +20,22 @@ class RunSink final : public core::Sink {
   void OnStart(const core::RunLayout& layout) override;
   void OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) override;
   void OnEvent(const core::Event& event) override;
+  // Keeps the last batch for the final record's transaction (PendingBatch) instead of
+  // writing it alone.
   void OnFinish(const core::SimStatus& status, const core::Summary& summary) override;
+
+  // A batch run records its start with its first batch (SampleBatch::started_ms) rather than
+  // in a commit of its own. A run that stores no rows (a study member that keeps only its
+  // summary) writes a batch of progress alone once its first flush period has passed, so a run
+  // longer than that is seen running in the store; a shorter one is stored once, at its end.
+  void StartWithFirstBatch(std::int64_t started_ms);
+  // The batch not yet written (rows, events, or the start still to record), ready for the
+  // store, or nullptr when there is none or the store already failed. After the store took it
+  // in the final record's transaction, BatchStored publishes it; if the store refused it, Flush
+  // writes it alone as any other batch.
+  const SampleBatch* PendingBatch();
+  void BatchStored();
+  void Flush();
 
   const core::SimStatus& status() const { return status_; }
   const core::Summary& summary() const { return summary_; }
@@ -30,7 +45,7 @@ class RunSink final : public core::Sink {
 
  private:
   using Clock = std::chrono::steady_clock;
-  void Flush();
+  bool HasPending() const;
   void MaybePublishStatus(bool force);
 
   RunStore& store_;

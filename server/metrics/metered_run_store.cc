@@ -23,6 +23,11 @@ ServiceResult<Done> MeteredRunStore::Insert(RunRecord& run) {
   return Timed(*metrics_, StoreWrite::kInsert, [&] { return store_->Insert(run); });
 }
 
+// One write of many runs: timed as one insert.
+ServiceResult<Done> MeteredRunStore::InsertMany(std::vector<RunRecord>& runs) {
+  return Timed(*metrics_, StoreWrite::kInsert, [&] { return store_->InsertMany(runs); });
+}
+
 ServiceResult<Done> MeteredRunStore::Update(const RunRecord& run) {
   return Timed(*metrics_, StoreWrite::kUpdate, [&] { return store_->Update(run); });
 }
@@ -33,6 +38,10 @@ ServiceResult<Done> MeteredRunStore::Delete(const std::string& id) {
 
 ServiceResult<Done> MeteredRunStore::AppendBatch(const SampleBatch& batch) {
   return Timed(*metrics_, StoreWrite::kAppendBatch, [&] { return store_->AppendBatch(batch); });
+}
+
+ServiceResult<Done> MeteredRunStore::Finish(const SampleBatch& last, const RunRecord& final_record) {
+  return Timed(*metrics_, StoreWrite::kFinish, [&] { return store_->Finish(last, final_record); });
 }
 
 }  // namespace rollout::server

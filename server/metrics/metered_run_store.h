@@ -15,9 +15,11 @@ class MeteredRunStore final : public RunStore {
       : store_(std::move(store)), metrics_(std::move(metrics)) {}
 
   ServiceResult<Done> Insert(RunRecord& run) override;
+  ServiceResult<Done> InsertMany(std::vector<RunRecord>& runs) override;
   ServiceResult<Done> Update(const RunRecord& run) override;
   ServiceResult<Done> Delete(const std::string& id) override;
   ServiceResult<Done> AppendBatch(const SampleBatch& batch) override;
+  ServiceResult<Done> Finish(const SampleBatch& last, const RunRecord& final_record) override;
 
   ServiceResult<RunRecord> Get(const std::string& id) override { return store_->Get(id); }
   ServiceResult<RunPage> List(const RunFilter& filter) override { return store_->List(filter); }

@@ -36,6 +36,7 @@ const char* ToString(StoreWrite write) {
     case StoreWrite::kInsert: return "insert";
     case StoreWrite::kUpdate: return "update";
     case StoreWrite::kAppendBatch: return "append_batch";
+    case StoreWrite::kFinish: return "finish";
     case StoreWrite::kDelete: return "delete";
   }
   return "update";

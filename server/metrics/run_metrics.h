@@ -34,10 +34,12 @@ class LatencyHistogram {
 };
 
 // The store writes whose latency is measured (store/run_store.h).
-enum class StoreWrite { kInsert, kUpdate, kAppendBatch, kDelete };
-inline constexpr std::array<StoreWrite, 4> kStoreWrites = {
-    StoreWrite::kInsert, StoreWrite::kUpdate, StoreWrite::kAppendBatch, StoreWrite::kDelete};
-const char* ToString(StoreWrite write);  // "insert", "update", "append_batch", "delete"
+enum class StoreWrite { kInsert, kUpdate, kAppendBatch, kFinish, kDelete };
+inline constexpr std::array<StoreWrite, 5> kStoreWrites = {
+    StoreWrite::kInsert, StoreWrite::kUpdate, StoreWrite::kAppendBatch, StoreWrite::kFinish,
+    StoreWrite::kDelete};
+// "insert", "update", "append_batch", "finish", "delete"
+const char* ToString(StoreWrite write);
 
 // The statuses a run ends in (RunFinished counts them).
 inline constexpr std::array<RunStatus, 4> kFinalStatuses = {

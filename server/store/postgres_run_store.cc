@@ -165,24 +165,43 @@ ServiceResult<Done> PostgresRunStore::Insert(RunRecord& run) {
   return Guarded("store: insert run " + run.id, [&]() -> ServiceResult<Done> {
     auto lease = connections_.Acquire();
     pqxx::work tx(lease.get());
-    const RunDocuments docs = DocumentsOf(run);
-    const pqxx::result r = tx.exec_params(
-        "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, status, label, "
-        "created_ms, started_ms, finished_ms, t, progress, num_samples, num_events, layout, "
-        "summary, error, end_status, study_id, member_idx, keep_rows) VALUES ($1,$2,$3,$4,$5,$6,"
-        "$7::float8,$8,$9,$10,$11,$12,$13::float8,$14::float8,$15,$16,$17,$18,$19,$20,$21,$22,"
-        "$23) ON CONFLICT (id) DO NOTHING RETURNING seq",
-        run.id, run.scenario, run.system, docs.params, static_cast<std::int64_t>(run.seed),
-        ToString(run.mode), Num(run.speed), ToString(run.status), run.label, run.created_ms,
-        run.started_ms, run.finished_ms, Num(run.t), Num(run.progress), run.num_samples,
-        run.num_events, docs.layout, NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end),
-        run.study ? run.study->study.c_str() : nullptr,
-        run.study ? std::optional<std::int64_t>(run.study->member) : std::nullopt, run.keep_rows);
-    if (r.empty()) return ServiceError::Conflict("run '" + run.id + "' already exists");
-    tx.commit();
-    run.seq = r[0][0].as<std::int64_t>();
-    return Done{};
+    auto inserted = InsertIn(tx, run);
+    if (inserted.ok()) tx.commit();
+    return inserted;
   });
+}
+
+ServiceResult<Done> PostgresRunStore::InsertMany(std::vector<RunRecord>& runs) {
+  if (runs.empty()) return Done{};
+  return Guarded("store: insert " + std::to_string(runs.size()) + " runs from " + runs.front().id,
+                 [&]() -> ServiceResult<Done> {
+                   auto lease = connections_.Acquire();
+                   pqxx::work tx(lease.get());
+                   for (RunRecord& run : runs) {
+                     if (auto inserted = InsertIn(tx, run); !inserted.ok()) return inserted;
+                   }
+                   tx.commit();
+                   return Done{};
+                 });
+}
+
+ServiceResult<Done> PostgresRunStore::InsertIn(pqxx::transaction_base& tx, RunRecord& run) {
+  const RunDocuments docs = DocumentsOf(run);
+  const pqxx::result r = tx.exec_params(
+      "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, status, label, "
+      "created_ms, started_ms, finished_ms, t, progress, num_samples, num_events, layout, "
+      "summary, error, end_status, study_id, member_idx, keep_rows) VALUES ($1,$2,$3,$4,$5,$6,"
+      "$7::float8,$8,$9,$10,$11,$12,$13::float8,$14::float8,$15,$16,$17,$18,$19,$20,$21,$22,"
+      "$23) ON CONFLICT (id) DO NOTHING RETURNING seq",
+      run.id, run.scenario, run.system, docs.params, static_cast<std::int64_t>(run.seed),
+      ToString(run.mode), Num(run.speed), ToString(run.status), run.label, run.created_ms,
+      run.started_ms, run.finished_ms, Num(run.t), Num(run.progress), run.num_samples,
+      run.num_events, docs.layout, NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end),
+      run.study ? run.study->study.c_str() : nullptr,
+      run.study ? std::optional<std::int64_t>(run.study->member) : std::nullopt, run.keep_rows);
+  if (r.empty()) return ServiceError::Conflict("run '" + run.id + "' already exists");
+  run.seq = r[0][0].as<std::int64_t>();
+  return Done{};
 }
 
 ServiceResult<Done> PostgresRunStore::Update(const RunRecord& run) {
@@ -194,17 +213,22 @@ ServiceResult<Done> PostgresRunStore::UpdateOnce(const RunRecord& run) {
   return Guarded("store: update run " + run.id, [&]() -> ServiceResult<Done> {
     auto lease = connections_.Acquire();
     pqxx::work tx(lease.get());
-    const RunDocuments docs = FinalDocumentsOf(run);
-    const pqxx::result r = tx.exec_params(
-        "UPDATE runs SET status = $1, speed = $2::float8, started_ms = $3, finished_ms = $4, "
-        "t = $5::float8, progress = $6::float8, summary = $7, error = $8, end_status = $9 "
-        "WHERE id = $10",
-        ToString(run.status), Num(run.speed), run.started_ms, run.finished_ms, Num(run.t),
-        Num(run.progress), NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end), run.id);
-    if (r.affected_rows() == 0) return UnknownRunId(run.id);
-    tx.commit();
-    return Done{};
+    auto updated = UpdateIn(tx, run);
+    if (updated.ok()) tx.commit();
+    return updated;
   });
+}
+
+ServiceResult<Done> PostgresRunStore::UpdateIn(pqxx::transaction_base& tx, const RunRecord& run) {
+  const RunDocuments docs = FinalDocumentsOf(run);
+  const pqxx::result r = tx.exec_params(
+      "UPDATE runs SET status = $1, speed = $2::float8, started_ms = $3, finished_ms = $4, "
+      "t = $5::float8, progress = $6::float8, summary = $7, error = $8, end_status = $9 "
+      "WHERE id = $10",
+      ToString(run.status), Num(run.speed), run.started_ms, run.finished_ms, Num(run.t),
+      Num(run.progress), NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end), run.id);
+  if (r.affected_rows() == 0) return UnknownRunId(run.id);
+  return Done{};
 }
 
 ServiceResult<RunRecord> PostgresRunStore::Get(const std::string& id) {
@@ -277,54 +301,79 @@ ServiceResult<Done> PostgresRunStore::Delete(const std::string& id) {
 }
 
 ServiceResult<Done> PostgresRunStore::AppendBatch(const SampleBatch& b) {
-  const std::int64_t rows = b.rows();
-  if (b.width <= 0 || static_cast<std::int64_t>(b.values.size()) != rows * b.width) {
-    return ServiceError::Internal("store: malformed sample batch for run " + b.run_id);
-  }
+  if (auto malformed = MalformedBatch(b)) return *malformed;
   return Guarded("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
     auto lease = connections_.Acquire();
-    if (rows > 0) {
-      if (auto full = CheckSize(lease.get())) {
-        full->message += " (store: append samples to run " + b.run_id + ")";
-        return *full;
-      }
-    }
+    if (auto full = SizeRefusal(lease.get(), b)) return *full;
     pqxx::work tx(lease.get());
-    // FOR UPDATE: two writers of one run serialise here, so the index check below holds.
-    const pqxx::result c = tx.exec_params(
-        "SELECT seq, num_samples, num_events FROM runs WHERE id = $1 FOR UPDATE", b.run_id);
-    if (c.empty()) return UnknownRunId(b.run_id);
-    const PgRunCounters counters{c[0][0].as<std::int64_t>(), c[0][1].as<std::int64_t>(),
-                               c[0][2].as<std::int64_t>()};
-    if (counters.num_samples != b.first_index) {
-      return ServiceError::Internal("store: run " + b.run_id + " has " +
-                                    std::to_string(counters.num_samples) +
-                                    " samples, batch starts at " + std::to_string(b.first_index));
-    }
-    if (rows > 0) {
-      const std::size_t bytes = b.values.size() * sizeof(double);
-      tx.exec_params0(
-          "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, t_first, t_last, data, "
-          "crc) VALUES ($1, $2, $3, $4, $5::float8, $6::float8, $7, $8)",
-          counters.seq, b.first_index, rows, b.width, Num(b.values.front()),
-          Num(b.values[static_cast<size_t>((rows - 1) * b.width)]),
-          pqxx::binarystring(b.values.data(), bytes), ChunkCrc(b.values.data(), bytes));
-    }
-    std::int64_t idx = counters.num_events;
-    for (const core::Event& e : b.events) {
-      tx.exec_params0(
-          "INSERT INTO events (run_seq, idx, t, type, detail, vals) VALUES "
-          "($1, $2, $3::float8, $4, $5, $6)",
-          counters.seq, idx++, Num(e.t), e.type, e.detail, EventValuesDocument(e));
-    }
-    tx.exec_params0(
-        "UPDATE runs SET t = $1::float8, progress = $2::float8, num_samples = $3, "
-        "num_events = $4 WHERE seq = $5",
-        Num(b.t), Num(b.progress), counters.num_samples + rows,
-        counters.num_events + static_cast<std::int64_t>(b.events.size()), counters.seq);
-    tx.commit();
-    return Done{};
+    auto appended = AppendBatchIn(tx, b);
+    if (appended.ok()) tx.commit();
+    return appended;
   });
+}
+
+ServiceResult<Done> PostgresRunStore::Finish(const SampleBatch& last,
+                                             const RunRecord& final_record) {
+  if (auto refused = MismatchedFinish(last, final_record)) return *refused;
+  return Guarded("store: finish run " + final_record.id, [&]() -> ServiceResult<Done> {
+    auto lease = connections_.Acquire();
+    if (auto full = SizeRefusal(lease.get(), last)) return *full;
+    pqxx::work tx(lease.get());
+    auto appended = AppendBatchIn(tx, last);
+    if (!appended.ok()) return appended;
+    auto updated = UpdateIn(tx, final_record);
+    if (updated.ok()) tx.commit();
+    return updated;
+  });
+}
+
+std::optional<ServiceError> PostgresRunStore::SizeRefusal(pqxx::connection& connection,
+                                                          const SampleBatch& b) {
+  if (b.rows() == 0) return std::nullopt;
+  auto full = CheckSize(connection);
+  if (full) full->message += " (store: append samples to run " + b.run_id + ")";
+  return full;
+}
+
+ServiceResult<Done> PostgresRunStore::AppendBatchIn(pqxx::transaction_base& tx, const SampleBatch& b) {
+  const std::int64_t rows = b.rows();
+  // FOR UPDATE: two writers of one run serialise here, so the index check below holds.
+  const pqxx::result c = tx.exec_params(
+      "SELECT seq, num_samples, num_events FROM runs WHERE id = $1 FOR UPDATE", b.run_id);
+  if (c.empty()) return UnknownRunId(b.run_id);
+  const PgRunCounters counters{c[0][0].as<std::int64_t>(), c[0][1].as<std::int64_t>(),
+                             c[0][2].as<std::int64_t>()};
+  if (counters.num_samples != b.first_index) {
+    return ServiceError::Internal("store: run " + b.run_id + " has " +
+                                  std::to_string(counters.num_samples) +
+                                  " samples, batch starts at " + std::to_string(b.first_index));
+  }
+  if (rows > 0) {
+    const std::size_t bytes = b.values.size() * sizeof(double);
+    tx.exec_params0(
+        "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, t_first, t_last, data, "
+        "crc) VALUES ($1, $2, $3, $4, $5::float8, $6::float8, $7, $8)",
+        counters.seq, b.first_index, rows, b.width, Num(b.values.front()),
+        Num(b.values[static_cast<size_t>((rows - 1) * b.width)]),
+        pqxx::binarystring(b.values.data(), bytes), ChunkCrc(b.values.data(), bytes));
+  }
+  std::int64_t idx = counters.num_events;
+  for (const core::Event& e : b.events) {
+    tx.exec_params0(
+        "INSERT INTO events (run_seq, idx, t, type, detail, vals) VALUES "
+        "($1, $2, $3::float8, $4, $5, $6)",
+        counters.seq, idx++, Num(e.t), e.type, e.detail, EventValuesDocument(e));
+  }
+  tx.exec_params0(
+      "UPDATE runs SET t = $1::float8, progress = $2::float8, num_samples = $3, "
+      "num_events = $4 WHERE seq = $5",
+      Num(b.t), Num(b.progress), counters.num_samples + rows,
+      counters.num_events + static_cast<std::int64_t>(b.events.size()), counters.seq);
+  if (b.started_ms) {
+    tx.exec_params0("UPDATE runs SET status = $1, started_ms = $2 WHERE seq = $3",
+                    ToString(RunStatus::kRunning), *b.started_ms, counters.seq);
+  }
+  return Done{};
 }
 
 ServiceResult<SampleRows> PostgresRunStore::ReadSamples(const std::string& id,

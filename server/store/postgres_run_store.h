@@ -52,6 +52,8 @@ class PostgresRunStore final : public RunStore {
   ServiceResult<RunPage> List(const RunFilter& filter) override;
   ServiceResult<Done> Delete(const std::string& id) override;
   ServiceResult<Done> AppendBatch(const SampleBatch& batch) override;
+  ServiceResult<Done> InsertMany(std::vector<RunRecord>& runs) override;
+  ServiceResult<Done> Finish(const SampleBatch& last, const RunRecord& final_record) override;
   ServiceResult<SampleRows> ReadSamples(const std::string& id, const SampleRange& range) override;
   ServiceResult<std::vector<core::Event>> ReadEvents(const std::string& id, std::int64_t begin,
                                                      std::int64_t end) override;
@@ -68,6 +70,12 @@ class PostgresRunStore final : public RunStore {
   template <class F>
   auto Guarded(const std::string& what, F&& f) -> decltype(f());
   ServiceResult<Done> UpdateOnce(const RunRecord& run);
+  // The statements of AppendBatch and Update inside the caller's transaction.
+  ServiceResult<Done> AppendBatchIn(pqxx::transaction_base& tx, const SampleBatch& b);
+  ServiceResult<Done> UpdateIn(pqxx::transaction_base& tx, const RunRecord& run);
+  ServiceResult<Done> InsertIn(pqxx::transaction_base& tx, RunRecord& run);
+  // CheckSize for a batch that adds rows (a batch of events or progress only always fits).
+  std::optional<ServiceError> SizeRefusal(pqxx::connection& connection, const SampleBatch& b);
   // kUnavailable once the database is larger than max_db_bytes.
   std::optional<ServiceError> CheckSize(pqxx::connection& connection);
   void NoteDamage(const std::string& problem);

@@ -51,6 +51,9 @@ struct SampleBatch {
   std::vector<core::Event> events;  // events since the previous batch, in time order
   double t = 0.0;                // run's simulated time after this batch [s]
   double progress = 0.0;
+  // Set: the run starts running with this batch (status running, started_ms this). A batch run
+  // records its start with its first batch instead of a commit of its own (RunService).
+  std::optional<std::int64_t> started_ms;
   std::int64_t rows() const { return width > 0 ? static_cast<std::int64_t>(values.size()) / width : 0; }
 };
 
@@ -96,6 +99,9 @@ class RunStore {
 
   // Stores a new run (status queued). Fills `run.seq`.
   virtual ServiceResult<Done> Insert(RunRecord& run) = 0;
+  // Insert of every run in one transaction, in order: all are stored or none (kConflict when
+  // any id exists). A study submits its members in groups so: one commit for many.
+  virtual ServiceResult<Done> InsertMany(std::vector<RunRecord>& runs) = 0;
   // Replaces the mutable fields of a stored run: status, speed, started/finished_ms, t,
   // progress, summary, error, end. (Not samples/events counts: AppendBatch owns those.)
   virtual ServiceResult<Done> Update(const RunRecord& run) = 0;
@@ -108,6 +114,11 @@ class RunStore {
   // first_index is not the run's num_samples is refused (kInternal: the writer broke the
   // append-only invariant) and changes nothing.
   virtual ServiceResult<Done> AppendBatch(const SampleBatch& batch) = 0;
+  // The run's last batch and then its final record (Update's fields), in one transaction: both
+  // are stored or neither is, so a run's end costs one commit instead of two. Refusals are
+  // AppendBatch's and Update's. Unlike Update it takes no reserve above the size limit and makes
+  // no retry: a caller whose Finish is refused stores the two apart (RunService::Conclude).
+  virtual ServiceResult<Done> Finish(const SampleBatch& last, const RunRecord& final_record) = 0;
   virtual ServiceResult<SampleRows> ReadSamples(const std::string& id, const SampleRange& range) = 0;
   // Events with per-run index in [begin, end).
   virtual ServiceResult<std::vector<core::Event>> ReadEvents(

@@ -460,59 +460,78 @@ void SqliteRunStore::ReleaseReader(std::unique_ptr<SQLite::Database> db) {
 
 ServiceResult<Done> SqliteRunStore::Insert(RunRecord& run) {
   return Guarded("store: insert run " + run.id, [&]() -> ServiceResult<Done> {
-    const RunDocuments docs = DocumentsOf(run);
     std::lock_guard lock(writer_mutex_);
-    SQLite::Database& db = *writer_;
-    const bool study_columns = schema_version_ >= 5;
-    auto use = writer_statements_->Prepare(std::string("INSERT INTO runs (id, scenario, system, params, seed, "
-                                        "mode, speed, status, label, created_ms, started_ms, "
-                                        "finished_ms, t, progress, num_samples, num_events, "
-                                        "layout, summary, error, end_status") +
-                                (study_columns ? ", study_id, member_idx, keep_rows) VALUES "
-                                                 "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"
-                                               : ") VALUES "
-                                                 "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"));
-    SQLite::Statement& q = *use;
-    q.bind(1, run.id);
-    q.bind(2, run.scenario);
-    q.bind(3, run.system);
-    q.bind(4, docs.params);
-    q.bind(5, static_cast<std::int64_t>(run.seed));
-    q.bind(6, ToString(run.mode));
-    q.bind(7, run.speed);
-    q.bind(8, ToString(run.status));
-    q.bind(9, run.label);
-    q.bind(10, run.created_ms);
-    q.bind(11, run.started_ms);
-    q.bind(12, run.finished_ms);
-    q.bind(13, run.t);
-    q.bind(14, run.progress);
-    q.bind(15, run.num_samples);
-    q.bind(16, run.num_events);
-    q.bind(17, docs.layout);
-    BindFinalColumns(q, 18, docs);
-    if (study_columns) {
-      if (run.study) {
-        q.bind(21, run.study->study);
-        q.bind(22, run.study->member);
-      } else {
-        q.bind(21);
-        q.bind(22);
-      }
-      q.bind(23, run.keep_rows);
-    }
-    try {
-      q.exec();
-    } catch (const SQLite::Exception& e) {
-      // The id's UNIQUE constraint: the one conflict an insert can meet.
-      if (e.getExtendedErrorCode() == SQLITE_CONSTRAINT_UNIQUE) {
-        return ServiceError::Conflict("run '" + run.id + "' already exists");
-      }
-      throw;
-    }
-    run.seq = db.getLastInsertRowid();
-    return Done{};
+    return InsertIn(*writer_statements_, run);
   });
+}
+
+ServiceResult<Done> SqliteRunStore::InsertMany(std::vector<RunRecord>& runs) {
+  if (runs.empty()) return Done{};
+  return Guarded("store: insert " + std::to_string(runs.size()) + " runs from " + runs.front().id,
+                 [&]() -> ServiceResult<Done> {
+                   std::lock_guard lock(writer_mutex_);
+                   CachedTransaction tx(*writer_statements_);
+                   for (RunRecord& run : runs) {
+                     if (auto inserted = InsertIn(*writer_statements_, run); !inserted.ok()) {
+                       return inserted;
+                     }
+                   }
+                   tx.commit();
+                   return Done{};
+                 });
+}
+
+ServiceResult<Done> SqliteRunStore::InsertIn(StatementCache& writer, RunRecord& run) {
+  const RunDocuments docs = DocumentsOf(run);
+  const bool study_columns = schema_version_ >= 5;
+  auto use = writer.Prepare(std::string("INSERT INTO runs (id, scenario, system, params, seed, "
+                                      "mode, speed, status, label, created_ms, started_ms, "
+                                      "finished_ms, t, progress, num_samples, num_events, "
+                                      "layout, summary, error, end_status") +
+                              (study_columns ? ", study_id, member_idx, keep_rows) VALUES "
+                                               "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"
+                                             : ") VALUES "
+                                               "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"));
+  SQLite::Statement& q = *use;
+  q.bind(1, run.id);
+  q.bind(2, run.scenario);
+  q.bind(3, run.system);
+  q.bind(4, docs.params);
+  q.bind(5, static_cast<std::int64_t>(run.seed));
+  q.bind(6, ToString(run.mode));
+  q.bind(7, run.speed);
+  q.bind(8, ToString(run.status));
+  q.bind(9, run.label);
+  q.bind(10, run.created_ms);
+  q.bind(11, run.started_ms);
+  q.bind(12, run.finished_ms);
+  q.bind(13, run.t);
+  q.bind(14, run.progress);
+  q.bind(15, run.num_samples);
+  q.bind(16, run.num_events);
+  q.bind(17, docs.layout);
+  BindFinalColumns(q, 18, docs);
+  if (study_columns) {
+    if (run.study) {
+      q.bind(21, run.study->study);
+      q.bind(22, run.study->member);
+    } else {
+      q.bind(21);
+      q.bind(22);
+    }
+    q.bind(23, run.keep_rows);
+  }
+  try {
+    q.exec();
+  } catch (const SQLite::Exception& e) {
+    // The id's UNIQUE constraint: the one conflict an insert can meet.
+    if (e.getExtendedErrorCode() == SQLITE_CONSTRAINT_UNIQUE) {
+      return ServiceError::Conflict("run '" + run.id + "' already exists");
+    }
+    throw;
+  }
+  run.seq = writer_->getLastInsertRowid();
+  return Done{};
 }
 
 ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
@@ -522,28 +541,30 @@ ServiceResult<Done> SqliteRunStore::Update(const RunRecord& run) {
 
 ServiceResult<Done> SqliteRunStore::UpdateOnce(const RunRecord& run) {
   return Guarded("store: update run " + run.id, [&]() -> ServiceResult<Done> {
-    int changed = 0;
-    const RunDocuments docs = FinalDocumentsOf(run);
+    ServiceResult<Done> updated = Done{};
     // A run's status change is small and must be storable at the size limit (a run stopped by
     // it is stored `failed`): it may use the reserve.
-    WithReserve([&](SQLite::Database&) {
-      auto use = writer_statements_->Prepare(
-          "UPDATE runs SET status = ?, speed = ?, started_ms = ?, finished_ms = ?, t = ?, "
-          "progress = ?, summary = ?, error = ?, end_status = ? WHERE id = ?");
-      SQLite::Statement& q = *use;
-      q.bind(1, ToString(run.status));
-      q.bind(2, run.speed);
-      q.bind(3, run.started_ms);
-      q.bind(4, run.finished_ms);
-      q.bind(5, run.t);
-      q.bind(6, run.progress);
-      BindFinalColumns(q, 7, docs);
-      q.bind(10, run.id);
-      changed = q.exec();
-    });
-    if (changed == 0) return UnknownRunId(run.id);
-    return Done{};
+    WithReserve([&](SQLite::Database&) { updated = UpdateIn(*writer_statements_, run); });
+    return updated;
   });
+}
+
+ServiceResult<Done> SqliteRunStore::UpdateIn(StatementCache& writer, const RunRecord& run) {
+  const RunDocuments docs = FinalDocumentsOf(run);
+  auto use = writer.Prepare(
+      "UPDATE runs SET status = ?, speed = ?, started_ms = ?, finished_ms = ?, t = ?, "
+      "progress = ?, summary = ?, error = ?, end_status = ? WHERE id = ?");
+  SQLite::Statement& q = *use;
+  q.bind(1, ToString(run.status));
+  q.bind(2, run.speed);
+  q.bind(3, run.started_ms);
+  q.bind(4, run.finished_ms);
+  q.bind(5, run.t);
+  q.bind(6, run.progress);
+  BindFinalColumns(q, 7, docs);
+  q.bind(10, run.id);
+  if (q.exec() == 0) return UnknownRunId(run.id);
+  return Done{};
 }
 
 ServiceResult<RunRecord> SqliteRunStore::Get(const std::string& id) {
@@ -633,69 +654,92 @@ ServiceResult<Done> SqliteRunStore::Delete(const std::string& id) {
 }
 
 ServiceResult<Done> SqliteRunStore::AppendBatch(const SampleBatch& b) {
-  const std::int64_t rows = b.rows();
-  if (b.width <= 0 || static_cast<std::int64_t>(b.values.size()) != rows * b.width) {
-    return ServiceError::Internal("store: malformed sample batch for run " + b.run_id);
-  }
+  if (auto malformed = MalformedBatch(b)) return *malformed;
   return Guarded("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
     std::lock_guard lock(writer_mutex_);
-    StatementCache& writer = *writer_statements_;
-    CachedTransaction tx(writer);
-    const auto counters = FindCounters(writer, b.run_id);
-    if (!counters) return UnknownRunId(b.run_id);
-    if (counters->num_samples != b.first_index) {
-      return ServiceError::Internal("store: run " + b.run_id + " has " +
-                                    std::to_string(counters->num_samples) +
-                                    " samples, batch starts at " +
-                                    std::to_string(b.first_index));
-    }
-    if (rows > 0) {
-      // Schema 3 added the checksum; a store opened at an older version (tests) writes without.
-      auto use = writer.Prepare(schema_version_ >= 3
-                                    ? "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
-                                      "width, t_first, t_last, data, crc) VALUES (?,?,?,?,?,?,?,?)"
-                                    : "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
-                                      "width, t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
-      SQLite::Statement& q = *use;
-      q.bind(1, counters->seq);
-      q.bind(2, b.first_index);
-      q.bind(3, rows);
-      q.bind(4, b.width);
-      q.bind(5, b.values.front());
-      q.bind(6, b.values[static_cast<size_t>((rows - 1) * b.width)]);
-      const std::size_t bytes = b.values.size() * sizeof(double);
-      q.bindNoCopy(7, b.values.data(), static_cast<int>(bytes));
-      if (schema_version_ >= 3) q.bind(8, ChunkCrc(b.values.data(), bytes));
-      q.exec();
-    }
-    if (!b.events.empty()) {
-      auto use = writer.Prepare(
-          "INSERT INTO events (run_seq, idx, t, type, detail, vals) VALUES (?,?,?,?,?,?)");
-      SQLite::Statement& q = *use;
-      std::int64_t idx = counters->num_events;
-      for (const core::Event& e : b.events) {
-        q.bind(1, counters->seq);
-        q.bind(2, idx++);
-        q.bind(3, e.t);
-        q.bind(4, e.type);
-        q.bind(5, e.detail);
-        q.bind(6, EventValuesDocument(e));
-        q.exec();
-        q.reset();
-      }
-    }
-    auto update = writer.Prepare(
-        "UPDATE runs SET t = ?, progress = ?, num_samples = ?, num_events = ? WHERE seq = ?");
-    SQLite::Statement& u = *update;
-    u.bind(1, b.t);
-    u.bind(2, b.progress);
-    u.bind(3, counters->num_samples + rows);
-    u.bind(4, counters->num_events + static_cast<std::int64_t>(b.events.size()));
-    u.bind(5, counters->seq);
-    u.exec();
-    tx.commit();
-    return Done{};
+    CachedTransaction tx(*writer_statements_);
+    auto appended = AppendBatchIn(*writer_statements_, b);
+    if (appended.ok()) tx.commit();
+    return appended;
   });
+}
+
+ServiceResult<Done> SqliteRunStore::Finish(const SampleBatch& last, const RunRecord& final_record) {
+  if (auto refused = MismatchedFinish(last, final_record)) return *refused;
+  return Guarded("store: finish run " + final_record.id, [&]() -> ServiceResult<Done> {
+    std::lock_guard lock(writer_mutex_);
+    CachedTransaction tx(*writer_statements_);
+    auto appended = AppendBatchIn(*writer_statements_, last);
+    if (!appended.ok()) return appended;
+    auto updated = UpdateIn(*writer_statements_, final_record);
+    if (updated.ok()) tx.commit();
+    return updated;
+  });
+}
+
+ServiceResult<Done> SqliteRunStore::AppendBatchIn(StatementCache& writer, const SampleBatch& b) {
+  const std::int64_t rows = b.rows();
+  const auto counters = FindCounters(writer, b.run_id);
+  if (!counters) return UnknownRunId(b.run_id);
+  if (counters->num_samples != b.first_index) {
+    return ServiceError::Internal("store: run " + b.run_id + " has " +
+                                  std::to_string(counters->num_samples) +
+                                  " samples, batch starts at " +
+                                  std::to_string(b.first_index));
+  }
+  if (rows > 0) {
+    // Schema 3 added the checksum; a store opened at an older version (tests) writes without.
+    auto use = writer.Prepare(schema_version_ >= 3
+                                  ? "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
+                                    "width, t_first, t_last, data, crc) VALUES (?,?,?,?,?,?,?,?)"
+                                  : "INSERT INTO sample_chunks (run_seq, first_idx, n_rows, "
+                                    "width, t_first, t_last, data) VALUES (?,?,?,?,?,?,?)");
+    SQLite::Statement& q = *use;
+    q.bind(1, counters->seq);
+    q.bind(2, b.first_index);
+    q.bind(3, rows);
+    q.bind(4, b.width);
+    q.bind(5, b.values.front());
+    q.bind(6, b.values[static_cast<size_t>((rows - 1) * b.width)]);
+    const std::size_t bytes = b.values.size() * sizeof(double);
+    q.bindNoCopy(7, b.values.data(), static_cast<int>(bytes));
+    if (schema_version_ >= 3) q.bind(8, ChunkCrc(b.values.data(), bytes));
+    q.exec();
+  }
+  if (!b.events.empty()) {
+    auto use = writer.Prepare(
+        "INSERT INTO events (run_seq, idx, t, type, detail, vals) VALUES (?,?,?,?,?,?)");
+    SQLite::Statement& q = *use;
+    std::int64_t idx = counters->num_events;
+    for (const core::Event& e : b.events) {
+      q.bind(1, counters->seq);
+      q.bind(2, idx++);
+      q.bind(3, e.t);
+      q.bind(4, e.type);
+      q.bind(5, e.detail);
+      q.bind(6, EventValuesDocument(e));
+      q.exec();
+      q.reset();
+    }
+  }
+  auto update = writer.Prepare(
+      "UPDATE runs SET t = ?, progress = ?, num_samples = ?, num_events = ? WHERE seq = ?");
+  SQLite::Statement& u = *update;
+  u.bind(1, b.t);
+  u.bind(2, b.progress);
+  u.bind(3, counters->num_samples + rows);
+  u.bind(4, counters->num_events + static_cast<std::int64_t>(b.events.size()));
+  u.bind(5, counters->seq);
+  u.exec();
+  if (b.started_ms) {
+    auto start = writer.Prepare("UPDATE runs SET status = ?, started_ms = ? WHERE seq = ?");
+    SQLite::Statement& r = *start;
+    r.bind(1, ToString(RunStatus::kRunning));
+    r.bind(2, *b.started_ms);
+    r.bind(3, counters->seq);
+    r.exec();
+  }
+  return Done{};
 }
 
 ServiceResult<SampleRows> SqliteRunStore::ReadSamples(const std::string& id,

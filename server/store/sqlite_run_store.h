@@ -86,11 +86,13 @@ class SqliteRunStore final : public RunStore {
   const std::string& path() const { return path_; }
 
   ServiceResult<Done> Insert(RunRecord& run) override;
+  ServiceResult<Done> InsertMany(std::vector<RunRecord>& runs) override;
   ServiceResult<Done> Update(const RunRecord& run) override;
   ServiceResult<RunRecord> Get(const std::string& id) override;
   ServiceResult<RunPage> List(const RunFilter& filter) override;
   ServiceResult<Done> Delete(const std::string& id) override;
   ServiceResult<Done> AppendBatch(const SampleBatch& batch) override;
+  ServiceResult<Done> Finish(const SampleBatch& last, const RunRecord& final_record) override;
   ServiceResult<SampleRows> ReadSamples(const std::string& id, const SampleRange& range) override;
   ServiceResult<std::vector<core::Event>> ReadEvents(const std::string& id, std::int64_t begin,
                                                      std::int64_t end) override;
@@ -109,6 +111,11 @@ class SqliteRunStore final : public RunStore {
   SqliteRunStore(std::string path, SqliteStoreOptions options);
   class ReaderLease;
   ServiceResult<Done> UpdateOnce(const RunRecord& run);
+  // The statements of AppendBatch and Update on the writer (writer_mutex_ held), inside the
+  // caller's transaction (AppendBatch's own, or Finish's).
+  ServiceResult<Done> AppendBatchIn(StatementCache& writer, const SampleBatch& b);
+  ServiceResult<Done> InsertIn(StatementCache& writer, RunRecord& run);
+  ServiceResult<Done> UpdateIn(StatementCache& writer, const RunRecord& run);
   // Runs `f` on the writer (writer_mutex_ held) with the page limit raised by the reserve.
   template <class F>
   void WithReserve(F&& f);

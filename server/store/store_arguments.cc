@@ -46,4 +46,18 @@ ServiceError UnknownRunId(const std::string& id) {
   return ServiceError::NotFound("no run with id '" + id + "'");
 }
 
+std::optional<ServiceError> MalformedBatch(const SampleBatch& b) {
+  if (b.width > 0 && static_cast<std::int64_t>(b.values.size()) == b.rows() * b.width) {
+    return std::nullopt;
+  }
+  return ServiceError::Internal("store: malformed sample batch for run " + b.run_id);
+}
+
+std::optional<ServiceError> MismatchedFinish(const SampleBatch& last, const RunRecord& final_record) {
+  if (auto malformed = MalformedBatch(last)) return malformed;
+  if (last.run_id == final_record.id) return std::nullopt;
+  return ServiceError::Internal("store: the last batch of run " + last.run_id +
+                                " came with the final record of run " + final_record.id);
+}
+
 }  // namespace rollout::server

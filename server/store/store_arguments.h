@@ -15,5 +15,9 @@ std::optional<ServiceError> RefusedRange(const SampleRange& range);
 // The refusal of a selection larger than range.max_values values.
 ServiceError SelectionTooLarge(const SampleRange& range);
 ServiceError UnknownRunId(const std::string& id);
+// A batch whose values are not rows of its width (kInternal: the writer's mistake, not a caller's
+// argument); and for Finish, a last batch of another run than the final record's.
+std::optional<ServiceError> MalformedBatch(const SampleBatch& batch);
+std::optional<ServiceError> MismatchedFinish(const SampleBatch& last, const RunRecord& final_record);
 
 }  // namespace rollout::server

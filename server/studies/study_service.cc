@@ -82,7 +82,10 @@ struct StudyService::ActiveStudy {
 StudyService::StudyService(RunService& runs, std::unique_ptr<StudyStore> store,
                            StudyServiceOptions options)
     : runs_(runs), store_(std::move(store)), options_(options) {
-  if (options_.max_in_flight <= 0) options_.max_in_flight = runs_.options().workers + 1;
+  options_.submit_group = std::max(1, options_.submit_group);
+  if (options_.max_in_flight <= 0) {
+    options_.max_in_flight = runs_.options().workers + 2 * options_.submit_group;
+  }
 }
 
 StudyService::~StudyService() { Shutdown(); }
@@ -259,16 +262,14 @@ ServiceResult<Json> StudyService::Submit(const api::StudySpec& spec) {
   return out;
 }
 
-bool StudyService::SubmitNextLocked(std::unique_lock<std::mutex>& lock) {
+bool StudyService::SubmitGroupLocked(std::unique_lock<std::mutex>& lock, int room) {
   (void)lock;
   const std::string id = round_robin_.front();
   round_robin_.pop_front();
   auto it = active_.find(id);
   if (it == active_.end() || it->second->pending.empty()) return true;
-  ActiveStudy& st = *it->second;
-  const std::int64_t member = st.pending.front();
-  st.pending.pop_front();
-  if (!st.pending.empty()) round_robin_.push_back(id);
+  const std::shared_ptr<ActiveStudy> keep = it->second;  // FinishStudyLocked may forget it
+  ActiveStudy& st = *keep;
   if (st.record.status == StudyStatus::kQueued) {
     st.record.status = StudyStatus::kRunning;
     if (auto up = store_->UpdateStatus(id, StudyStatus::kRunning, 0); !up.ok()) {
@@ -276,55 +277,77 @@ bool StudyService::SubmitNextLocked(std::unique_lock<std::mutex>& lock) {
     }
     Announce(StudyJsonLocked(st));
   }
-  const api::StudyMember m = api::ExpandMember(st.spec, *st.info, member);
-  SubmitRequest request;
-  request.scenario = st.spec.scenario;
-  request.params = m.params;
-  request.mode = RunMode::kBatch;
-  request.seed = m.seed;
-  request.label = st.spec.label;
-  ++st.in_flight;
-  ++in_flight_;
-  // Under the lock: the member cannot finish (OnRunFinished waits for it) before its row says
-  // it was submitted.
-  auto run = runs_.Submit(request, RunOrigin{StudyMembership{id, member}, KeepRows(st.spec.keep)});
-  auto& row = st.rows[static_cast<size_t>(member)];
-  if (run.ok()) {
-    row.run_id = run->id;
-    row.status = "running";
-    return true;
+  std::vector<std::int64_t> group;
+  std::vector<std::pair<SubmitRequest, RunOrigin>> requests;
+  while (static_cast<int>(group.size()) < room && !st.pending.empty()) {
+    const std::int64_t member = st.pending.front();
+    st.pending.pop_front();
+    const api::StudyMember m = api::ExpandMember(st.spec, *st.info, member);
+    SubmitRequest request;
+    request.scenario = st.spec.scenario;
+    request.params = m.params;
+    request.mode = RunMode::kBatch;
+    request.seed = m.seed;
+    request.label = st.spec.label;
+    group.push_back(member);
+    requests.emplace_back(std::move(request),
+                          RunOrigin{StudyMembership{id, member}, KeepRows(st.spec.keep)});
   }
-  --st.in_flight;
-  --in_flight_;
-  if (run.error().kind == ServiceError::Kind::kQueueFull ||
-      run.error().kind == ServiceError::Kind::kUnavailable) {
-    // The queue is full of other runs, or the store is busy: this member waits its turn.
-    st.pending.push_front(member);
-    if (st.pending.size() == 1) round_robin_.push_front(id);
-    return false;
+  if (!st.pending.empty()) round_robin_.push_back(id);
+  st.in_flight += static_cast<int>(group.size());
+  in_flight_ += static_cast<int>(group.size());
+  // Under the lock: no member can finish (OnRunFinished waits for it) before its row says it
+  // was submitted.
+  const auto runs = runs_.SubmitMembers(requests);
+  std::vector<std::int64_t> wait;  // members that found no room: they go first next time
+  for (std::size_t k = 0; k < group.size(); ++k) {
+    const std::int64_t member = group[k];
+    auto& row = st.rows[static_cast<size_t>(member)];
+    if (runs[k].ok()) {
+      row.run_id = runs[k]->id;
+      row.status = "running";
+      continue;
+    }
+    --st.in_flight;
+    --in_flight_;
+    const ServiceError& error = runs[k].error();
+    if (error.kind == ServiceError::Kind::kQueueFull ||
+        error.kind == ServiceError::Kind::kUnavailable) {
+      // The queue is full of other runs, or the store is busy: this member waits its turn.
+      wait.push_back(member);
+      continue;
+    }
+    // A member the scenario's own checks refuse (cross-field bounds): failed, the study goes on.
+    // Logged for the first refused member only: a study may have 100 000 of them.
+    if (st.refused++ == 0) {
+      spdlog::info("study {}: member {} refused (later refusals not logged): {}", id, member,
+                   error.message);
+    }
+    row.status = "failed";
+    ++st.counts["failed"];
+    ++st.finished;
+    st.Push(MakeMessage({{"type", "member"}, {"member", member}, {"run_id", ""},
+                         {"status", "failed"}, {"varied", row.varied}, {"summary", nullptr},
+                         {"error", error.message}}));
   }
-  // A member the scenario's own checks refuse (cross-field bounds): failed, the study goes on.
-  // Logged for the first refused member only: a study may have 100 000 of them.
-  if (st.refused++ == 0) {
-    spdlog::info("study {}: member {} refused (later refusals not logged): {}", id, member,
-                 run.error().message);
+  if (!wait.empty()) {
+    if (st.pending.empty()) round_robin_.push_front(id);
+    st.pending.insert(st.pending.begin(), wait.begin(), wait.end());
   }
-  row.status = "failed";
-  ++st.counts["failed"];
-  ++st.finished;
-  st.Push(MakeMessage({{"type", "member"}, {"member", member}, {"run_id", ""},
-                       {"status", "failed"}, {"varied", row.varied}, {"summary", nullptr},
-                       {"error", run.error().message}}));
   if (st.finished == st.record.members) FinishStudyLocked(st);
-  return true;
+  return wait.empty();
 }
 
 void StudyService::SchedulerLoop() {
   std::unique_lock lock(mutex_);
   while (!stopping_) {
     DrainFinishedLocked();
-    if (in_flight_ < options_.max_in_flight && !round_robin_.empty()) {
-      if (!SubmitNextLocked(lock)) wake_.wait_for(lock, std::chrono::milliseconds(5));
+    // Members go in groups (one store transaction each) once a whole group has room.
+    const int room = options_.max_in_flight - in_flight_;
+    if (room >= std::min(options_.submit_group, options_.max_in_flight) && !round_robin_.empty()) {
+      if (!SubmitGroupLocked(lock, std::min(room, options_.submit_group))) {
+        wake_.wait_for(lock, std::chrono::milliseconds(5));
+      }
       continue;
     }
     // A finish handed over between the drain and this wait is picked up at the latest after

@@ -4,10 +4,13 @@
 // with the study id and member index, so every run endpoint works on them.
 //
 // SCHEDULING. Members are not all queued at once: at most `max_in_flight` members of all
-// studies (default: the batch workers + 1) are queued or running at any time, taken round-robin
-// from the running studies. A run a person submits therefore waits behind at most that many
-// members: the workers free up within one member's run time and take it next (the queue is
-// FIFO). Live runs have threads of their own (RunServiceOptions) and never wait for members.
+// studies (default: the batch workers + 2 groups) are queued or running at any time. They are
+// submitted in groups of `submit_group` from one study at a time, round-robin over the running
+// studies, each group stored in one transaction (RunService::SubmitMembers): a member's insert
+// then costs a share of one commit instead of a commit. Members wait in the job queue's
+// background lane, so a run a person submits goes ahead of every queued member and starts as
+// soon as a worker finishes the member it is running (job_queue.h). Live runs have threads of
+// their own (RunServiceOptions) and never wait for members.
 //
 // CRASH SAFETY. The members' runs are the record: on start-up, for every study still queued or
 // running, members whose run is finished are kept, runs still queued were re-queued by
@@ -46,7 +49,8 @@ namespace rollout::server {
 
 struct StudyServiceOptions {
   std::int64_t max_members = 100'000;  // --max-study-members
-  int max_in_flight = 0;               // 0: RunServiceOptions::workers + 1
+  int max_in_flight = 0;               // 0: RunServiceOptions::workers + 2 * submit_group
+  int submit_group = 32;               // members per store transaction (>= 1)
   double progress_period_s = 0.08;     // 12.5 progress messages per second while running
   std::size_t subscriber_capacity = 16384;
   std::size_t finished_cache = 8;      // finished studies' member tables kept in memory
@@ -113,7 +117,9 @@ class StudyService {
   std::vector<FinishedMember> finished_queue_;
   void SchedulerLoop();
   void TickerLoop();
-  bool SubmitNextLocked(std::unique_lock<std::mutex>& lock);
+  // Submits up to `room` pending members of the study first in the round-robin; false if some
+  // found no room in the job queue or the store was busy (they are pending again, first).
+  bool SubmitGroupLocked(std::unique_lock<std::mutex>& lock, int room);
   void FinishStudyLocked(ActiveStudy& study);
   api::Json StudyJsonLocked(const ActiveStudy& study) const;
   api::Json CountsJsonLocked(const ActiveStudy& study) const;

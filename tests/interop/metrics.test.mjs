@@ -53,7 +53,7 @@ test('the families parse with their types, and count the runs and their simulate
   // (tests/server/metrics_test.cc); here, that the family parses as a histogram, above.
   const failures = families.get('rollout_store_write_failures_total');
   assert.deepEqual(failures.metrics.map((m) => m.labels.op).sort(),
-    ['append_batch', 'delete', 'insert', 'update']);
+    ['append_batch', 'delete', 'finish', 'insert', 'update']);
   for (const m of failures.metrics) assert.equal(Number(m.value), 0);
   assert.equal(value(families.get('rollout_workers'), { pool: 'batch' }), 2);
   assert.equal(value(families.get('rollout_runs_active'), { status: 'running' }), 0);

@@ -147,13 +147,19 @@ TEST_CASE("metrics: the Prometheus text counts the runs, their simulated time an
   CHECK(after.samples.at("rollout_runs_active{status=\"running\"}") == 0);
   CHECK(after.samples.at("rollout_queue_depth{queue=\"batch\"}") == 0);
   CHECK(after.samples.at("rollout_workers{pool=\"batch\"}") == server.server().service().options().workers);
-  for (const char* op : {"insert", "update", "append_batch", "delete"}) {
+  for (const char* op : {"insert", "update", "append_batch", "finish", "delete"}) {
     CheckHistogram(after, "rollout_store_write_seconds", op);
     CHECK(after.samples.at(std::string("rollout_store_write_failures_total{op=\"") + op + "\"}") == 0);
   }
-  // One insert per run; each run's status went queued -> running -> final (two updates).
+  // One insert per run. A batch run's start goes with its first batch and its end with its last
+  // (one finish each); the live run's start is an update of its own, and its end is a finish
+  // or, when its last batch was already written, an update: four final writes and starts.
   CHECK(after.samples.at("rollout_store_write_seconds_count{op=\"insert\"}") == 3);
-  CHECK(after.samples.at("rollout_store_write_seconds_count{op=\"update\"}") == 6);
+  const double updates = after.samples.at("rollout_store_write_seconds_count{op=\"update\"}");
+  const double finishes = after.samples.at("rollout_store_write_seconds_count{op=\"finish\"}");
+  CHECK(updates >= 1);
+  CHECK(finishes >= 2);
+  CHECK(updates + finishes == 4);
   CHECK(after.samples.at("rollout_store_write_seconds_count{op=\"append_batch\"}") > 3);
   CHECK(after.samples.at("rollout_store_write_seconds_count{op=\"delete\"}") == 0);
   CHECK(after.samples.at("rollout_database_damaged") == 0);

@@ -181,6 +181,79 @@ TEST_CASE("store contract: a run's record, samples and events round-trip exactly
   }
 }
 
+TEST_CASE("store contract: a batch may start the run, and Finish stores the last batch with the final record or nothing", "[store]") {
+  for (const auto& factory : RunStoreFactories()) {
+    DYNAMIC_SECTION(factory.name) {
+      TempDir dir;
+      auto store = factory.open(dir);
+      RunRecord r = ContractRun("r_fin", 1714564800000);
+      REQUIRE(store->Insert(r).ok());
+
+      // A batch of progress alone, carrying the start: status running, started_ms stored,
+      // no rows, no events.
+      SampleBatch start = ContractBatch("r_fin", 0, 0);
+      start.t = 0.125;
+      start.progress = 0.125;
+      start.started_ms = 1714564800042;
+      REQUIRE(store->AppendBatch(start).ok());
+      auto running = store->Get("r_fin");
+      REQUIRE(running.ok());
+      CHECK(running->status == RunStatus::kRunning);
+      CHECK(running->started_ms == 1714564800042);
+      CHECK(running->num_samples == 0);
+      CHECK(running->t == 0.125);
+      REQUIRE(store->AppendBatch(ContractBatch("r_fin", 0, 10)).ok());
+
+      RunRecord final_record = r;
+      final_record.status = RunStatus::kSucceeded;
+      final_record.started_ms = 1714564800042;
+      final_record.finished_ms = 1714564800999;
+      final_record.t = 1.0;
+      final_record.progress = 1.0;
+      final_record.summary = rollout::core::Summary{{"final_error", 2.5e-7}};
+
+      // A last batch that does not continue the run: refused, and the final record with it.
+      CHECK(store->Finish(ContractBatch("r_fin", 11, 5), final_record).error().kind ==
+            ServiceError::Kind::kInternal);
+      // A batch of another run: refused.
+      CHECK(store->Finish(ContractBatch("other", 10, 5), final_record).error().kind ==
+            ServiceError::Kind::kInternal);
+      auto unchanged = store->Get("r_fin");
+      REQUIRE(unchanged.ok());
+      CHECK(unchanged->status == RunStatus::kRunning);
+      CHECK(unchanged->num_samples == 10);
+      CHECK(!unchanged->summary.has_value());
+
+      rollout::core::Event reached{0.99, "target_reached", "within tolerance", {{"e", 2.5e-7}}};
+      REQUIRE(store->Finish(ContractBatch("r_fin", 10, 5, {reached}), final_record).ok());
+      auto done = store->Get("r_fin");
+      REQUIRE(done.ok());
+      CHECK(done->status == RunStatus::kSucceeded);
+      CHECK(done->started_ms == 1714564800042);
+      CHECK(done->finished_ms == 1714564800999);
+      CHECK(done->num_samples == 15);
+      CHECK(done->num_events == 1);
+      REQUIRE(done->summary.has_value());
+      CHECK(done->summary->at(0).second == 2.5e-7);
+      auto rows = store->ReadSamples("r_fin", {});
+      REQUIRE(rows.ok());
+      const std::vector<double> expected = ContractRows(0, 15);
+      REQUIRE(rows->values.size() == expected.size());
+      CHECK(std::memcmp(rows->values.data(), expected.data(), expected.size() * sizeof(double)) == 0);
+      auto events = store->ReadEvents("r_fin", 0, 10);
+      REQUIRE(events.ok());
+      REQUIRE(events->size() == 1);
+      CHECK(events->front().type == "target_reached");
+      // Of a run that is not there: refused.
+      RunRecord ghost = final_record;
+      ghost.id = "ghost";
+      CHECK(store->Finish(ContractBatch("ghost", 0, 1), ghost).error().kind ==
+            ServiceError::Kind::kNotFound);
+      CHECK(*store->IntegrityCheck() == "ok");
+    }
+  }
+}
+
 TEST_CASE("store contract: a refused argument is named, with no request pointer", "[store]") {
   for (const auto& factory : RunStoreFactories()) {
     DYNAMIC_SECTION(factory.name) {

@@ -79,11 +79,24 @@ class FaultAtMomentStore final : public RunStore {
     }
     return At(FaultMoment::kInsert, [&] { return inner_->Insert(run); });
   }
+  ServiceResult<Done> InsertMany(std::vector<RunRecord>& runs) override {
+    for (RunRecord& run : runs) {
+      if (auto inserted = Insert(run); !inserted.ok()) return inserted;
+    }
+    return Done{};
+  }
   ServiceResult<Done> Update(const RunRecord& run) override {
     if (IsFinished(run.status) && run.id == target()) {
       return At(FaultMoment::kFinalUpdate, [&] { return inner_->Update(run); });
     }
     return inner_->Update(run);
+  }
+  // The final record's write, with the run's last batch in one transaction.
+  ServiceResult<Done> Finish(const SampleBatch& last, const RunRecord& run) override {
+    if (run.id == target()) {
+      return At(FaultMoment::kFinalUpdate, [&] { return inner_->Finish(last, run); });
+    }
+    return inner_->Finish(last, run);
   }
   ServiceResult<RunRecord> Get(const std::string& id) override { return inner_->Get(id); }
   ServiceResult<RunPage> List(const RunFilter& f) override { return inner_->List(f); }

@@ -188,7 +188,7 @@ TEST_CASE("stream: a stalled subscriber is dropped, the others get everything", 
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t b = 0; b < kBatches; ++b) {
     const double row[2] = {0.01 * static_cast<double>(b), X(b)};
-    REQUIRE(store->AppendBatch({"r_s", b, 2, {row[0], row[1]}, {}, row[0], 0.0}).ok());
+    REQUIRE(store->AppendBatch({"r_s", b, 2, {row[0], row[1]}, {}, row[0], 0.0, std::nullopt}).ok());
     hub.PublishBatch("r_s", b, 2, row, 1, 0, {});
     // Pace the publisher so that a healthy consumer has 100 ms of slack (100 messages at 1 ms)
     // even on a loaded machine.

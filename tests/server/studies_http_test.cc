@@ -318,17 +318,26 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
   const long long p_started = StudyTestUnixMs(p["started_at"]);
   // Not starved: it waited for at most the members in flight (a few ms each; 1 s of slack).
   CHECK(p_started - StudyTestUnixMs(p_created) < 1000);
-  int later_submitted = 0;
+  int waited_behind = 0;  // members queued before it that it overtook
+  // Members queued before it (a submitted group waits in the queue) do not go first either:
+  // once it is queued, the workers take it next, so the only members that start between its
+  // submission and its start are those a worker had already taken (one per worker, two here;
+  // four allows for the stamping race above). A FIFO queue let a whole group of 32 go first.
+  int overtaking = 0;
   for (const auto& r : runs) {
     if (r["started_at"].is_null()) continue;
+    const long long started = StudyTestUnixMs(r["started_at"]);
+    if (started >= StudyTestUnixMs(p_created) && started < p_started) ++overtaking;
+    if (r["created_at"].get<std::string>() < p_created && started > p_started) ++waited_behind;
     if (r["created_at"].get<std::string>() > p_created) {
-      ++later_submitted;
       INFO(r["id"].get<std::string>() << " started at " << r["started_at"].get<std::string>()
                                       << ", the person's run at " << p["started_at"]);
       CHECK(StudyTestUnixMs(r["started_at"]) >= p_started - 200);
     }
   }
-  CHECK(later_submitted > 0);
+  // There were members queued when it came (so the test shows something), and it went first.
+  CHECK(waited_behind > 0);
+  CHECK(overtaking <= 4);
 }
 
 namespace {
