@@ -117,6 +117,9 @@ Json ToJson(const core::SimStatus& status) {
             {"message", status.message}};
   if (status.state_index >= 0) j["state_index"] = status.state_index;
   if (!status.state_name.empty()) j["state_name"] = status.state_name;
+  // The simulation's own CPU time (thread CPU time of the run, its sink's work included), so a
+  // user sees what a run costs apart from the queue and the store. Absent when nothing ran.
+  if (status.cpu_time_s > 0) j["cpu_time_s"] = status.cpu_time_s;
   return j;
 }
 

@@ -90,6 +90,7 @@ core::SimStatus SimStatusFromJson(const Json& status) {
     out.state_index = it->get<int>();
   }
   out.state_name = MemberString(status, "state_name");
+  out.cpu_time_s = MemberNumber(status, "cpu_time_s", 0.0);
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "http_client.h"
+#include "iso_time.h"
 #include "rollout/core/scenario.h"
 #include "stream_reader.h"
 #include "test_server.h"
@@ -49,6 +50,13 @@ void CheckRunEndToEnd(unsigned short port, const std::string& scenario, double d
   CHECK(final_run.at("progress").get<double>() == Approx(1.0).margin(1e-9));
   CHECK(final_run.at("samples").get<size_t>() == log.rows.size());
   CHECK(final_run.at("events").get<size_t>() == log.events.size());
+  // The simulation's own CPU time: positive, and no more than the wall time between the run's
+  // start and end stamps (one thread; the stamps are whole milliseconds, hence the 1 ms).
+  const double cpu_s = final_run.at("end").at("cpu_time_s").get<double>();
+  CHECK(cpu_s > 0.0);
+  const long long wall_ms = rollout::test::UnixMsOfIso(final_run.at("finished_at")) -
+                            rollout::test::UnixMsOfIso(final_run.at("started_at"));
+  CHECK(cpu_s * 1000.0 <= static_cast<double>(wall_ms) + 1.0);
 
   // JSON samples equal the streamed rows exactly (both are shortest round-trip decimals of the
   // same doubles).

@@ -101,6 +101,7 @@ TEST_CASE("store contract: a run's record, samples and events round-trip exactly
       end.t = 0.5;
       end.state_index = 2;
       end.state_name = "theta";
+      end.cpu_time_s = 0.0123;
       end.message = "diverged at t = 0.5";
       r.end = end;
       REQUIRE(store->Update(r).ok());
@@ -132,6 +133,7 @@ TEST_CASE("store contract: a run's record, samples and events round-trip exactly
       REQUIRE(got->end.has_value());
       CHECK(got->end->reason == rollout::core::EndReason::kDiverged);
       CHECK(got->end->state_index == 2);
+      CHECK(got->end->cpu_time_s == 0.0123);
       CHECK(ToJson(*got->end) == ToJson(end));
 
       auto all = store->ReadSamples("r_1", {});

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "http_client.h"
+#include "iso_time.h"
 #include "postgres_server.h"
 #include "rollout_build_paths.h"
 #include "server_binary.h"
@@ -33,17 +34,6 @@ const char* kStudyTfGrid = R"({"scenario":"unicycle.circle_start","keep":"summar
                     {"param":"start_angle_deg","range":{"from":0,"to":330,"steps":12}}]}})";
 
 // Polls GET /api/studies/{id} until it has finished (bounded).
-// "2026-12-23T20:31:40.996Z" -> milliseconds since the epoch.
-long long StudyTestUnixMs(const std::string& iso) {
-  std::tm tm{};
-  int ms = 0;
-  REQUIRE(std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
-                      &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms) == 7);
-  tm.tm_year -= 1900;
-  tm.tm_mon -= 1;
-  return static_cast<long long>(timegm(&tm)) * 1000 + ms;
-}
-
 json WaitStudyFinished(HttpClient& client, const std::string& id, std::chrono::seconds limit) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
   json study;
@@ -315,9 +305,9 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
   // slack still fails a queue that let members overtake the run (each member runs ~1-3 ms).
   auto runs = client.Get("/api/runs?study=" + id + "&limit=500").json()["runs"];
   const std::string p_created = p["created_at"];
-  const long long p_started = StudyTestUnixMs(p["started_at"]);
+  const long long p_started = rollout::test::UnixMsOfIso(p["started_at"]);
   // Not starved: it waited for at most the members in flight (a few ms each; 1 s of slack).
-  CHECK(p_started - StudyTestUnixMs(p_created) < 1000);
+  CHECK(p_started - rollout::test::UnixMsOfIso(p_created) < 1000);
   int waited_behind = 0;  // members queued before it that it overtook
   // Members queued before it (a submitted group waits in the queue) do not go first either:
   // once it is queued, the workers take it next, so the only members that start between its
@@ -326,13 +316,13 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
   int overtaking = 0;
   for (const auto& r : runs) {
     if (r["started_at"].is_null()) continue;
-    const long long started = StudyTestUnixMs(r["started_at"]);
-    if (started >= StudyTestUnixMs(p_created) && started < p_started) ++overtaking;
+    const long long started = rollout::test::UnixMsOfIso(r["started_at"]);
+    if (started >= rollout::test::UnixMsOfIso(p_created) && started < p_started) ++overtaking;
     if (r["created_at"].get<std::string>() < p_created && started > p_started) ++waited_behind;
     if (r["created_at"].get<std::string>() > p_created) {
       INFO(r["id"].get<std::string>() << " started at " << r["started_at"].get<std::string>()
                                       << ", the person's run at " << p["started_at"]);
-      CHECK(StudyTestUnixMs(r["started_at"]) >= p_started - 200);
+      CHECK(rollout::test::UnixMsOfIso(r["started_at"]) >= p_started - 200);
     }
   }
   // There were members queued when it came (so the test shows something), and it went first.
