@@ -2,7 +2,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -67,6 +70,13 @@ std::string Config::OpenApiPath() const {
   return std::string(ROLLOUT_API_DIR) + "/openapi.json";
 }
 
+std::string Config::ReplicaId() const {
+  if (!replica_id.empty()) return replica_id;
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) std::snprintf(name, sizeof name, "localhost");
+  return std::string(name) + ":" + std::to_string(getpid());
+}
+
 std::string Config::FiguresPath() const {
   if (!figures.empty()) return figures;
   return std::string(ROLLOUT_API_DIR) + "/figures.json";
@@ -122,6 +132,9 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
   cli.add_option("--max-study-members", config.max_study_members,
                  "members one study may have (a larger study is refused with 422)")
       ->envname("ROLLOUT_MAX_STUDY_MEMBERS")->capture_default_str();
+  cli.add_option("--replica-id", config.replica_id,
+                 "name GET /api/health answers with (default: host name:process id)")
+      ->envname("ROLLOUT_REPLICA_ID");
   cli.add_option("--io-threads", config.io_threads, "network threads")
       ->envname("ROLLOUT_IO_THREADS")->capture_default_str();
   cli.add_option("--token", config.token,

@@ -31,6 +31,9 @@ struct Config {
   std::int64_t max_run_rows = 5'000'000;  // --max-run-rows: sample rows per run at most
   std::int64_t max_study_members = 100'000;  // --max-study-members: members per study at most
   int io_threads = 2;                   // --io-threads, ROLLOUT_IO_THREADS: socket threads
+  // --replica-id, ROLLOUT_REPLICA_ID: the name GET /api/health answers with, to tell replicas on
+  // one database apart; "" = HOSTNAME:PID (ReplicaId()).
+  std::string replica_id;
   std::string token;                    // --token, ROLLOUT_TOKEN: bearer token for changes
   std::vector<std::string> allowed_origins;  // --allowed-origins, ROLLOUT_ALLOWED_ORIGINS
   // --allowed-hosts, ROLLOUT_ALLOWED_HOSTS: Host names served besides localhost, 127.0.0.1, ::1
@@ -52,6 +55,7 @@ struct Config {
   // Where the OpenAPI document is read from.
   std::string OpenApiPath() const;
   std::string FiguresPath() const;  // the gallery's catalogue (api/figures.json by default)
+  std::string ReplicaId() const;    // replica_id, or HOSTNAME:PID
 };
 
 // Reads config.db_file (if set) into config.db. Empty if fine, else the problem, which names the

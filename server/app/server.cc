@@ -95,6 +95,7 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   deps.service = server->service_.get();
   deps.studies = server->studies_.get();
   deps.openapi_json = ReadFile(config.OpenApiPath());
+  deps.replica_id = config.ReplicaId();
   if (deps.openapi_json.empty()) {
     spdlog::warn("OpenAPI document not found at {}", config.OpenApiPath());
   }

@@ -32,7 +32,8 @@ const api::Json& DefaultLayout(const core::Scenario& scenario) {
 }  // namespace
 
 message_generator Health(const Deps& deps, const RequestContext& ctx) {
-  api::Json body = {{"status", "ok"}, {"version", ROLLOUT_VERSION}};
+  api::Json body = {{"status", "ok"}, {"version", ROLLOUT_VERSION}, {"replica", deps.replica_id}};
+  auto code = status::ok;
   if (deps.service != nullptr) {
     body["queued"] = deps.service->queued();
     body["running"] = deps.service->running();
@@ -49,8 +50,18 @@ message_generator Health(const Deps& deps, const RequestContext& ctx) {
     const std::size_t unstored = deps.service->unstored_finals();
     body["database"]["unstored_final_records"] = unstored;
     if (unstored > 0) body["status"] = "degraded";
+    // READINESS: one trivial query. A replica whose database cannot be reached answers 503, so
+    // a load balancer sends its requests elsewhere; the process itself is alive (it answered).
+    if (auto reached = deps.service->store().Ping(); reached.ok()) {
+      body["database"]["reachable"] = true;
+    } else {
+      body["database"]["reachable"] = false;
+      body["database"]["unreachable_reason"] = reached.error().message;
+      body["status"] = "unavailable";
+      code = status::service_unavailable;
+    }
   }
-  return net::JsonResponse(ctx.request, status::ok, body);
+  return net::JsonResponse(ctx.request, code, body);
 }
 
 message_generator OpenApi(const Deps& deps, const RequestContext& ctx) {

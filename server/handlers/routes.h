@@ -36,6 +36,7 @@ struct Deps {
   StudyService* studies = nullptr;  // not owned; null: no study routes
   std::string openapi_json;       // the document's text ("" -> 404)
   std::shared_ptr<const FigureCatalogue> figures;  // null: the catalogue was not found (404)
+  std::string replica_id;         // GET /api/health's "replica"
 };
 
 void AddRoutes(net::HttpApp& app, const Deps& deps);

@@ -34,6 +34,7 @@ class MeteredRunStore final : public RunStore {
     return store_->Recover(now_ms);
   }
   ServiceResult<std::string> IntegrityCheck() override { return store_->IntegrityCheck(); }
+  ServiceResult<Done> Ping() override { return store_->Ping(); }
   StoreHealth Health() override { return store_->Health(); }
 
  private:

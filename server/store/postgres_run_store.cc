@@ -471,6 +471,15 @@ ServiceResult<std::vector<RunRecord>> PostgresRunStore::Recover(std::int64_t now
   });
 }
 
+ServiceResult<Done> PostgresRunStore::Ping() {
+  return Guarded("store: ping", [&]() -> ServiceResult<Done> {
+    auto lease = connections_.Acquire();
+    pqxx::nontransaction q(lease.get());
+    q.exec1("SELECT 1");
+    return Done{};
+  });
+}
+
 ServiceResult<std::string> PostgresRunStore::IntegrityCheck() {
   return Guarded("store: integrity check", [&]() -> ServiceResult<std::string> {
     auto lease = connections_.Acquire();

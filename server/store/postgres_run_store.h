@@ -61,6 +61,7 @@ class PostgresRunStore final : public RunStore {
   // PostgreSQL checks its own pages; this checks what it cannot: every sample chunk's size and
   // checksum, and that each run's sample count equals its chunks' rows. "ok" or the first problem.
   ServiceResult<std::string> IntegrityCheck() override;
+  ServiceResult<Done> Ping() override;
   // Cheap (no I/O): what reads so far found (a chunk failing its checksum, a page PostgreSQL
   // reports corrupt).
   StoreHealth Health() override;

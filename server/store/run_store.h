@@ -130,6 +130,9 @@ class RunStore {
   // first, for the job runner to re-queue.
   virtual ServiceResult<std::vector<RunRecord>> Recover(std::int64_t now_ms) = 0;
 
+  // One trivial query (SELECT 1) on a connection of the store: Done when the database can be
+  // reached and read now, else kUnavailable with the reason (GET /api/health's readiness).
+  virtual ServiceResult<Done> Ping() = 0;
   // A full check of the stored data: "ok" or the first problem found.
   virtual ServiceResult<std::string> IntegrityCheck() = 0;
   // What reads so far found, without I/O (GET /api/health).

@@ -847,6 +847,15 @@ ServiceResult<std::int64_t> SqliteRunStore::Checkpoint() {
   });
 }
 
+ServiceResult<Done> SqliteRunStore::Ping() {
+  return Guarded("store: ping", [&]() -> ServiceResult<Done> {
+    ReaderLease lease = AcquireReader();
+    // A read of the file itself (one page), not only of the connection.
+    lease.db().execAndGet("SELECT count(*) FROM schema_version");
+    return Done{};
+  });
+}
+
 ServiceResult<std::string> SqliteRunStore::IntegrityCheck() {
   return Guarded("store: integrity check", [&]() -> ServiceResult<std::string> {
     ReaderLease lease = AcquireReader();

@@ -98,6 +98,7 @@ class SqliteRunStore final : public RunStore {
                                                      std::int64_t end) override;
   ServiceResult<std::vector<RunRecord>> Recover(std::int64_t now_ms) override;
   ServiceResult<std::string> IntegrityCheck() override;
+  ServiceResult<Done> Ping() override;
   // A passive WAL checkpoint (PRAGMA wal_checkpoint(PASSIVE)) on a connection of its own: copies
   // committed WAL frames into the database file and fsyncs it, never waiting for a writer or a
   // reader. Returns the WAL frames still not copied.

@@ -122,6 +122,7 @@ class FaultAtMomentStore final : public RunStore {
     return At(FaultMoment::kRecover, [&] { return inner_->Recover(now_ms); });
   }
   ServiceResult<std::string> IntegrityCheck() override { return inner_->IntegrityCheck(); }
+  ServiceResult<Done> Ping() override { return inner_->Ping(); }
   StoreHealth Health() override { return inner_->Health(); }
 
  private:
