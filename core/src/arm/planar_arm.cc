@@ -66,14 +66,21 @@ PlanarArm::PlanarArm(LinkTable links, double g0)
 void PlanarArm::CalcKinematics(const ConstVecRef& q, const ConstVecRef& qdot,
                                ArmKinematics& kin) const {
   assert(q.size() == n_ && qdot.size() == n_);
-  kin.cos_th.resize(n_);
-  kin.sin_th.resize(n_);
-  kin.th_dot.resize(n_);
-  kin.tail.resize(2, n_);
-  kin.J.resize(2, n_);
+  CalcKinematics<Eigen::Dynamic>(q.data(), qdot.data(), kin);
+}
+
+template <int N>
+void PlanarArm::CalcKinematics(const double* q, const double* qdot, ArmKinematicsN<N>& kin) const {
+  assert(N == Eigen::Dynamic || N == n_);
+  const int n = link_count<N>();
+  kin.cos_th.resize(n);
+  kin.sin_th.resize(n);
+  kin.th_dot.resize(n);
+  kin.tail.resize(2, n);
+  kin.J.resize(2, n);
   double th = 0.0, th_dot = 0.0;
   kin.Jdot_qdot.setZero();
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     th += q[i];
     th_dot += qdot[i];
     kin.cos_th[i] = std::cos(th);
@@ -83,7 +90,7 @@ void PlanarArm::CalcKinematics(const ConstVecRef& q, const ConstVecRef& qdot,
     kin.Jdot_qdot -= li * th_dot * th_dot * Eigen::Vector2d(kin.cos_th[i], kin.sin_th[i]);
   }
   Eigen::Vector2d tail = Eigen::Vector2d::Zero();
-  for (int i = n_ - 1; i >= 0; --i) {
+  for (int i = n - 1; i >= 0; --i) {
     tail += links_.l[static_cast<size_t>(i)] * Eigen::Vector2d(kin.cos_th[i], kin.sin_th[i]);
     kin.tail.col(i) = tail;
     kin.J.col(i) = Perp(tail);  // J_j = sum_{k >= j} l_k u_perp(th_k)
@@ -107,11 +114,14 @@ void PlanarArm::CalcJacobianDerivative(const ArmKinematics& kin, int k, TaskJaco
   for (int j = 0; j < n_; ++j) dJ.col(j) = -kin.tail.col(j > k ? j : k);
 }
 
-void PlanarArm::CalcTrig(const ConstVecRef& q, JointVector& cos_th, JointVector& sin_th) const {
-  cos_th.resize(n_);
-  sin_th.resize(n_);
+template <int N>
+void PlanarArm::CalcTrig(const double* q, JointVectorN<N>& cos_th,
+                         JointVectorN<N>& sin_th) const {
+  const int n = link_count<N>();
+  cos_th.resize(n);
+  sin_th.resize(n);
   double th = 0.0;
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     th += q[i];
     cos_th[i] = std::cos(th);
     sin_th[i] = std::sin(th);
@@ -152,30 +162,35 @@ void PlanarArm::Rnea(const JointVector& cos_th, const JointVector& sin_th,
   }
 }
 
-void PlanarArm::MassFromTrig(const JointVector& cos_th, const JointVector& sin_th,
-                             Eigen::Ref<Eigen::MatrixXd> M) const {
-  assert(M.rows() == n_ && M.cols() == n_);
-  // M e_k = RNEA(q, 0, e_k; g0 = 0) (section 4.2) in closed form: with q' = 0 and g0 = 0 the
-  // passes reduce to the composite-rigid-body sum
-  //   M_ij = sum_{k >= max(i, j)} [ m_k (c_k - p_i) . (c_k - p_j) + I_k ],
-  // p_i the position of joint i and c_k the centre of mass of link k. One pass instead of n
-  // RNEA calls; the dynamics test checks it against the RNEA columns.
-  std::array<Eigen::Vector2d, kMaxLinks> p, c;
+namespace {
+
+// M(q) from the link angles' cos/sin into any n x n matrix (n = cos_th.size()):
+// M e_k = RNEA(q, 0, e_k; g0 = 0) (section 4.2) in closed form. With q' = 0 and g0 = 0 the
+// passes reduce to the composite-rigid-body sum
+//   M_ij = sum_{k >= max(i, j)} [ m_k (c_k - p_i) . (c_k - p_j) + I_k ],
+// p_i the position of joint i and c_k the centre of mass of link k. One pass instead of n
+// RNEA calls; the dynamics test checks it against the RNEA columns.
+template <int N, class Mat>
+void MassFromTrigOf(const LinkTable& links, const JointVectorN<N>& cos_th,
+                    const JointVectorN<N>& sin_th, Mat& M) {
+  const int n = N == Eigen::Dynamic ? static_cast<int>(cos_th.size()) : N;
+  std::array<Eigen::Vector2d, kLinkCapacity<N>> p, c;
   Eigen::Vector2d joint = Eigen::Vector2d::Zero();
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
     const Eigen::Vector2d u(cos_th[i], sin_th[i]);
     p[k] = joint;
-    c[k] = joint + links_.lc[k] * u;
-    joint += links_.l[k] * u;
+    c[k] = joint + links.lc[k] * u;
+    joint += links.l[k] * u;
   }
-  for (int i = 0; i < n_; ++i) {
-    for (int j = i; j < n_; ++j) {
+  for (int i = 0; i < n; ++i) {
+    for (int j = i; j < n; ++j) {
       double sum = 0.0;
-      for (int k = j; k < n_; ++k) {
+      for (int k = j; k < n; ++k) {
         const auto kk = static_cast<size_t>(k);
-        sum += links_.m[kk] * (c[kk] - p[static_cast<size_t>(i)]).dot(c[kk] - p[static_cast<size_t>(j)]) +
-               links_.I[kk];
+        sum += links.m[kk] *
+                   (c[kk] - p[static_cast<size_t>(i)]).dot(c[kk] - p[static_cast<size_t>(j)]) +
+               links.I[kk];
       }
       M(i, j) = sum;
       M(j, i) = sum;
@@ -183,34 +198,81 @@ void PlanarArm::MassFromTrig(const JointVector& cos_th, const JointVector& sin_t
   }
 }
 
+}  // namespace
+
+void PlanarArm::MassFromTrig(const JointVector& cos_th, const JointVector& sin_th,
+                             Eigen::Ref<Eigen::MatrixXd> M) const {
+  assert(M.rows() == n_ && M.cols() == n_);
+  MassFromTrigOf<Eigen::Dynamic>(links_, cos_th, sin_th, M);
+}
+
+template <int N>
+void PlanarArm::CalcDynamics(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
+                             const double* qdot, JointMatrixN<N>& M,
+                             JointVectorN<N>& h_plus_g) const {
+  const int n = link_count<N>();
+  M.resize(n, n);
+  MassFromTrigOf<N>(links_, cos_th, sin_th, M);
+  // h + g = RNEA(q, q', 0; g0) (Rnea below with its angular accelerations at zero).
+  h_plus_g.resize(n);
+  std::array<Eigen::Vector2d, kLinkCapacity<N>> a_c, r_c, r_l;
+  Eigen::Vector2d a_joint(0.0, g0_);
+  double omega = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<size_t>(i);
+    omega += qdot[i];
+    const Eigen::Vector2d u(cos_th[i], sin_th[i]);
+    r_c[k] = links_.lc[k] * u;
+    r_l[k] = links_.l[k] * u;
+    a_c[k] = a_joint - omega * omega * r_c[k];
+    a_joint -= omega * omega * r_l[k];
+  }
+  Eigen::Vector2d f_next = Eigen::Vector2d::Zero();
+  double n_next = 0.0;
+  for (int i = n - 1; i >= 0; --i) {
+    const auto k = static_cast<size_t>(i);
+    const Eigen::Vector2d inertial = links_.m[k] * a_c[k];
+    const double n_i = Cross(r_c[k], inertial) + Cross(r_l[k], f_next) + n_next;
+    f_next += inertial;
+    n_next = n_i;
+    h_plus_g[i] = n_i;
+  }
+}
+
 void PlanarArm::InverseDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
                                 const ConstVecRef& qddot, double gravity, VecRef tau) const {
   assert(q.size() == n_);
   JointVector c, s;
-  CalcTrig(q, c, s);
+  CalcTrig<Eigen::Dynamic>(q.data(), c, s);
   Rnea(c, s, qdot, qddot, gravity, tau);
 }
 
 void PlanarArm::CalcMassMatrix(const ConstVecRef& q, Eigen::Ref<Eigen::MatrixXd> M) const {
   JointVector c, s;
-  CalcTrig(q, c, s);
+  CalcTrig<Eigen::Dynamic>(q.data(), c, s);
   MassFromTrig(c, s, M);
 }
 
 void PlanarArm::CalcDynamics(const ConstVecRef& q, const ConstVecRef& qdot,
                              Eigen::Ref<Eigen::MatrixXd> M, VecRef h_plus_g) const {
+  assert(q.size() == n_ && qdot.size() == n_);
   JointVector c, s;
-  CalcTrig(q, c, s);
-  MassFromTrig(c, s, M);
-  const JointVector zero = JointVector::Zero(n_);  // named: a Ref to an expression would allocate
-  Rnea(c, s, qdot, zero, g0_, h_plus_g);
+  CalcTrig<Eigen::Dynamic>(q.data(), c, s);
+  JointMatrix M_n;
+  JointVector hg;
+  CalcDynamics<Eigen::Dynamic>(c, s, qdot.data(), M_n, hg);
+  M = M_n;
+  h_plus_g = hg;
 }
 
 void PlanarArm::CalcDynamics(const ArmKinematics& kin, const ConstVecRef& qdot,
                              Eigen::Ref<Eigen::MatrixXd> M, VecRef h_plus_g) const {
-  MassFromTrig(kin.cos_th, kin.sin_th, M);
-  const JointVector zero = JointVector::Zero(n_);
-  Rnea(kin.cos_th, kin.sin_th, qdot, zero, g0_, h_plus_g);
+  assert(qdot.size() == n_);
+  JointMatrix M_n;
+  JointVector hg;
+  CalcDynamics<Eigen::Dynamic>(kin.cos_th, kin.sin_th, qdot.data(), M_n, hg);
+  M = M_n;
+  h_plus_g = hg;
 }
 
 void PlanarArm::CalcBiasForces(const ConstVecRef& q, const ConstVecRef& qdot,
@@ -248,29 +310,82 @@ double PlanarArm::Energy(const ConstVecRef& q, const ConstVecRef& qdot) const {
   return energy;
 }
 
+namespace {
+
+// J J^T as a loop over the links: the same operations for a fixed and a dynamic N.
+template <int N>
+Eigen::Matrix2d Gram(const TaskJacobianN<N>& J) {
+  double a = 0.0, b = 0.0, c = 0.0;
+  for (Eigen::Index j = 0; j < J.cols(); ++j) {
+    a += J(0, j) * J(0, j);
+    b += J(0, j) * J(1, j);
+    c += J(1, j) * J(1, j);
+  }
+  Eigen::Matrix2d G;
+  G << a, b, b, c;
+  return G;
+}
+
+}  // namespace
+
 double PlanarArm::Manipulability(const ArmKinematics& kin) {
-  const Eigen::Matrix2d JJt = kin.J * kin.J.transpose();
+  const Eigen::Matrix2d JJt = Gram<Eigen::Dynamic>(kin.J);
   return std::sqrt(std::max(0.0, JJt.determinant()));
 }
 
 double PlanarArm::CalcManipulabilityGradient(const ArmKinematics& kin, VecRef grad) const {
   assert(grad.size() == n_);
-  const Eigen::Matrix2d JJt = kin.J * kin.J.transpose();
+  JointVector g;
+  const double w = CalcManipulabilityGradient<Eigen::Dynamic>(kin, g);
+  grad = g;
+  return w;
+}
+
+template <int N>
+double PlanarArm::CalcManipulabilityGradient(const ArmKinematicsN<N>& kin,
+                                             JointVectorN<N>& grad) const {
+  const int n = link_count<N>();
+  grad.resize(n);
+  const Eigen::Matrix2d JJt = Gram<N>(kin.J);
   const double w = std::sqrt(std::max(0.0, JJt.determinant()));
   if (w < 1e-9) {
     grad.setZero();
     return w;
   }
   // dw/dq_k = w trace(J^T A dJ_k) = w sum_ij (A J)_ij (dJ_k)_ij with A = (J J^T)^-1 symmetric;
-  // column j of dJ_k is -tail_max(j, k) (section 4.1).
+  // column j of dJ_k is -tail_max(j, k) (section 4.1). The products over the links are loops:
+  // the same operations whether N is fixed or not.
   const Eigen::Matrix2d A = JJt.inverse();  // 2 x 2 SPD, w >= 1e-9: the closed form is exact
-  const TaskJacobian AJ = A * kin.J;
-  for (int k = 0; k < n_; ++k) {
+  TaskJacobianN<N> AJ(2, n);
+  for (int j = 0; j < n; ++j) {
+    AJ(0, j) = A(0, 0) * kin.J(0, j) + A(0, 1) * kin.J(1, j);
+    AJ(1, j) = A(1, 0) * kin.J(0, j) + A(1, 1) * kin.J(1, j);
+  }
+  for (int k = 0; k < n; ++k) {
     double trace = 0.0;
-    for (int j = 0; j < n_; ++j) trace -= AJ.col(j).dot(kin.tail.col(j > k ? j : k));
+    for (int j = 0; j < n; ++j) {
+      const int m = j > k ? j : k;
+      trace -= AJ(0, j) * kin.tail(0, m) + AJ(1, j) * kin.tail(1, m);
+    }
     grad[k] = w * trace;
   }
   return w;
 }
+
+// The link counts with specialised runs, and any count.
+#define ROLLOUT_ARM_INSTANTIATE(N)                                                             \
+  template void PlanarArm::CalcKinematics<N>(const double*, const double*, ArmKinematicsN<N>&)  \
+      const;                                                                                   \
+  template void PlanarArm::CalcDynamics<N>(const JointVectorN<N>&, const JointVectorN<N>&,     \
+                                           const double*, JointMatrixN<N>&, JointVectorN<N>&)  \
+      const;                                                                                   \
+  template void PlanarArm::CalcTrig<N>(const double*, JointVectorN<N>&, JointVectorN<N>&)       \
+      const;                                                                                   \
+  template double PlanarArm::CalcManipulabilityGradient<N>(const ArmKinematicsN<N>&,            \
+                                                           JointVectorN<N>&) const;
+ROLLOUT_ARM_INSTANTIATE(3)
+ROLLOUT_ARM_INSTANTIATE(4)
+ROLLOUT_ARM_INSTANTIATE(Eigen::Dynamic)
+#undef ROLLOUT_ARM_INSTANTIATE
 
 }  // namespace rollout::core::arm

@@ -1,5 +1,6 @@
 #include "rollout/core/arm/task_space.h"
 
+#include <cassert>
 #include <cmath>
 
 #include <boost/math/constants/constants.hpp>
@@ -29,7 +30,21 @@ Eigen::Vector2d TaskSpace::Position(const Eigen::Vector2d& p_ee, double phi_prev
 
 void TaskSpace::Evaluate(const ArmKinematics& kin, const ConstVecRef& qdot, double phi_prev,
                          TaskValues& out) const {
-  const Eigen::Vector2d ve = kin.J * qdot;  // Cartesian EE velocity
+  assert(qdot.size() == kin.J.cols());
+  Evaluate<Eigen::Dynamic>(kin, qdot.data(), phi_prev, out);
+}
+
+template <int N>
+void TaskSpace::Evaluate(const ArmKinematicsN<N>& kin, const double* qdot, double phi_prev,
+                         TaskValuesN<N>& out) const {
+  const Eigen::Index n = kin.J.cols();
+  // Cartesian EE velocity J_p q', a loop over the links (the same operations for every N).
+  double ve_x = 0.0, ve_y = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    ve_x += kin.J(0, j) * qdot[j];
+    ve_y += kin.J(1, j) * qdot[j];
+  }
+  const Eigen::Vector2d ve(ve_x, ve_y);
   if (kind_ == TaskKind::kCartesian) {
     out.x = kin.p_ee;
     out.x_dot = ve;
@@ -44,7 +59,11 @@ void TaskSpace::Evaluate(const ArmKinematics& kin, const ConstVecRef& qdot, doub
   Eigen::Matrix2d T;
   T << -v.y() / d2, v.x() / d2, v.x() / d, v.y() / d;
   out.x = Eigen::Vector2d(PolarAngle(kin.p_ee, phi_prev), d);
-  out.J = T * kin.J;
+  out.J.resize(2, n);
+  for (Eigen::Index j = 0; j < n; ++j) {  // T J_p
+    out.J(0, j) = T(0, 0) * kin.J(0, j) + T(0, 1) * kin.J(1, j);
+    out.J(1, j) = T(1, 0) * kin.J(0, j) + T(1, 1) * kin.J(1, j);
+  }
   out.x_dot = T * ve;
   // phi'' and d'' at q'' = 0 (section 4.1).
   const double v_dot_ve = v.dot(ve);
@@ -53,5 +72,12 @@ void TaskSpace::Evaluate(const ArmKinematics& kin, const ConstVecRef& qdot, doub
   out.drift.x() = v_cross_ce / d2 - 2.0 * v_cross_ve * v_dot_ve / (d2 * d2);
   out.drift.y() = (ve.squaredNorm() + v.dot(ce)) / d - v_dot_ve * v_dot_ve / (d2 * d);
 }
+
+template void TaskSpace::Evaluate<3>(const ArmKinematicsN<3>&, const double*, double,
+                                     TaskValuesN<3>&) const;
+template void TaskSpace::Evaluate<4>(const ArmKinematicsN<4>&, const double*, double,
+                                     TaskValuesN<4>&) const;
+template void TaskSpace::Evaluate<Eigen::Dynamic>(const ArmKinematics&, const double*, double,
+                                                  TaskValues&) const;
 
 }  // namespace rollout::core::arm

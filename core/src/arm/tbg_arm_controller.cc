@@ -16,10 +16,13 @@
 namespace rollout::core::arm {
 namespace {
 
-// The small products of the law written out: on fixed-capacity (dynamic-size) matrices Eigen
-// runs its general matrix-vector kernels, which cost more than the arithmetic at n = 3 or 4.
+// The products over the links written as loops, in one order for every N (arm_types.h): with
+// fixed-size types Eigen would pick other kernels (and so other roundings) than with
+// fixed-capacity ones, and on fixed-capacity matrices it runs its general kernels, which cost more
+// than the arithmetic at n = 3 or 4.
 // y = A x (A: n x n).
-void MatrixTimes(const JointMatrix& A, const JointVector& x, JointVector& y) {
+template <int N>
+void MatrixTimes(const JointMatrixN<N>& A, const JointVectorN<N>& x, JointVectorN<N>& y) {
   const Eigen::Index n = A.rows();
   y.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -30,13 +33,29 @@ void MatrixTimes(const JointMatrix& A, const JointVector& x, JointVector& y) {
 }
 
 // B^T v (B: n x 2).
-Eigen::Vector2d TransposeTimes(const JointByTask& B, const JointVector& v) {
+template <int N>
+Eigen::Vector2d TransposeTimes(const JointByTaskN<N>& B, const JointVectorN<N>& v) {
   double s0 = 0.0, s1 = 0.0;
   for (Eigen::Index i = 0; i < B.rows(); ++i) {
     s0 += B(i, 0) * v[i];
     s1 += B(i, 1) * v[i];
   }
   return {s0, s1};
+}
+
+// J B (J: 2 x n, B: n x 2).
+template <int N>
+Eigen::Matrix2d TimesJointByTask(const TaskJacobianN<N>& J, const JointByTaskN<N>& B) {
+  double a00 = 0.0, a01 = 0.0, a10 = 0.0, a11 = 0.0;
+  for (Eigen::Index k = 0; k < J.cols(); ++k) {
+    a00 += J(0, k) * B(k, 0);
+    a01 += J(0, k) * B(k, 1);
+    a10 += J(1, k) * B(k, 0);
+    a11 += J(1, k) * B(k, 1);
+  }
+  Eigen::Matrix2d A;
+  A << a00, a01, a10, a11;
+  return A;
 }
 
 }  // namespace
@@ -76,7 +95,17 @@ TimeBaseGenerator::XiPair TbgArmController::XiForLaw(const ConstVecRef& x) const
 
 double TbgArmController::CalcSubtask(const ConstVecRef& q, const ArmKinematics& kin,
                                      VecRef grad) const {
-  grad.setZero();
+  assert(q.size() == arm_.num_links() && grad.size() == q.size());
+  JointVector g;
+  const double Q = CalcSubtask<Eigen::Dynamic>(q.data(), kin, g);
+  grad = g;
+  return Q;
+}
+
+template <int N>
+double TbgArmController::CalcSubtask(const double* q, const ArmKinematicsN<N>& kin,
+                                     JointVectorN<N>& grad) const {
+  grad.setZero(kin.cos_th.size());
   switch (settings_.subtask) {
     case Subtask::kNone:
       return 0.0;
@@ -86,7 +115,7 @@ double TbgArmController::CalcSubtask(const ConstVecRef& q, const ArmKinematics& 
       return 0.5 * dq1 * dq1;
     }
     case Subtask::kManipulability:
-      return arm_.CalcManipulabilityGradient(kin, grad);
+      return arm_.CalcManipulabilityGradient<N>(kin, grad);
   }
   return 0.0;
 }
@@ -94,13 +123,22 @@ double TbgArmController::CalcSubtask(const ConstVecRef& q, const ArmKinematics& 
 bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
                                   const TimeBaseGenerator::XiPair& xi_pair, double phi_prev,
                                   TbgArmTerms& terms) const {
+  assert(q.size() == arm_.num_links() && qdot.size() == q.size());
+  return CalcTbgLaw<Eigen::Dynamic>(q.data(), qdot.data(), xi_pair, phi_prev, terms);
+}
+
+template <int N>
+bool TbgArmController::CalcTbgLaw(const double* q, const double* qdot,
+                                  const TimeBaseGenerator::XiPair& xi_pair, double phi_prev,
+                                  TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
-  const int n = arm_.num_links();
+  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
+  assert(n == arm_.num_links());
   const double p = settings_.p;
-  ArmKinematics kin;
-  arm_.CalcKinematics(q, qdot, kin);
-  task_.Evaluate(kin, qdot, phi_prev, terms.task);
-  const TaskJacobian& J = terms.task.J;
+  ArmKinematicsN<N> kin;
+  arm_.CalcKinematics<N>(q, qdot, kin);
+  task_.Evaluate<N>(kin, qdot, phi_prev, terms.task);
+  const TaskJacobianN<N>& J = terms.task.J;
 
   // Time scale a (eq. 12) and a'/a (section 2.3), functions of xi alone.
   terms.xi = xi;
@@ -118,15 +156,14 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
                (a / K2 - c) * terms.task.x_dot.array()).matrix();
 
   // Operational-space quantities (eq. 25 and below), by factorizations.
-  JointMatrix M(n, n);
-  JointVector& hg = terms.hg;
-  hg.resize(n);
-  arm_.CalcDynamics(kin, qdot, M, hg);
-  SmallCholesky& M_chol = terms.M_chol;
+  JointMatrixN<N> M;
+  JointVectorN<N>& hg = terms.hg;
+  arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, qdot, M, hg);
+  SmallCholeskyN<N>& M_chol = terms.M_chol;
   M_chol.Compute(M);
-  JointByTask Minv_Jt = J.transpose();
+  JointByTaskN<N> Minv_Jt = J.transpose();
   M_chol.SolveInPlace(Minv_Jt);
-  const Eigen::Matrix2d Lambda_inv = J * Minv_Jt;  // J M^-1 J^T
+  const Eigen::Matrix2d Lambda_inv = TimesJointByTask<N>(J, Minv_Jt);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
   // M_x = Lambda_inv^-1 through its Cholesky factor L (lower triangle read, as Eigen's LLT):
   // M_x = L^-T L^-1 written out. Eigen's LLT solve with a 2-column right-hand side runs its
@@ -144,13 +181,17 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
   terms.M_x(0, 0) = i11 * i11 + i21 * i21;
   terms.M_x(1, 0) = terms.M_x(0, 1) = i21 * i22;
   terms.M_x(1, 1) = i22 * i22;
-  const JointByTask Jbar = Minv_Jt * terms.M_x;  // dynamically consistent inverse
+  // Jbar = M^-1 J^T M_x, the dynamically consistent inverse.
+  JointByTaskN<N> Jbar(n, 2);
+  for (int i = 0; i < n; ++i) {
+    Jbar(i, 0) = Minv_Jt(i, 0) * terms.M_x(0, 0) + Minv_Jt(i, 1) * terms.M_x(1, 0);
+    Jbar(i, 1) = Minv_Jt(i, 0) * terms.M_x(0, 1) + Minv_Jt(i, 1) * terms.M_x(1, 1);
+  }
   // F = M_x F_c + h_x + g_x with h_x + g_x = Jbar^T (h + g) - M_x J'q' (eq. 41).
-  terms.F = terms.M_x * (terms.F_c - terms.task.drift) + TransposeTimes(Jbar, hg);
+  terms.F = terms.M_x * (terms.F_c - terms.task.drift) + TransposeTimes<N>(Jbar, hg);
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
-  terms.grad_Q.resize(n);
-  CalcSubtask(q, kin, terms.grad_Q);
+  CalcSubtask<N>(q, kin, terms.grad_Q);
   const double sign = settings_.subtask == Subtask::kManipulability ? -1.0 : 1.0;
   terms.zeta = sign * settings_.k_c * xi * xi;
   terms.r.resize(n);
@@ -158,43 +199,65 @@ bool TbgArmController::CalcTbgLaw(const ConstVecRef& q, const ConstVecRef& qdot,
     const double k3 = settings_.K3[static_cast<size_t>(i)];
     terms.r[i] = -(a / k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] / k3;
   }
-  // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29).
-  MatrixTimes(M, terms.r, terms.tau_star);
+  // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
+  // tau = tau* + J^T (F - Jbar^T tau*).
+  MatrixTimes<N>(M, terms.r, terms.tau_star);
   terms.tau_star += hg;
-  const Eigen::Vector2d Jbar_t_tau_star = TransposeTimes(Jbar, terms.tau_star);
-  terms.tau = terms.tau_star;
-  terms.tau.noalias() += J.transpose() * (terms.F - Jbar_t_tau_star);
+  const Eigen::Vector2d g = terms.F - TransposeTimes<N>(Jbar, terms.tau_star);
+  terms.tau.resize(n);
+  for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
   return true;
 }
 
 double TbgArmController::CalcCondition(const ConstVecRef& q, double phi_prev) const {
-  const int n = arm_.num_links();
-  const JointVector zero = JointVector::Zero(n);
-  ArmKinematics kin;
-  arm_.CalcKinematics(q, zero, kin);
-  TaskValues task;
-  task_.Evaluate(kin, zero, phi_prev, task);
-  JointMatrix M(n, n);
-  JointVector hg(n);
-  arm_.CalcDynamics(kin, zero, M, hg);
-  SmallCholesky M_chol;
+  assert(q.size() == arm_.num_links());
+  return WithLinkCount(arm_.num_links(), [&](auto links) {
+    return CalcConditionOf<decltype(links)::value>(q.data(), phi_prev);
+  });
+}
+
+template <int N>
+double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const {
+  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
+  const JointVectorN<N> zero = JointVectorN<N>::Zero(n);
+  ArmKinematicsN<N> kin;
+  arm_.CalcKinematics<N>(q, zero.data(), kin);
+  TaskValuesN<N> task;
+  task_.Evaluate<N>(kin, zero.data(), phi_prev, task);
+  JointMatrixN<N> M;
+  JointVectorN<N> hg;
+  arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, zero.data(), M, hg);
+  SmallCholeskyN<N> M_chol;
   M_chol.Compute(M);
-  JointByTask Minv_Jt = task.J.transpose();
+  JointByTaskN<N> Minv_Jt = task.J.transpose();
   M_chol.SolveInPlace(Minv_Jt);
-  const Eigen::Matrix2d Lambda_inv = task.J * Minv_Jt;
-  return Condition2(Lambda_inv);
+  return Condition2(TimesJointByTask<N>(task.J, Minv_Jt));
 }
 
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,
                                    const ConstVecRef& q_sw, VecRef tau) const {
-  const int n = arm_.num_links();
+  [[maybe_unused]] const int n = arm_.num_links();
+  assert(q.size() == n && qdot.size() == n && q_sw.size() == n && tau.size() == n);
+  const JointVector q_sw_n = q_sw;
+  JointVector tau_n, hg;
+  JointMatrix M;
+  CalcHoldLaw<Eigen::Dynamic>(q.data(), qdot.data(), q_sw_n, tau_n, M, hg);
+  tau = tau_n;
+}
+
+template <int N>
+void TbgArmController::CalcHoldLaw(const double* q, const double* qdot, const JointVector& q_sw,
+                                   JointVectorN<N>& tau, JointMatrixN<N>& M,
+                                   JointVectorN<N>& hg) const {
+  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   const double w = settings_.omega_hold;
-  JointMatrix M(n, n);
-  JointVector hg(n);
-  arm_.CalcDynamics(q, qdot, M, hg);
-  JointVector qddot_ref = -2.0 * w * qdot - w * w * (q - q_sw);
-  tau = hg;
-  tau.noalias() += M * qddot_ref;
+  JointVectorN<N> c, s;
+  arm_.CalcTrig<N>(q, c, s);
+  arm_.CalcDynamics<N>(c, s, qdot, M, hg);
+  JointVectorN<N> qddot_ref(n);
+  for (int i = 0; i < n; ++i) qddot_ref[i] = -2.0 * w * qdot[i] - w * w * (q[i] - q_sw[i]);
+  MatrixTimes<N>(M, qddot_ref, tau);
+  tau += hg;
 }
 
 std::vector<ChannelInfo> TbgArmController::channels() const {
@@ -277,18 +340,24 @@ void TbgArmController::CalcInput(double /*t*/, const ConstVecRef& x,
                                  const ControllerMemory& memory, VecRef u) const {
   const auto& mem = static_cast<const TbgArmMemory&>(memory);
   const int n = arm_.num_links();
-  const JointVector q = x.head(n);
-  const JointVector qdot = x.segment(n, n);
-  if (mem.phase == TbgArmMemory::Phase::kHold) {
-    CalcHoldLaw(q, qdot, mem.q_sw, u);
-    return;
-  }
-  TbgArmTerms terms;
-  if (!CalcTbgLaw(q, qdot, XiForLaw(x), mem.phi_prev, terms)) {
-    u.setConstant(std::numeric_limits<double>::quiet_NaN());
-    return;
-  }
-  u = terms.tau;
+  WithLinkCount(n, [&](auto links) {
+    constexpr int N = decltype(links)::value;
+    const double* q = x.data();
+    const double* qdot = x.data() + n;
+    if (mem.phase == TbgArmMemory::Phase::kHold) {
+      JointVectorN<N> tau, hg;
+      JointMatrixN<N> M;
+      CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
+      u = tau;
+      return;
+    }
+    TbgArmTermsN<N> terms;
+    if (!CalcTbgLaw<N>(q, qdot, XiForLaw(x), mem.phi_prev, terms)) {
+      u.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return;
+    }
+    u = terms.tau;
+  });
 }
 
 namespace {
@@ -326,31 +395,48 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
   constexpr int kStates = 2 * N + 2;
   using State = std::array<double, kStates>;
   // CalcInput and TbgArmPlant::CalcDerivatives, sharing what both compute from the same state
-  // with the same arm and TBG: xi from the clock, M(q), h + g and the Cholesky factor of M.
+  // with the same arm and TBG: xi from the clock, M(q), h + g and the Cholesky factor of M. The
+  // law, the dynamics and the factorisation run on fixed-size N-link matrices, as the generic
+  // path's CalcInput and CalcDerivatives do for N = 3, 4 (the same functions, so the same bits).
   auto closed_loop = [&](const State& s, State& ds, double t, const ControllerMemory& memory) {
     const auto& mem = static_cast<const TbgArmMemory&>(memory);
-    const Eigen::Map<const Eigen::VectorXd> x(s.data(), kStates);
-    Eigen::Map<Eigen::VectorXd> xdot(ds.data(), kStates);
-    TbgArmTerms terms;
+    const double* q = s.data();
+    const double* qdot = s.data() + N;
+    const TimeBaseGenerator::XiPair xi = plant.tbg().XiFromClock({s[2 * N], s[2 * N + 1]});
+    JointVectorN<N> qddot;
+    bool done = false;
     if (mem.phase == TbgArmMemory::Phase::kTbg) {
-      const JointVector q = x.head(N);
-      const JointVector qdot = x.segment(N, N);
-      const TimeBaseGenerator::XiPair xi = plant.XiOf(x);
       TimeBaseGenerator::XiPair xi_law = xi;  // XiForLaw
       xi_law.xi = std::max(xi_law.xi, 1e-3 * law.settings_.xi_sw);
-      if (law.CalcTbgLaw(q, qdot, xi_law, mem.phi_prev, terms)) {
-        JointVector qddot = terms.tau;
-        qddot -= terms.hg;
+      TbgArmTermsN<N> terms;
+      if (law.CalcTbgLaw<N>(q, qdot, xi_law, mem.phi_prev, terms)) {
+        qddot = terms.tau - terms.hg;
         terms.M_chol.SolveInPlace(qddot);
-        xdot.head(N) = qdot;
-        xdot.segment(N, N) = qddot;
-        const TimeBaseGenerator::Clock rate = plant.tbg().ClockRate(xi);
-        xdot[2 * N] = rate.z1;
-        xdot[2 * N + 1] = rate.z2;
-        return;
+        done = true;
       }
+    } else {
+      JointVectorN<N> tau, hg;
+      JointMatrixN<N> M;
+      law.CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
+      qddot = tau - hg;
+      SmallCholeskyN<N> chol;
+      chol.Compute(M);
+      chol.SolveInPlace(qddot);
+      done = true;
     }
-    // The hold law and a failed law (NaN torques) take the plant's own path.
+    if (done) {
+      for (int i = 0; i < N; ++i) {
+        ds[static_cast<size_t>(i)] = qdot[i];
+        ds[static_cast<size_t>(N + i)] = qddot[i];
+      }
+      const TimeBaseGenerator::Clock rate = plant.tbg().ClockRate(xi);
+      ds[2 * N] = rate.z1;
+      ds[2 * N + 1] = rate.z2;
+      return;
+    }
+    // A failed law (NaN torques) takes the generic path.
+    const Eigen::Map<const Eigen::VectorXd> x(s.data(), kStates);
+    Eigen::Map<Eigen::VectorXd> xdot(ds.data(), kStates);
     JointVector tau(N);
     law.TbgArmController::CalcInput(t, x, memory, tau);
     plant.TbgArmPlant::CalcDerivatives(t, x, tau, xdot);
@@ -409,5 +495,15 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
   }
   return {};
 }
+
+template bool TbgArmController::CalcTbgLaw<Eigen::Dynamic>(const double*, const double*,
+                                                           const TimeBaseGenerator::XiPair&,
+                                                           double, TbgArmTerms&) const;
+template bool TbgArmController::CalcTbgLaw<3>(const double*, const double*,
+                                              const TimeBaseGenerator::XiPair&, double,
+                                              TbgArmTermsN<3>&) const;
+template bool TbgArmController::CalcTbgLaw<4>(const double*, const double*,
+                                              const TimeBaseGenerator::XiPair&, double,
+                                              TbgArmTermsN<4>&) const;
 
 }  // namespace rollout::core::arm

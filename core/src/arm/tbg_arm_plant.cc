@@ -40,18 +40,24 @@ std::vector<std::string> TbgArmPlant::state_names() const {
 void TbgArmPlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                   VecRef xdot) const {
   const int n = arm_.num_links();
-  const JointVector q = x.head(n);
-  const JointVector qdot = x.segment(n, n);
-  JointMatrix M(n, n);
-  JointVector hg(n);
-  arm_.CalcDynamics(q, qdot, M, hg);
-  JointVector qddot = u.head(n);
-  qddot -= hg;
-  SmallCholesky chol;
-  chol.Compute(M);
-  chol.SolveInPlace(qddot);
-  xdot.head(n) = qdot;
-  xdot.segment(n, n) = qddot;
+  assert(x.size() == num_states() && u.size() >= n && xdot.size() == num_states());
+  // Fixed-size N-link matrices for N = 3, 4 (arm_types.h); the specialised run
+  // (tbg_arm_controller.cc) computes the same M, h + g and factor with the same functions.
+  WithLinkCount(n, [&](auto links) {
+    constexpr int N = decltype(links)::value;
+    JointVectorN<N> c, s;
+    arm_.CalcTrig<N>(x.data(), c, s);
+    JointMatrixN<N> M;
+    JointVectorN<N> hg;
+    arm_.CalcDynamics<N>(c, s, x.data() + n, M, hg);
+    JointVectorN<N> qddot(n);
+    for (int i = 0; i < n; ++i) qddot[i] = u[i] - hg[i];
+    SmallCholeskyN<N> chol;
+    chol.Compute(M);
+    chol.SolveInPlace(qddot);
+    xdot.head(n) = x.segment(n, n);
+    xdot.segment(n, n) = qddot;
+  });
   const TimeBaseGenerator::Clock rate = tbg_.ClockRate(XiOf(x));
   xdot[clock_index()] = rate.z1;
   xdot[clock_index() + 1] = rate.z2;

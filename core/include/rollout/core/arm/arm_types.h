@@ -6,32 +6,53 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 namespace rollout::core::arm {
 
 inline constexpr int kMaxLinks = 8;  // capacity; a scenario rejects more links than this
 
-using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxLinks, 1>;
-using JointMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxLinks, kMaxLinks>;
+// The arm's vectors and matrices for N links: N = 3 or 4 gives fixed-size Eigen types (the loops
+// over the links are then unrolled at compile time: the specialised runs, tbg_arm_controller.h),
+// N = Eigen::Dynamic the fixed-capacity ones for any number of links. Code templated on N runs the
+// same operations in the same order for both, so a fixed-size evaluation gives the same bits as
+// the dynamic-size one.
+template <int N>
+inline constexpr int kLinkCapacity = N == Eigen::Dynamic ? kMaxLinks : N;
+template <int N>
+using JointVectorN = Eigen::Matrix<double, N, 1, 0, kLinkCapacity<N>, 1>;
+template <int N>
+using JointMatrixN = Eigen::Matrix<double, N, N, 0, kLinkCapacity<N>, kLinkCapacity<N>>;
 // A 2 x n task Jacobian (rows: task coordinates, columns: joints).
-using TaskJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxLinks>;
+template <int N>
+using TaskJacobianN = Eigen::Matrix<double, 2, N, 0, 2, kLinkCapacity<N>>;
 // An n x 2 matrix, e.g. M^-1 J^T and the dynamically consistent inverse Jbar.
-using JointByTask = Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxLinks, 2>;
+template <int N>
+using JointByTaskN = Eigen::Matrix<double, N, 2, 0, kLinkCapacity<N>, 2>;
+
+using JointVector = JointVectorN<Eigen::Dynamic>;
+using JointMatrix = JointMatrixN<Eigen::Dynamic>;
+using TaskJacobian = TaskJacobianN<Eigen::Dynamic>;
+using JointByTask = JointByTaskN<Eigen::Dynamic>;
 
 // Cholesky factorisation M = L L^T of a small symmetric positive-definite matrix (the mass
 // matrix: positive definite for every valid link table, it is the kinetic energy's Hessian) and
 // solves by forward and back substitution. Written out because Eigen's LDLT on fixed-capacity
 // matrices runs its general blocked kernels, ~10x the work at n = 3 or 4 (the plant and the law
-// both factorise M at every right-hand side).
-class SmallCholesky {
+// both factorise M at every right-hand side). The reciprocals of L's diagonal are kept: a solve
+// multiplies by them (one division per row at the factorisation instead of two per solved
+// column).
+template <int N>
+class SmallCholeskyN {
  public:
   // Returns false (and solves give NaN) if M is not numerically positive definite.
-  bool Compute(const JointMatrix& M) {
+  bool Compute(const JointMatrixN<N>& M) {
     n_ = static_cast<int>(M.rows());
-    L_.resize(n_, n_);
+    const int n = size();
+    L_.resize(n, n);
+    inv_diag_.resize(n);
     ok_ = true;
-    for (int j = 0; j < n_; ++j) {
+    for (int j = 0; j < n; ++j) {
       double d = M(j, j);
       for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
       if (!(d > 0.0)) {
@@ -40,10 +61,12 @@ class SmallCholesky {
       }
       const double ljj = std::sqrt(d);
       L_(j, j) = ljj;
-      for (int i = j + 1; i < n_; ++i) {
+      const double inv = 1.0 / ljj;
+      inv_diag_[j] = inv;
+      for (int i = j + 1; i < n; ++i) {
         double s = M(i, j);
         for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
-        L_(i, j) = s / ljj;
+        L_(i, j) = s * inv;
       }
     }
     return true;
@@ -55,25 +78,44 @@ class SmallCholesky {
       B.setConstant(std::numeric_limits<double>::quiet_NaN());
       return;
     }
+    const int n = size();
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      for (int i = 0; i < n_; ++i) {  // L y = b
+      for (int i = 0; i < n; ++i) {  // L y = b
         double s = B(i, c);
         for (int k = 0; k < i; ++k) s -= L_(i, k) * B(k, c);
-        B(i, c) = s / L_(i, i);
+        B(i, c) = s * inv_diag_[i];
       }
-      for (int i = n_ - 1; i >= 0; --i) {  // L^T x = y
+      for (int i = n - 1; i >= 0; --i) {  // L^T x = y
         double s = B(i, c);
-        for (int k = i + 1; k < n_; ++k) s -= L_(k, i) * B(k, c);
-        B(i, c) = s / L_(i, i);
+        for (int k = i + 1; k < n; ++k) s -= L_(k, i) * B(k, c);
+        B(i, c) = s * inv_diag_[i];
       }
     }
   }
 
  private:
-  JointMatrix L_;
+  // The compile-time size when there is one (the loops unroll), else the factorised matrix's.
+  int size() const { return N == Eigen::Dynamic ? n_ : N; }
+
+  JointMatrixN<N> L_;
+  JointVectorN<N> inv_diag_;
   int n_ = 0;
   bool ok_ = false;
 };
+
+using SmallCholesky = SmallCholeskyN<Eigen::Dynamic>;
+
+// The dispatch on the link count: f(std::integral_constant<int, N>) with N = 3, 4 (fixed-size
+// evaluation, the loops unrolled) or Eigen::Dynamic for any other count. Code templated on N
+// gives the same bits for every N.
+template <class F>
+decltype(auto) WithLinkCount(int n, F&& f) {
+  switch (n) {
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    default: return f(std::integral_constant<int, Eigen::Dynamic>{});
+  }
+}
 
 // "q" + 1 -> "q1" (1-based channel and state names). Appends rather than using
 // operator+(const char*, std::string), which trips GCC 12's -Wrestrict false positive at -O3.

@@ -26,16 +26,18 @@ struct LinkTable {
 };
 
 // Kinematic quantities at one state (q, q'), computed together because they share the absolute
-// angles th_i = q_1 + ... + q_i (section 4.1).
-struct ArmKinematics {
-  JointVector cos_th, sin_th;  // cos, sin of the absolute link angles
-  JointVector th_dot;          // th_i' = q_1' + ... + q_i' [rad/s]
+// angles th_i = q_1 + ... + q_i (section 4.1). N: arm_types.h.
+template <int N>
+struct ArmKinematicsN {
+  JointVectorN<N> cos_th, sin_th;  // cos, sin of the absolute link angles
+  JointVectorN<N> th_dot;          // th_i' = q_1' + ... + q_i' [rad/s]
   // tail_k = sum_{m >= k} l_m u(th_m): vector from joint k to the end effector [m].
-  Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxLinks> tail;
-  Eigen::Vector2d p_ee;        // end-effector position [m]
-  TaskJacobian J;              // J_p: column j = sum_{k >= j} l_k u_perp(th_k) [m/rad]
-  Eigen::Vector2d Jdot_qdot;   // J_p' q' = -sum_k l_k (th_k')^2 u(th_k) [m/s^2]
+  Eigen::Matrix<double, 2, N, 0, 2, kLinkCapacity<N>> tail;
+  Eigen::Vector2d p_ee;            // end-effector position [m]
+  TaskJacobianN<N> J;              // J_p: column j = sum_{k >= j} l_k u_perp(th_k) [m/rad]
+  Eigen::Vector2d Jdot_qdot;       // J_p' q' = -sum_k l_k (th_k')^2 u(th_k) [m/s^2]
 };
+using ArmKinematics = ArmKinematicsN<Eigen::Dynamic>;
 
 class PlanarArm {
  public:
@@ -48,6 +50,10 @@ class PlanarArm {
 
   // Forward kinematics, Jacobian and drift at (q, q') (section 4.1).
   void CalcKinematics(const ConstVecRef& q, const ConstVecRef& qdot, ArmKinematics& kin) const;
+  // The same on N links (num_links() == N unless N is Eigen::Dynamic); q and q' hold n values.
+  // Defined for N = 3, 4 and Eigen::Dynamic (planar_arm.cc), which give the same bits.
+  template <int N>
+  void CalcKinematics(const double* q, const double* qdot, ArmKinematicsN<N>& kin) const;
   Eigen::Vector2d EndEffector(const ConstVecRef& q) const;
   // dJ_p/dq_k (k is 0-based): column j = -sum_{m >= max(j, k)} l_m u(th_m) (section 4.1).
   void CalcJacobianDerivative(const ArmKinematics& kin, int k, TaskJacobian& dJ) const;
@@ -68,6 +74,15 @@ class PlanarArm {
                     VecRef h_plus_g) const;
   void CalcDynamics(const ArmKinematics& kin, const ConstVecRef& qdot,
                     Eigen::Ref<Eigen::MatrixXd> M, VecRef h_plus_g) const;
+  // M(q) and h + g on N links from the link angles' cos/sin (of `kin` or of CalcTrig) and q'
+  // (n values): the mass matrix's closed form and the RNEA with q'' = 0, whose angular
+  // accelerations vanish (section 4.2). Defined for N = 3, 4 and Eigen::Dynamic.
+  template <int N>
+  void CalcDynamics(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
+                    const double* qdot, JointMatrixN<N>& M, JointVectorN<N>& h_plus_g) const;
+  // cos, sin of the absolute link angles th_i = q_1 + ... + q_i (q: n values).
+  template <int N>
+  void CalcTrig(const double* q, JointVectorN<N>& cos_th, JointVectorN<N>& sin_th) const;
   // h(q, q') alone (g0 = 0) and g(q) alone, for tests and outputs.
   void CalcCoriolis(const ConstVecRef& q, const ConstVecRef& qdot, VecRef h) const;
   void CalcGravity(const ConstVecRef& q, VecRef g) const;
@@ -80,6 +95,8 @@ class PlanarArm {
   // w and dw/dq_k = w trace(J_p^T (J_p J_p^T)^-1 dJ_p/dq_k) (section 4.3). The gradient is set
   // to zero where w < 1e-9 (near a singularity it is ill-defined). Returns w.
   double CalcManipulabilityGradient(const ArmKinematics& kin, VecRef grad) const;
+  template <int N>
+  double CalcManipulabilityGradient(const ArmKinematicsN<N>& kin, JointVectorN<N>& grad) const;
 
  private:
   // The RNEA passes of section 4.2 given cos/sin of the absolute link angles.
@@ -87,7 +104,12 @@ class PlanarArm {
             const ConstVecRef& qddot, double gravity, VecRef tau) const;
   void MassFromTrig(const JointVector& cos_th, const JointVector& sin_th,
                     Eigen::Ref<Eigen::MatrixXd> M) const;
-  void CalcTrig(const ConstVecRef& q, JointVector& cos_th, JointVector& sin_th) const;
+
+  // n as a compile-time constant where there is one (the loops over the links unroll).
+  template <int N>
+  int link_count() const {
+    return N == Eigen::Dynamic ? n_ : N;
+  }
 
   LinkTable links_;
   int n_ = 0;

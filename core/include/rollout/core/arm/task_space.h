@@ -14,13 +14,15 @@ namespace rollout::core::arm {
 
 enum class TaskKind { kCartesian, kPolar };
 
-// Task values at one state.
-struct TaskValues {
+// Task values at one state (N: arm_types.h).
+template <int N>
+struct TaskValuesN {
   Eigen::Vector2d x;      // task coordinates (m, m) or (rad, m)
   Eigen::Vector2d x_dot;  // J q'
   Eigen::Vector2d drift;  // J' q': the task acceleration when q'' = 0
-  TaskJacobian J;         // dx/dq
+  TaskJacobianN<N> J;     // dx/dq
 };
+using TaskValues = TaskValuesN<Eigen::Dynamic>;
 
 // wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1).
 double WrapAngle(double phi);
@@ -44,6 +46,11 @@ class TaskSpace {
   // Cartesian task. The polar task is singular at the pole (d = 0).
   void Evaluate(const ArmKinematics& kin, const ConstVecRef& qdot, double phi_prev,
                 TaskValues& out) const;
+  // The same on N links (q': n values). Defined for N = 3, 4 and Eigen::Dynamic, which give the
+  // same bits.
+  template <int N>
+  void Evaluate(const ArmKinematicsN<N>& kin, const double* qdot, double phi_prev,
+                TaskValuesN<N>& out) const;
 
  private:
   TaskSpace(TaskKind kind, const Eigen::Vector2d& pole) : kind_(kind), pole_(pole) {}

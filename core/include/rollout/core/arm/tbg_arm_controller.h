@@ -43,20 +43,22 @@ struct TbgArmSettings {
   double max_condition = 1e12;
 };
 
-// Every intermediate of the law at one (q, q', xi), for tests and outputs.
-struct TbgArmTerms {
+// Every intermediate of the law at one (q, q', xi), for tests and outputs (N: arm_types.h).
+template <int N>
+struct TbgArmTermsN {
   double xi = 0.0, a = 0.0, c = 0.0, zeta = 0.0;  // c = a'/a
-  TaskValues task;
+  TaskValuesN<N> task;
   Eigen::Vector2d e = Eigen::Vector2d::Zero();     // x - x*
   Eigen::Vector2d F_c = Eigen::Vector2d::Zero();   // eq. 40
   Eigen::Matrix2d M_x = Eigen::Matrix2d::Zero();   // eq. 25
   Eigen::Vector2d F = Eigen::Vector2d::Zero();     // eq. 41
   double condition = 0.0;                          // cond(J M^-1 J^T)
-  JointVector grad_Q;                              // dQ/dq
-  JointVector r, tau_star, tau;                    // eqs. 48, 49, 29
-  JointVector hg;                                  // h + g of the controller's arm
-  SmallCholesky M_chol;                            // M = L L^T
+  JointVectorN<N> grad_Q;                          // dQ/dq
+  JointVectorN<N> r, tau_star, tau;                // eqs. 48, 49, 29
+  JointVectorN<N> hg;                              // h + g of the controller's arm
+  SmallCholeskyN<N> M_chol;                        // M = L L^T
 };
+using TbgArmTerms = TbgArmTermsN<Eigen::Dynamic>;
 
 struct TbgArmMemory final : ControllerMemory {
   enum class Phase { kTbg, kHold };
@@ -86,13 +88,24 @@ class TbgArmController final : public FeedbackLaw {
                   TbgArmTerms& terms) const {
     return CalcTbgLaw(q, qdot, TimeBaseGenerator::XiPair{xi, 1.0 - xi}, phi_prev, terms);
   }
+  // The law on N links (q, q': n values), the products over the links written as loops so that
+  // N = 3, 4 (fixed-size, unrolled) and Eigen::Dynamic give the same bits. Defined for those N.
+  template <int N>
+  bool CalcTbgLaw(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
+                  double phi_prev, TbgArmTermsN<N>& terms) const;
   // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
   double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
   void CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot, const ConstVecRef& q_sw,
                    VecRef tau) const;
+  // The same on N links; M and h + g at q are left in M and hg for the plant.
+  template <int N>
+  void CalcHoldLaw(const double* q, const double* qdot, const JointVector& q_sw,
+                   JointVectorN<N>& tau, JointMatrixN<N>& M, JointVectorN<N>& hg) const;
   // Q and dQ/dq of the configured subtask (Q2 is not wrapped).
   double CalcSubtask(const ConstVecRef& q, const ArmKinematics& kin, VecRef grad) const;
+  template <int N>
+  double CalcSubtask(const double* q, const ArmKinematicsN<N>& kin, JointVectorN<N>& grad) const;
 
   // Controller.
   // xi, xi_dot, a, s, q1..qn, dq1..dqn, tau1..taun, ee_x, ee_y, task1, task2, ee_speed,
@@ -120,6 +133,8 @@ class TbgArmController final : public FeedbackLaw {
   SpecializedRun specialized_run(const Plant& plant) const override;
 
  private:
+  template <int N>
+  double CalcConditionOf(const double* q, double phi_prev) const;
   template <int N>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
   // xi from the plant's clock state (tbg_arm_plant.h); XiForLaw keeps a trial stage that looks
