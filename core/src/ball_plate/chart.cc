@@ -70,7 +70,11 @@ double AttitudeError(const Eigen::Matrix3d& R) {
 
 double UnwrapNear(double angle, double reference) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  return angle + kTwoPi * std::round((reference - angle) / kTwoPi);
+  const double turns = (reference - angle) / kTwoPi;
+  // The common case (angle on the reference's branch) without the call to round: there
+  // round(turns) is 0 and angle + 2 pi * 0 is angle.
+  if (std::abs(turns) < 0.5) return angle;
+  return angle + kTwoPi * std::round(turns);
 }
 
 }  // namespace rollout::core::ball_plate

@@ -56,10 +56,23 @@ ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double c, dou
   q.yp = p_c.y();
   q.phi = x[kPhi];
   if (!with_chart) return q;
-  Eigen::Matrix3d rz, rx;
-  rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-  rx << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
-  const Eigen::Matrix3d R_c = rz * AttitudeOf(x) * rx;
+  // R_c = Rz(A) R Rx(A) with the rotations' structure written out: Rz(A) mixes rows 0 and 1
+  // of R, Rx(A) columns 1 and 2 of the result. The dense 3 x 3 products only add exact zeros
+  // and multiply by exact ones besides these terms, so the bits are the same (24 products
+  // instead of 54).
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(x.data() + kR00);
+  Eigen::Matrix3d T;  // Rz(A) R
+  for (int j = 0; j < 3; ++j) {
+    T(0, j) = c * R(0, j) - s * R(1, j);
+    T(1, j) = s * R(0, j) + c * R(1, j);
+    T(2, j) = R(2, j);
+  }
+  Eigen::Matrix3d R_c;  // T Rx(A)
+  for (int i = 0; i < 3; ++i) {
+    R_c(i, 0) = T(i, 0);
+    R_c(i, 1) = T(i, 1) * c + T(i, 2) * s;
+    R_c(i, 2) = T(i, 2) * c - T(i, 1) * s;
+  }
   const Chart chart = ChartFromR(R_c);
   q.u = chart.u;
   q.v = UnwrapNear(chart.v, v_ref);
