@@ -132,22 +132,15 @@ TimeBaseGenerator::Clock TimeBaseGenerator::InitialClock() const {
 }
 
 TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromClock(const Clock& clock) const {
-  const double xi_end = clock.z1 > 0.0 ? pow_inv_m1_(clock.z1) : 0.0;
-  if (xi_end < 0.5) return {xi_end, 1.0 - xi_end};
-  const double c = clock.z2 > 0.0 ? pow_inv_m2_(clock.z2) : 0.0;
-  const double c_clamped = std::min(c, 0.5);  // both parts agree to the integration error
-  return {1.0 - c_clamped, c_clamped};
+  return XiFromClockWith(RuntimePowers(*this), clock);
 }
 
 TimeBaseGenerator::Clock TimeBaseGenerator::ClockRate(const XiPair& xi) const {
-  const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
-  return {-(1.0 - params_.beta1) * gamma_ * pow_beta2_(c),
-          (1.0 - params_.beta2) * gamma_ * pow_beta1_(x)};
+  return ClockRateWith(RuntimePowers(*this), xi);
 }
 
 double TimeBaseGenerator::TimeScale(const XiPair& xi, double p) const {
-  const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
-  return p * gamma_ * pow_beta1_minus_1_(x) * pow_beta2_(c);
+  return TimeScaleWith(RuntimePowers(*this), xi, p);
 }
 
 namespace {
@@ -170,29 +163,7 @@ double TimeBaseGenerator::SmoothClockStart() const {
 
 double TimeBaseGenerator::SolveSmoothClock(bool end_half, double ww, double q,
                                            double* slope) const {
-  // Solve G(q) = q + (1 - (1 - q^k)^m) - ww = 0 for the small variable q:
-  //   xi <= 1/2:  q = xi^m1,       (k, m) = (1/m1, m2), ww = w;
-  //   xi >  1/2:  q = (1-xi)^m2,   (k, m) = (1/m2, m1), ww = 2 - w.
-  // G is increasing and convex, so Newton converges quadratically from a start near the root on
-  // either side (from below, the first step lands above it; from above, it decreases
-  // monotonically): a step below 1e-9 q leaves an error far below one ulp.
-  const double m1 = 1.0 - params_.beta1, m2 = 1.0 - params_.beta2;
-  const double k = end_half ? 1.0 / m1 : 1.0 / m2;
-  const double m = end_half ? m2 : m1;
-  const Power& pow_k = end_half ? pow_inv_m1_ : pow_inv_m2_;
-  const OneMinusPower& one_minus_pow_m = end_half ? one_minus_pow_m2_ : one_minus_pow_m1_;
-  double dg = 1.0;
-  for (int it = 0; it < 60; ++it) {
-    const double qk = pow_k(q);
-    const double e = -one_minus_pow_m(qk);  // (1 - q^k)^m - 1
-    const double g = q - e - ww;
-    dg = 1.0 + m * k * (1.0 + e) / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
-    const double step = g / dg;
-    q = std::max(q - step, 0.0);
-    if (!(std::abs(step) > 1e-9 * q)) break;  // converged (or NaN: give up)
-  }
-  if (slope != nullptr) *slope = 1.0 / dg;  // dq/dww = 1 / G'(q)
-  return q;
+  return SolveSmoothClockWith(RuntimePowers(*this), end_half, ww, q, slope);
 }
 
 void TimeBaseGenerator::BuildSmoothClockTable() {
@@ -216,29 +187,11 @@ void TimeBaseGenerator::BuildSmoothClockTable() {
 }
 
 TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
-  if (!(w > 0.0)) return {0.0, 1.0};
-  if (!(w < 2.0)) return {1.0, 0.0};
-  const bool end_half = w <= clock_w_mid_;
-  const double ww = end_half ? w : 2.0 - w;
-  // Newton (SolveSmoothClock) from the cubic Hermite interpolant of the root over the table's
-  // nodes (error ~1e-10 with 64 nodes, so mostly one step).
-  const ClockTable& table = clock_table_[end_half ? 0 : 1];
-  const double pos = ww * table.inv_spacing;
-  const int i = std::min(static_cast<int>(pos), kClockNodes - 1);
-  const double u = pos - i, v = 1.0 - u;
-  const double q0 = (1.0 + 2.0 * u) * v * v * table.q[i] + u * v * v * table.spacing * table.dq[i] +
-                    u * u * (3.0 - 2.0 * u) * table.q[i + 1] -
-                    u * u * v * table.spacing * table.dq[i + 1];
-  const double q = SolveSmoothClock(end_half, ww, std::max(q0, 0.0), nullptr);
-  const Power& pow_k = end_half ? pow_inv_m1_ : pow_inv_m2_;
-  const double small = pow_k(q);  // xi (end half) or 1 - xi (start half)
-  return end_half ? XiPair{small, 1.0 - small} : XiPair{1.0 - small, small};
+  return XiFromSmoothClockWith(RuntimePowers(*this), w);
 }
 
 double TimeBaseGenerator::SmoothClockRate(const XiPair& xi) const {
-  const double x = Clamp01(xi.xi), c = Clamp01(xi.one_minus_xi);
-  return -gamma_ * ((1.0 - params_.beta1) * pow_beta2_(c) +
-                    (1.0 - params_.beta2) * pow_beta1_(x));
+  return SmoothClockRateWith(RuntimePowers(*this), xi);
 }
 
 double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }

@@ -388,3 +388,62 @@ TEST_CASE("core: fixed powers agree with std::pow to a few ulp", "[tbg]") {
     }
   }
 }
+
+namespace {
+
+// The compile-time powers must give Power's bits exactly: the specialised runs use them and
+// tests/core/specialized_run_test.cc compares those runs with the generic loop bit for bit.
+template <int Q>
+bool QuarterPowerMatches(double x) {
+  const double a = rollout::core::QuarterPower<Q>(x);
+  const double b = rollout::core::Power(Q / 4.0)(x);
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+
+template <int M>
+bool OneMinusQuarterPowerMatches(double x) {
+  return rollout::core::OneMinusQuarterPower<M>(x) == rollout::core::OneMinusPower(M / 4.0)(x);
+}
+
+}  // namespace
+
+TEST_CASE("core: compile-time quarter powers give the run-time Power's bits", "[tbg]") {
+  for (double x : {0.0, 1e-300, 1e-12, 0.3, 0.5, 0.999999, 1.0, 7.5}) {
+    INFO("x = " << x);
+    CHECK(QuarterPowerMatches<-5>(x));
+    CHECK(QuarterPowerMatches<-2>(x));
+    CHECK(QuarterPowerMatches<-1>(x));
+    CHECK(QuarterPowerMatches<1>(x));
+    CHECK(QuarterPowerMatches<2>(x));
+    CHECK(QuarterPowerMatches<3>(x));
+    CHECK(QuarterPowerMatches<8>(x));
+    CHECK(QuarterPowerMatches<16>(x));
+  }
+  for (double x : {0.0, 1e-300, 1e-14, 1e-6, 0.3, 0.5, 0.9}) {
+    INFO("x = " << x);
+    CHECK(OneMinusQuarterPowerMatches<1>(x));
+    CHECK(OneMinusQuarterPowerMatches<2>(x));
+    CHECK(OneMinusQuarterPowerMatches<3>(x));
+  }
+  // The generator's functions with QuarterPowers<3, 3> equal its own (RuntimePowers) ones.
+  const TimeBaseGenerator tbg(Params(1.0, 0.75, 0.75));
+  REQUIRE(tbg.HasQuarterExponents<3, 3>());
+  const TimeBaseGenerator::QuarterPowers<3, 3> pw(tbg);
+  for (int i = 0; i <= 200; ++i) {
+    const double w = -0.01 + 2.02 * i / 200.0;
+    const TimeBaseGenerator::XiPair a = tbg.XiFromSmoothClock(w);
+    const TimeBaseGenerator::XiPair b = tbg.XiFromSmoothClockWith(pw, w);
+    INFO("w = " << w);
+    CHECK(a.xi == b.xi);
+    CHECK(a.one_minus_xi == b.one_minus_xi);
+    CHECK(tbg.SmoothClockRate(a) == tbg.SmoothClockRateWith(pw, a));
+    CHECK(tbg.TimeScale(a, 3.0) == tbg.TimeScaleWith(pw, a, 3.0));
+    const TimeBaseGenerator::Clock clock{0.5 * w, 1.0 - 0.5 * w};
+    const TimeBaseGenerator::XiPair c = tbg.XiFromClock(clock);
+    const TimeBaseGenerator::XiPair d = tbg.XiFromClockWith(pw, clock);
+    CHECK(c.xi == d.xi);
+    CHECK(c.one_minus_xi == d.one_minus_xi);
+    CHECK(tbg.ClockRate(c).z1 == tbg.ClockRateWith(pw, c).z1);
+    CHECK(tbg.ClockRate(c).z2 == tbg.ClockRateWith(pw, c).z2);
+  }
+}

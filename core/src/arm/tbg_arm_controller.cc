@@ -131,6 +131,14 @@ template <int N>
 bool TbgArmController::CalcTbgLaw(const double* q, const double* qdot,
                                   const TimeBaseGenerator::XiPair& xi_pair, double phi_prev,
                                   TbgArmTermsN<N>& terms) const {
+  return CalcTbgLawAtScale<N>(q, qdot, xi_pair, tbg_.TimeScale(xi_pair, settings_.p), phi_prev,
+                              terms);
+}
+
+template <int N>
+bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
+                                         const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
+                                         double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
@@ -142,7 +150,7 @@ bool TbgArmController::CalcTbgLaw(const double* q, const double* qdot,
 
   // Time scale a (eq. 12) and a'/a (section 2.3), functions of xi alone.
   terms.xi = xi;
-  terms.a = tbg_.TimeScale(xi_pair, p);
+  terms.a = a_xi;
   // a'/a = (a/p) [(1 - beta1) + beta2 xi / (1 - xi)], the same as TimeScaleRateRatio(xi) but
   // reusing a's powers (the law runs inside every integrator stage).
   const double beta1 = tbg_.params().beta1, beta2 = tbg_.params().beta2;
@@ -380,18 +388,28 @@ SpecializedRun TbgArmController::specialized_run(const Plant& plant) const {
       !SameTbg(arm_plant->tbg().params(), tbg_.params())) {
     return nullptr;
   }
+  // beta = 0.75 (every preset): the TBG's powers with their exponents known at compile time
+  // (the same operations as the generator's own functions, so the same bits).
+  using Quarter = TimeBaseGenerator::QuarterPowers<3, 3>;
+  using Runtime = TimeBaseGenerator::RuntimePowers;
+  const bool quarter = tbg_.HasQuarterExponents<3, 3>();
   switch (arm_.num_links()) {
-    case 3: return &TbgArmController::RunSpecialized<3>;
-    case 4: return &TbgArmController::RunSpecialized<4>;
+    case 3:
+      return quarter ? &TbgArmController::RunSpecialized<3, Quarter>
+                     : &TbgArmController::RunSpecialized<3, Runtime>;
+    case 4:
+      return quarter ? &TbgArmController::RunSpecialized<4, Quarter>
+                     : &TbgArmController::RunSpecialized<4, Runtime>;
     default: return nullptr;
   }
 }
 
-template <int N>
+template <int N, class P>
 SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& sink,
                                            RunControl* control) {
   const auto& law = static_cast<const TbgArmController&>(*model.law);
   const auto& plant = static_cast<const TbgArmPlant&>(*model.plant);
+  const P law_powers(law.tbg_), plant_powers(plant.tbg());
   constexpr int kStates = 2 * N + 2;
   using State = std::array<double, kStates>;
   // CalcInput and TbgArmPlant::CalcDerivatives, sharing what both compute from the same state
@@ -402,14 +420,16 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
     const auto& mem = static_cast<const TbgArmMemory&>(memory);
     const double* q = s.data();
     const double* qdot = s.data() + N;
-    const TimeBaseGenerator::XiPair xi = plant.tbg().XiFromClock({s[2 * N], s[2 * N + 1]});
+    const TimeBaseGenerator::XiPair xi =
+        plant.tbg().XiFromClockWith(plant_powers, {s[2 * N], s[2 * N + 1]});
     JointVectorN<N> qddot;
     bool done = false;
     if (mem.phase == TbgArmMemory::Phase::kTbg) {
       TimeBaseGenerator::XiPair xi_law = xi;  // XiForLaw
       xi_law.xi = std::max(xi_law.xi, 1e-3 * law.settings_.xi_sw);
       TbgArmTermsN<N> terms;
-      if (law.CalcTbgLaw<N>(q, qdot, xi_law, mem.phi_prev, terms)) {
+      const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
+      if (law.CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
         qddot = terms.tau - terms.hg;
         terms.M_chol.SolveInPlace(qddot);
         done = true;
@@ -429,7 +449,7 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
         ds[static_cast<size_t>(i)] = qdot[i];
         ds[static_cast<size_t>(N + i)] = qddot[i];
       }
-      const TimeBaseGenerator::Clock rate = plant.tbg().ClockRate(xi);
+      const TimeBaseGenerator::Clock rate = plant.tbg().ClockRateWith(plant_powers, xi);
       ds[2 * N] = rate.z1;
       ds[2 * N + 1] = rate.z2;
       return;

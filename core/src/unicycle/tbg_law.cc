@@ -85,33 +85,41 @@ SpecializedRun UnicycleTbgLaw::specialized_run(const Plant& plant) const {
       !SameTbgParams(unicycle->tbg()->params(), tbg_.params())) {
     return nullptr;
   }
-  return &UnicycleTbgLaw::RunSpecialized;
+  // beta1 = beta2 = 0.75 (every preset): the clock's powers with their exponents known at
+  // compile time (the same operations as the generator's own functions, so the same bits).
+  if (tbg_.HasQuarterExponents<3, 3>()) {
+    return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::QuarterPowers<3, 3>>;
+  }
+  return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::RuntimePowers>;
 }
 
+template <class P>
 SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sink,
                                          RunControl* control) {
   const auto& law = static_cast<const UnicycleTbgLaw&>(*model.law);
   const TimeBaseGenerator& tbg = law.tbg_;
+  const P pw(tbg);
   const double w_floor = 0.5 * law.w_sw_;
   using State = std::array<double, 4>;
   // CalcInput and UnicyclePlant::CalcDerivatives, with XiFromSmoothClock evaluated once when both
   // read the same clock value (the law's floor only acts on trial stages past the hold).
   auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory& memory) {
     const double w = s[kClock];
-    const TimeBaseGenerator::XiPair xi = tbg.XiFromSmoothClock(w);
+    const TimeBaseGenerator::XiPair xi = tbg.XiFromSmoothClockWith(pw, w);
     double v = 0.0, omega = 0.0;
     // One cos and sin of theta for the law and the plant (the same values as their own calls).
     const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
     if (Mem(memory).stage == Stage::kLaw) {
       const double w_law = std::max(w, w_floor);
-      const double a = tbg.TimeScale(w_law == w ? xi : tbg.XiFromSmoothClock(w_law), law.p_);
+      const double a =
+          tbg.TimeScaleWith(pw, w_law == w ? xi : tbg.XiFromSmoothClockWith(pw, w_law), law.p_);
       LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
                   v, omega);
     }
     ds[UnicyclePlant::kX] = v * ct;
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
-    ds[kClock] = tbg.SmoothClockRate(xi);
+    ds[kClock] = tbg.SmoothClockRateWith(pw, xi);
   };
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
 }

@@ -84,4 +84,46 @@ class OneMinusPower {
   int quarters_ = 0;
 };
 
+// Power(Q / 4.0) and OneMinusPower(M / 4.0) with the exponent known at compile time: the same
+// operations in the same order (so the same bits) without the run-time switch, for the
+// specialised runs of the presets' exponents (time_base_generator.h, QuarterPowers).
+template <int Q>
+inline double QuarterPower(double x) {
+  constexpr int quarters = Q < 0 ? -Q : Q;
+  static_assert(quarters <= 16, "Power takes the square-root path up to |e| = 4 only");
+  constexpr int whole = quarters / 4;
+  constexpr int rest = quarters % 4;
+  double r = 1.0;
+  if constexpr (rest == 1) {
+    r = std::sqrt(std::sqrt(x));
+  } else if constexpr (rest == 2) {
+    r = std::sqrt(x);
+  } else if constexpr (rest == 3) {
+    const double h = std::sqrt(x);
+    r = h * std::sqrt(h);
+  }
+  for (int i = 0; i < whole; ++i) r *= x;
+  if constexpr (Q < 0) {
+    return 1.0 / r;
+  } else {
+    return r;
+  }
+}
+
+template <int M>
+inline double OneMinusQuarterPower(double x) {
+  static_assert(M >= 1 && M <= 3, "OneMinusPower takes the square-root path for m = 1/4..3/4");
+  if constexpr (M == 2) {
+    return x / (1.0 + std::sqrt(1.0 - x));
+  } else {
+    const double s = std::sqrt(std::sqrt(1.0 - x));
+    const double one_minus_s = x / ((1.0 + s) * (1.0 + s * s));
+    if constexpr (M == 1) {
+      return one_minus_s;
+    } else {
+      return one_minus_s * (1.0 + s + s * s);
+    }
+  }
+}
+
 }  // namespace rollout::core

@@ -4,6 +4,9 @@
 // gamma from the requested arrival time t_f (section 2.2), the time-scale function
 // a = -p xi'/xi (eq. 12) and a'/a (section 2.3), the closed-form inverse via the incomplete Beta
 // function. All functions clamp xi to [0, 1] before fractional powers (section 2.4, pitfall 1).
+#include <algorithm>
+#include <cmath>
+
 #include "rollout/core/power.h"
 #include "rollout/core/status.h"
 
@@ -103,6 +106,31 @@ class TimeBaseGenerator {
   XiPair XiFromSmoothClock(double w) const;
   double SmoothClockRate(const XiPair& xi) const;
 
+  // The fixed powers of the functions above that right-hand sides read, as a policy type P for
+  // the *With templates below: RuntimePowers reads the generator's Power objects (power.h);
+  // QuarterPowers<B1, B2> evaluates them for beta1 = B1/4, beta2 = B2/4 with the exponents known
+  // at compile time (the presets' beta = 0.75: B1 = B2 = 3). Both run the same operations, so
+  // XiFromClock(c) == XiFromClockWith(QuarterPowers<3, 3>(g), c) bit for bit when the
+  // generator's exponents are 0.75, and so on for the others.
+  class RuntimePowers;
+  template <int B1, int B2>
+  class QuarterPowers;
+  // True if beta1 = B1/4 and beta2 = B2/4 exactly (QuarterPowers<B1, B2> applies).
+  template <int B1, int B2>
+  bool HasQuarterExponents() const {
+    return params_.beta1 == B1 / 4.0 && params_.beta2 == B2 / 4.0;
+  }
+  template <class P>
+  XiPair XiFromClockWith(const P& pw, const Clock& clock) const;
+  template <class P>
+  Clock ClockRateWith(const P& pw, const XiPair& xi) const;
+  template <class P>
+  double TimeScaleWith(const P& pw, const XiPair& xi, double p) const;
+  template <class P>
+  XiPair XiFromSmoothClockWith(const P& pw, double w) const;
+  template <class P>
+  double SmoothClockRateWith(const P& pw, const XiPair& xi) const;
+
   // Virtual time s = -p ln xi (eq. 13; not shifted, so s(0) = -p ln(1 - eps)).
   static double VirtualTime(double xi, double p);
 
@@ -144,7 +172,120 @@ class TimeBaseGenerator {
   // Newton on the small variable of a half from the start q (near the root, either side); the
   // slope dq/dww at the root if asked.
   double SolveSmoothClock(bool end_half, double ww, double q, double* slope) const;
+  template <class P>
+  double SolveSmoothClockWith(const P& pw, bool end_half, double ww, double q,
+                              double* slope) const;
   void BuildSmoothClockTable();
 };
+
+class TimeBaseGenerator::RuntimePowers {
+ public:
+  explicit RuntimePowers(const TimeBaseGenerator& g) : g_(g) {}
+  double beta1(double x) const { return g_.pow_beta1_(x); }
+  double beta2(double x) const { return g_.pow_beta2_(x); }
+  double beta1_minus_1(double x) const { return g_.pow_beta1_minus_1_(x); }
+  double inv_m1(double x) const { return g_.pow_inv_m1_(x); }  // x^(1 / (1 - beta1))
+  double inv_m2(double x) const { return g_.pow_inv_m2_(x); }  // x^(1 / (1 - beta2))
+  double one_minus_m1(double x) const { return g_.one_minus_pow_m1_(x); }  // 1 - (1-x)^(1-beta1)
+  double one_minus_m2(double x) const { return g_.one_minus_pow_m2_(x); }  // 1 - (1-x)^(1-beta2)
+
+ private:
+  const TimeBaseGenerator& g_;
+};
+
+template <int B1, int B2>
+class TimeBaseGenerator::QuarterPowers {
+  // 1 / (1 - B/4) = 4 / (4 - B) quarters... times 4: a multiple of 1/4 only for B = 2, 3.
+  static_assert((B1 == 2 || B1 == 3) && (B2 == 2 || B2 == 3),
+                "the square-root path needs 1 / (1 - beta) to be a multiple of 1/4");
+
+ public:
+  explicit QuarterPowers(const TimeBaseGenerator& /*g*/) {}
+  static double beta1(double x) { return QuarterPower<B1>(x); }
+  static double beta2(double x) { return QuarterPower<B2>(x); }
+  static double beta1_minus_1(double x) { return QuarterPower<B1 - 4>(x); }
+  static double inv_m1(double x) { return QuarterPower<16 / (4 - B1)>(x); }
+  static double inv_m2(double x) { return QuarterPower<16 / (4 - B2)>(x); }
+  static double one_minus_m1(double x) { return OneMinusQuarterPower<4 - B1>(x); }
+  static double one_minus_m2(double x) { return OneMinusQuarterPower<4 - B2>(x); }
+};
+
+// The bodies of XiFromClock, ClockRate, TimeScale (two-sided clock), XiFromSmoothClock and
+// SmoothClockRate; the non-template functions run them with RuntimePowers (section 2.4).
+template <class P>
+TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromClockWith(const P& pw,
+                                                             const Clock& clock) const {
+  const double xi_end = clock.z1 > 0.0 ? pw.inv_m1(clock.z1) : 0.0;
+  if (xi_end < 0.5) return {xi_end, 1.0 - xi_end};
+  const double c = clock.z2 > 0.0 ? pw.inv_m2(clock.z2) : 0.0;
+  const double c_clamped = std::min(c, 0.5);  // both parts agree to the integration error
+  return {1.0 - c_clamped, c_clamped};
+}
+
+template <class P>
+TimeBaseGenerator::Clock TimeBaseGenerator::ClockRateWith(const P& pw, const XiPair& xi) const {
+  // Section 2.4, pitfall 1: a trial stage may step below 0; fractional powers need [0, 1].
+  const double x = std::clamp(xi.xi, 0.0, 1.0), c = std::clamp(xi.one_minus_xi, 0.0, 1.0);
+  return {-(1.0 - params_.beta1) * gamma_ * pw.beta2(c),
+          (1.0 - params_.beta2) * gamma_ * pw.beta1(x)};
+}
+
+template <class P>
+double TimeBaseGenerator::TimeScaleWith(const P& pw, const XiPair& xi, double p) const {
+  const double x = std::clamp(xi.xi, 0.0, 1.0), c = std::clamp(xi.one_minus_xi, 0.0, 1.0);
+  return p * gamma_ * pw.beta1_minus_1(x) * pw.beta2(c);
+}
+
+template <class P>
+double TimeBaseGenerator::SolveSmoothClockWith(const P& pw, bool end_half, double ww, double q,
+                                               double* slope) const {
+  // Solve G(q) = q + (1 - (1 - q^k)^m) - ww = 0 for the small variable q:
+  //   xi <= 1/2:  q = xi^m1,       (k, m) = (1/m1, m2), ww = w;
+  //   xi >  1/2:  q = (1-xi)^m2,   (k, m) = (1/m2, m1), ww = 2 - w.
+  // G is increasing and convex, so Newton converges quadratically from a start near the root on
+  // either side (from below, the first step lands above it; from above, it decreases
+  // monotonically): a step below 1e-9 q leaves an error far below one ulp.
+  const double m1 = 1.0 - params_.beta1, m2 = 1.0 - params_.beta2;
+  const double k = end_half ? 1.0 / m1 : 1.0 / m2;
+  const double m = end_half ? m2 : m1;
+  double dg = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double qk = end_half ? pw.inv_m1(q) : pw.inv_m2(q);
+    const double e = -(end_half ? pw.one_minus_m2(qk) : pw.one_minus_m1(qk));  // (1-q^k)^m - 1
+    const double g = q - e - ww;
+    dg = 1.0 + m * k * (1.0 + e) / (1.0 - qk) * (q > 0.0 ? qk / q : 0.0);
+    const double step = g / dg;
+    q = std::max(q - step, 0.0);
+    if (!(std::abs(step) > 1e-9 * q)) break;  // converged (or NaN: give up)
+  }
+  if (slope != nullptr) *slope = 1.0 / dg;  // dq/dww = 1 / G'(q)
+  return q;
+}
+
+template <class P>
+TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClockWith(const P& pw, double w) const {
+  if (!(w > 0.0)) return {0.0, 1.0};
+  if (!(w < 2.0)) return {1.0, 0.0};
+  const bool end_half = w <= clock_w_mid_;
+  const double ww = end_half ? w : 2.0 - w;
+  // Newton (SolveSmoothClock) from the cubic Hermite interpolant of the root over the table's
+  // nodes (error ~1e-10 with 64 nodes, so mostly one step).
+  const ClockTable& table = clock_table_[end_half ? 0 : 1];
+  const double pos = ww * table.inv_spacing;
+  const int i = std::min(static_cast<int>(pos), kClockNodes - 1);
+  const double u = pos - i, v = 1.0 - u;
+  const double q0 = (1.0 + 2.0 * u) * v * v * table.q[i] + u * v * v * table.spacing * table.dq[i] +
+                    u * u * (3.0 - 2.0 * u) * table.q[i + 1] -
+                    u * u * v * table.spacing * table.dq[i + 1];
+  const double q = SolveSmoothClockWith(pw, end_half, ww, std::max(q0, 0.0), nullptr);
+  const double small = end_half ? pw.inv_m1(q) : pw.inv_m2(q);  // xi (end half) or 1 - xi
+  return end_half ? XiPair{small, 1.0 - small} : XiPair{1.0 - small, small};
+}
+
+template <class P>
+double TimeBaseGenerator::SmoothClockRateWith(const P& pw, const XiPair& xi) const {
+  const double x = std::clamp(xi.xi, 0.0, 1.0), c = std::clamp(xi.one_minus_xi, 0.0, 1.0);
+  return -gamma_ * ((1.0 - params_.beta1) * pw.beta2(c) + (1.0 - params_.beta2) * pw.beta1(x));
+}
 
 }  // namespace rollout::core

@@ -93,6 +93,10 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   bool CalcTbgLaw(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
                   double phi_prev, TbgArmTermsN<N>& terms) const;
+  // The same with the time scale a = tbg().TimeScale(xi, p) given (eq. 12).
+  template <int N>
+  bool CalcTbgLawAtScale(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
+                         double a, double phi_prev, TbgArmTermsN<N>& terms) const;
   // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
   double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
@@ -135,7 +139,8 @@ class TbgArmController final : public FeedbackLaw {
  private:
   template <int N>
   double CalcConditionOf(const double* q, double phi_prev) const;
-  template <int N>
+  // P: the TBG's powers (time_base_generator.h), QuarterPowers for the presets' exponents.
+  template <int N, class P>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
   // xi from the plant's clock state (tbg_arm_plant.h); XiForLaw keeps a trial stage that looks
   // past the switch away from xi = 0, where a is infinite (section 2.4, pitfall 4).

@@ -57,6 +57,8 @@ class UnicycleTbgLaw final : public FeedbackLaw {
                           double& v, double& w);
 
  private:
+  // P: the TBG's powers (time_base_generator.h), QuarterPowers for the presets' exponents.
+  template <class P>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
 
   TimeBaseGenerator tbg_;
