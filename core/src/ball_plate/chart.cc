@@ -36,8 +36,10 @@ Chart ChartFromR(const Eigen::Matrix3d& R) {
   c.u = std::asin(std::clamp(n.z(), -1.0, 1.0));
   c.v = std::atan2(-n.y(), n.x());
   // e_u(u, v) from n itself (cos u = |n_xy|, cos v = n_x / cos u, sin v = -n_y / cos u), which
-  // saves two sincos; at the poles (cos u = 0) fall back to the angles.
-  const double cos_u = std::hypot(n.x(), n.y());
+  // saves two sincos; at the poles (cos u = 0) fall back to the angles. n is a row of a rotation
+  // (|n_x|, |n_y| <= 1 up to rounding), so the plain square root cannot overflow or lose digits
+  // to underflow above the pole threshold, and hypot's scaling is not needed.
+  const double cos_u = std::sqrt(n.x() * n.x() + n.y() * n.y());
   const Eigen::Vector3d e_u = cos_u > 1e-8 ? Eigen::Vector3d(-n.z() * n.x() / cos_u,
                                                              -n.z() * n.y() / cos_u, cos_u)
                                            : ChartNorth(c.u, c.v);
