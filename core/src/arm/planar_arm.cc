@@ -61,6 +61,15 @@ Status LinkTable::Validate() const {
 PlanarArm::PlanarArm(LinkTable links, double g0)
     : links_(std::move(links)), n_(links_.num_links()), g0_(g0) {
   assert(links_.Validate().ok());
+  // The mass matrix's composite constants (MassFromTrigOf below).
+  double outboard_mass = 0.0;  // S_{j+1}
+  for (int j = n_ - 1; j >= 0; --j) {
+    const auto k = static_cast<size_t>(j);
+    mass_a_[k] = links_.m[k] * links_.lc[k] + outboard_mass * links_.l[k];
+    mass_b_[k] = links_.m[k] * links_.lc[k] * links_.lc[k] + links_.I[k] +
+                 outboard_mass * links_.l[k] * links_.l[k];
+    outboard_mass += links_.m[k];
+  }
 }
 
 void PlanarArm::CalcKinematics(const ConstVecRef& q, const ConstVecRef& qdot,
@@ -168,33 +177,40 @@ namespace {
 // M e_k = RNEA(q, 0, e_k; g0 = 0) (section 4.2) in closed form. With q' = 0 and g0 = 0 the
 // passes reduce to the composite-rigid-body sum
 //   M_ij = sum_{k >= max(i, j)} [ m_k (c_k - p_i) . (c_k - p_j) + I_k ],
-// p_i the position of joint i and c_k the centre of mass of link k. One pass instead of n
-// RNEA calls; the dynamics test checks it against the RNEA columns.
+// p_i the position of joint i and c_k the centre of mass of link k. With c_k - p_i =
+// (c_k - p_j) + (p_j - p_i) for i <= j this is M_ij = D_j + (p_j - p_i) . F_j, where the
+// composite inertia D_j = M_jj and first moment F_j = sum_{k >= j} m_k (c_k - p_j) of links j..n
+// about joint j follow from link j + 1's backwards (u_j the unit vector of link j):
+//   F_j = a_j u_j + F_{j+1},   D_j = b_j + D_{j+1} + 2 l_j u_j . F_{j+1},
+// a_j = m_j lc_j + S_{j+1} l_j and b_j = m_j lc_j^2 + I_j + S_{j+1} l_j^2 constants of the arm
+// (S_{j+1} the mass of links j+1..n). O(n^2) work instead of O(n^3); the dynamics test checks it
+// against the RNEA columns.
 template <int N, class Mat>
-void MassFromTrigOf(const LinkTable& links, const JointVectorN<N>& cos_th,
-                    const JointVectorN<N>& sin_th, Mat& M) {
+void MassFromTrigOf(const LinkTable& links, const double* mass_a, const double* mass_b,
+                    const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th, Mat& M) {
   const int n = N == Eigen::Dynamic ? static_cast<int>(cos_th.size()) : N;
-  std::array<Eigen::Vector2d, kLinkCapacity<N>> p, c;
+  std::array<Eigen::Vector2d, kLinkCapacity<N>> p, F;
   Eigen::Vector2d joint = Eigen::Vector2d::Zero();
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
-    const Eigen::Vector2d u(cos_th[i], sin_th[i]);
     p[k] = joint;
-    c[k] = joint + links.lc[k] * u;
-    joint += links.l[k] * u;
+    joint += links.l[k] * Eigen::Vector2d(cos_th[i], sin_th[i]);
   }
-  for (int i = 0; i < n; ++i) {
-    for (int j = i; j < n; ++j) {
-      double sum = 0.0;
-      for (int k = j; k < n; ++k) {
-        const auto kk = static_cast<size_t>(k);
-        sum += links.m[kk] *
-                   (c[kk] - p[static_cast<size_t>(i)]).dot(c[kk] - p[static_cast<size_t>(j)]) +
-               links.I[kk];
-      }
-      M(i, j) = sum;
-      M(j, i) = sum;
+  Eigen::Vector2d F_next = Eigen::Vector2d::Zero();
+  double D_next = 0.0;
+  for (int j = n - 1; j >= 0; --j) {
+    const auto k = static_cast<size_t>(j);
+    const Eigen::Vector2d u(cos_th[j], sin_th[j]);
+    const double D = mass_b[k] + D_next + 2.0 * links.l[k] * u.dot(F_next);
+    F[k] = mass_a[k] * u + F_next;
+    M(j, j) = D;
+    for (int i = 0; i < j; ++i) {
+      const double Mij = D + (p[k] - p[static_cast<size_t>(i)]).dot(F[k]);
+      M(i, j) = Mij;
+      M(j, i) = Mij;
     }
+    F_next = F[k];
+    D_next = D;
   }
 }
 
@@ -203,7 +219,7 @@ void MassFromTrigOf(const LinkTable& links, const JointVectorN<N>& cos_th,
 void PlanarArm::MassFromTrig(const JointVector& cos_th, const JointVector& sin_th,
                              Eigen::Ref<Eigen::MatrixXd> M) const {
   assert(M.rows() == n_ && M.cols() == n_);
-  MassFromTrigOf<Eigen::Dynamic>(links_, cos_th, sin_th, M);
+  MassFromTrigOf<Eigen::Dynamic>(links_, mass_a_.data(), mass_b_.data(), cos_th, sin_th, M);
 }
 
 template <int N>
@@ -212,7 +228,7 @@ void PlanarArm::CalcDynamics(const JointVectorN<N>& cos_th, const JointVectorN<N
                              JointVectorN<N>& h_plus_g) const {
   const int n = link_count<N>();
   M.resize(n, n);
-  MassFromTrigOf<N>(links_, cos_th, sin_th, M);
+  MassFromTrigOf<N>(links_, mass_a_.data(), mass_b_.data(), cos_th, sin_th, M);
   // h + g = RNEA(q, q', 0; g0) (Rnea below with its angular accelerations at zero).
   h_plus_g.resize(n);
   std::array<Eigen::Vector2d, kLinkCapacity<N>> a_c, r_c, r_l;

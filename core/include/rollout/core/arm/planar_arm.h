@@ -6,6 +6,7 @@
 // The object is immutable (STYLE.md 1); workspaces are fixed-capacity stack objects
 // (arm_types.h), so no evaluation allocates.
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "rollout/core/arm/arm_types.h"
@@ -114,6 +115,9 @@ class PlanarArm {
   LinkTable links_;
   int n_ = 0;
   double g0_ = 0.0;
+  // Per link j: a_j = m_j lc_j + S_{j+1} l_j and b_j = m_j lc_j^2 + I_j + S_{j+1} l_j^2, S_{j+1}
+  // the mass outboard of link j (the mass matrix's composite recursion, planar_arm.cc).
+  std::array<double, kMaxLinks> mass_a_{}, mass_b_{};
 };
 
 }  // namespace rollout::core::arm
