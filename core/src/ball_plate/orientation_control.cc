@@ -41,7 +41,8 @@ Chart OrientationController::EstimateContactPoint(const XiVector& xi, double eta
   return {xi[0], eta / config().rho_n, xi[1]};
 }
 
-void OrientationController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/, double u0,
+void OrientationController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/,
+                                               const StateControlValues& /*s*/, double u0,
                                                const MuVector& mu,
                                                const Eigen::Matrix2d& rot_minus_A,
                                                VecRef u) const {

@@ -35,7 +35,8 @@ SupervisorErrors PositionController::CalcErrors(const XiVector& xi, double /*eta
   return {xi.cwiseAbs().maxCoeff() / config().rho_n, 0.0};
 }
 
-void PositionController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/, double u0,
+void PositionController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/,
+                                            const StateControlValues& /*s*/, double u0,
                                             const MuVector& mu,
                                             const Eigen::Matrix2d& rot_minus_A, VecRef u) const {
   // phi_dot = u0, p_dot = u0 mu (in the controller frame, mapped back with Rot(-A)).

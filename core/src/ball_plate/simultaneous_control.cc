@@ -25,9 +25,11 @@ SimultaneousController::SimultaneousController(const TimeStateConfig& config, do
 void SimultaneousController::FormStateControl(const ControllerFrameCoordinates& q,
                                               StateControlValues& s) const {
   const double tau = q.phi;
+  s.cos_phi = std::cos(q.phi);
+  s.sin_phi = std::sin(q.phi);
   // c_c = p_c + Rot(phi) (-l, 0).
-  const double cx = q.xp - l_ * std::cos(q.phi);
-  const double cy = q.yp - l_ * std::sin(q.phi);
+  const double cx = q.xp - l_ * s.cos_phi;
+  const double cy = q.yp - l_ * s.sin_phi;
   s.tau = tau;
   s.xi[0] = q.xb;
   s.xi[1] = q.yb - l_ * tau;
@@ -48,7 +50,8 @@ Chart SimultaneousController::EstimateContactPoint(const XiVector& xi, double et
   return {xi[4], (eta - xi[1]) / config().rho_n, xi[5]};
 }
 
-void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0,
+void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates& q,
+                                                const StateControlValues& s, double u0,
                                                 const MuVector& mu,
                                                 const Eigen::Matrix2d& rot_minus_A,
                                                 VecRef u) const {
@@ -57,8 +60,9 @@ void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates
   const double Ts = config().Ts;
   const Eigen::Vector2d c_dot(u0 * mu[0], u0 * (l_ + mu[1]));
   const double phi1 = q.phi + u0 * Ts;
-  const Eigen::Vector2d chord(-l_ * (std::cos(phi1) - std::cos(q.phi)),
-                              -l_ * (std::sin(phi1) - std::sin(q.phi)));
+  // cos and sin of phi itself from FormStateControl (the same q).
+  const Eigen::Vector2d chord(-l_ * (std::cos(phi1) - s.cos_phi),
+                              -l_ * (std::sin(phi1) - s.sin_phi));
   const Eigen::Vector2d p_c_dot = c_dot - chord / Ts;
   const Eigen::Vector2d p_dot = rot_minus_A * p_c_dot;
   u[kXpDot] = p_dot.x();

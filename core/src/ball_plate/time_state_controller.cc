@@ -216,7 +216,7 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
   } else {
     mu.noalias() = -Kb_ * m.values.xi;
   }
-  CalcPhysicalInputs(m.measured, m.u0, mu, m.rot_minus_A, u);
+  CalcPhysicalInputs(m.measured, m.values, m.u0, mu, m.rot_minus_A, u);
   // The last T_avg of a backward phase feeds the tau = 0 estimate (section 8.2).
   if (m.phase == Phase::kBackward && steps_per_phase_ - m.steps_in_phase <= fit_window_) {
     Accumulate(m);

@@ -31,8 +31,9 @@ class OrientationController final : public TimeStateController {
   SupervisorErrors CalcErrors(const XiVector& xi, double eta) const override;
   // At tau = 0 (yb_c = 0): u = xi_0, v = eta / rho_n (section 7).
   Chart EstimateContactPoint(const XiVector& xi, double eta) const override;
-  void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0, const MuVector& mu,
-                          const Eigen::Matrix2d& rot_minus_A, VecRef u) const override;
+  void CalcPhysicalInputs(const ControllerFrameCoordinates& q, const StateControlValues& s,
+                          double u0, const MuVector& mu, const Eigen::Matrix2d& rot_minus_A,
+                          VecRef u) const override;
 };
 
 }  // namespace rollout::core::ball_plate

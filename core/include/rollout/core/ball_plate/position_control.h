@@ -28,8 +28,9 @@ class PositionController final : public TimeStateController {
   bool uses_attitude() const override { return false; }
   void FormStateControl(const ControllerFrameCoordinates& q, StateControlValues& s) const override;
   SupervisorErrors CalcErrors(const XiVector& xi, double eta) const override;
-  void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0, const MuVector& mu,
-                          const Eigen::Matrix2d& rot_minus_A, VecRef u) const override;
+  void CalcPhysicalInputs(const ControllerFrameCoordinates& q, const StateControlValues& s,
+                          double u0, const MuVector& mu, const Eigen::Matrix2d& rot_minus_A,
+                          VecRef u) const override;
 };
 
 }  // namespace rollout::core::ball_plate

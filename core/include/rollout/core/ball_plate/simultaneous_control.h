@@ -35,8 +35,9 @@ class SimultaneousController final : public TimeStateController {
   SupervisorErrors CalcErrors(const XiVector& xi, double eta) const override;
   // At tau = 0: u = xi_4, v = (eta - xi_1) / rho_n (section 7).
   Chart EstimateContactPoint(const XiVector& xi, double eta) const override;
-  void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0, const MuVector& mu,
-                          const Eigen::Matrix2d& rot_minus_A, VecRef u) const override;
+  void CalcPhysicalInputs(const ControllerFrameCoordinates& q, const StateControlValues& s,
+                          double u0, const MuVector& mu, const Eigen::Matrix2d& rot_minus_A,
+                          VecRef u) const override;
   std::vector<ChannelInfo> extra_channels() const override;
   void CalcExtraOutputs(const ConstVecRef& x, const TimeStateMemory& m,
                         VecRef out) const override;

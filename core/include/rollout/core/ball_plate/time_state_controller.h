@@ -57,6 +57,9 @@ struct StateControlValues {
   double tau = 0.0;  // time scale (measured)
   XiVector xi;       // controllable part
   double eta = 0.0;  // neglected variable (0 if none)
+  // cos and sin of the measured plate angle phi where FormStateControl reads them (simultaneous
+  // control, section 6.3), so that CalcPhysicalInputs of the same period reuses them.
+  double cos_phi = 1.0, sin_phi = 0.0;
 };
 
 // Phase codes, also the value of the "phase" channel.
@@ -134,8 +137,10 @@ class TimeStateController : public SampledController {
   virtual SupervisorErrors CalcErrors(const XiVector& xi, double eta) const = 0;
   // Contact point (u, v) in the current chart estimated at tau = 0 (section 7, last paragraph).
   virtual Chart EstimateContactPoint(const XiVector& xi, double eta) const;
-  // Physical inputs (xp_dot, yp_dot, phi_dot) in the ground frame; rot_minus_A = Rot(-A).
-  virtual void CalcPhysicalInputs(const ControllerFrameCoordinates& q, double u0,
+  // Physical inputs (xp_dot, yp_dot, phi_dot) in the ground frame; rot_minus_A = Rot(-A). s is
+  // FormStateControl's result for the same q.
+  virtual void CalcPhysicalInputs(const ControllerFrameCoordinates& q,
+                                  const StateControlValues& s, double u0,
                                   const MuVector& mu, const Eigen::Matrix2d& rot_minus_A,
                                   VecRef u) const = 0;
   // Whether the state-control part reads the chart (u, v, psi) of the measurement. Position
