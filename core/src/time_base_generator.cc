@@ -50,6 +50,7 @@ TimeBaseGenerator::TimeBaseGenerator(const TbgParams& params) : params_(params) 
   pow_inv_m2_ = Power(1.0 / b);
   one_minus_pow_m1_ = OneMinusPower(a);
   one_minus_pow_m2_ = OneMinusPower(b);
+  quarter_33_ = HasQuarterExponents<3, 3>();
   BuildSmoothClockTable();
 }
 
@@ -132,14 +133,17 @@ TimeBaseGenerator::Clock TimeBaseGenerator::InitialClock() const {
 }
 
 TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromClock(const Clock& clock) const {
+  if (quarter_33_) return XiFromClockWith(QuarterPowers<3, 3>(*this), clock);
   return XiFromClockWith(RuntimePowers(*this), clock);
 }
 
 TimeBaseGenerator::Clock TimeBaseGenerator::ClockRate(const XiPair& xi) const {
+  if (quarter_33_) return ClockRateWith(QuarterPowers<3, 3>(*this), xi);
   return ClockRateWith(RuntimePowers(*this), xi);
 }
 
 double TimeBaseGenerator::TimeScale(const XiPair& xi, double p) const {
+  if (quarter_33_) return TimeScaleWith(QuarterPowers<3, 3>(*this), xi, p);
   return TimeScaleWith(RuntimePowers(*this), xi, p);
 }
 
@@ -187,10 +191,12 @@ void TimeBaseGenerator::BuildSmoothClockTable() {
 }
 
 TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromSmoothClock(double w) const {
+  if (quarter_33_) return XiFromSmoothClockWith(QuarterPowers<3, 3>(*this), w);
   return XiFromSmoothClockWith(RuntimePowers(*this), w);
 }
 
 double TimeBaseGenerator::SmoothClockRate(const XiPair& xi) const {
+  if (quarter_33_) return SmoothClockRateWith(QuarterPowers<3, 3>(*this), xi);
   return SmoothClockRateWith(RuntimePowers(*this), xi);
 }
 

@@ -159,6 +159,9 @@ class TimeBaseGenerator {
   // 1 - (1-x)^(1-beta1|2).
   Power pow_beta1_, pow_beta2_, pow_beta1_minus_1_, pow_inv_m1_, pow_inv_m2_;
   OneMinusPower one_minus_pow_m1_, one_minus_pow_m2_;
+  // beta1 = beta2 = 0.75 (every preset): the functions above run with QuarterPowers<3, 3>, the
+  // same operations without Power's run-time switch.
+  bool quarter_33_ = false;
   // XiFromSmoothClock's starting points: the root q of each half at kClockNodes + 1 equally
   // spaced values of its variable ww, with the slope dq/dww (cubic Hermite interpolation).
   static constexpr int kClockNodes = 64;
@@ -211,7 +214,8 @@ class TimeBaseGenerator::QuarterPowers {
 };
 
 // The bodies of XiFromClock, ClockRate, TimeScale (two-sided clock), XiFromSmoothClock and
-// SmoothClockRate; the non-template functions run them with RuntimePowers (section 2.4).
+// SmoothClockRate (section 2.4); the non-template functions run them with QuarterPowers<3, 3>
+// when beta1 = beta2 = 0.75 and with RuntimePowers otherwise (the same bits either way).
 template <class P>
 TimeBaseGenerator::XiPair TimeBaseGenerator::XiFromClockWith(const P& pw,
                                                              const Clock& clock) const {
