@@ -177,3 +177,40 @@ TEST_CASE("The plant integrates the TBG in its clock form", "[arm]") {
   CHECK(plant.SetNamed(x, "xi", 1.5).field() == "xi");
   CHECK(plant.SetNamed(x, "q4", 0.0).field() == "q4");
 }
+
+TEST_CASE("the fixed-size (3 and 4 links) and dynamic-size law give the same bits", "[arm]") {
+  // The specialised runs and the generic loop both use the fixed-size law for 3 and 4 links;
+  // every other link count runs the Eigen::Dynamic instance of the same templates, which must
+  // not round differently (arm_types.h).
+  const TimeBaseGenerator::XiPair xi{0.37, 0.63};
+  const Eigen::Vector3d q3(kPi + 0.05, -11 * kPi / 12 - 0.1, -kPi / 3 + 0.2);
+  const Eigen::Vector3d qd3(0.3, -0.2, 0.1);
+  for (Subtask subtask : {Subtask::kNone, Subtask::kJointTarget, Subtask::kManipulability}) {
+    const TbgArmController law = ThreeLink(subtask, 9.81);
+    TbgArmTermsN<3> fixed;
+    TbgArmTerms dynamic;
+    REQUIRE(law.CalcTbgLaw<3>(q3.data(), qd3.data(), xi, 0.0, fixed));
+    REQUIRE(law.CalcTbgLaw<Eigen::Dynamic>(q3.data(), qd3.data(), xi, 0.0, dynamic));
+    for (int i = 0; i < 3; ++i) {
+      CHECK(fixed.tau[i] == dynamic.tau[i]);
+      CHECK(fixed.hg[i] == dynamic.hg[i]);
+    }
+    CHECK(fixed.condition == dynamic.condition);
+  }
+  TbgArmSettings s;
+  s.x_target = Eigen::Vector2d(kPi / 2, 0.5);
+  s.K3 = {1.0, 1.0, 1.0, 1.0};
+  s.subtask = Subtask::kManipulability;
+  const TbgArmController law4(PlanarArm(FourLinkTable(), 0.0),
+                              TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), s);
+  const Eigen::Vector4d q4(0.4, 0.7, -0.3, 0.9), qd4(0.1, -0.2, 0.05, 0.3);
+  TbgArmTermsN<4> fixed;
+  TbgArmTerms dynamic;
+  REQUIRE(law4.CalcTbgLaw<4>(q4.data(), qd4.data(), xi, 0.5, fixed));
+  REQUIRE(law4.CalcTbgLaw<Eigen::Dynamic>(q4.data(), qd4.data(), xi, 0.5, dynamic));
+  for (int i = 0; i < 4; ++i) {
+    CHECK(fixed.tau[i] == dynamic.tau[i]);
+    CHECK(fixed.grad_Q[i] == dynamic.grad_Q[i]);
+  }
+  CHECK(fixed.condition == dynamic.condition);
+}
