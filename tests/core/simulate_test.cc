@@ -2,8 +2,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "recording_sink.h"
+#include "rollout/core/continuous_run.h"
 #include "rollout/core/scenario.h"
 #include "rollout/core/simulate.h"
 #include "rollout/core/summary.h"
@@ -177,4 +179,41 @@ TEST_CASE("core: a run reports its CPU time to the sink and the caller", "[simul
   core::SimulationModel invalid;
   test::RecordingSink sink;
   CHECK(core::Simulate(invalid, sink).cpu_time_s == 0.0);
+}
+
+// CheckState accepts the common case from a sum of squares (continuous_run.h); the exact test
+// |x_i| <= divergence_limit must decide every state that sum does not clear, so the boundary,
+// NaN, infinities and a sum that overflows while each component is within still come out right.
+TEST_CASE("core: the finite-state check decides exactly at the divergence limit", "[simulate]") {
+  auto model = core::BuildScenario("ball_plate.position", {});
+  REQUIRE(model.ok());
+  model->integration.divergence_limit = 1e6;
+  core::NullSink sink;
+  const core::detail::RunOutput out(*model, sink);
+  const Eigen::Index n = model->x0.size();
+  auto within = [&](const Eigen::VectorXd& x) {
+    core::SimStatus status;
+    const bool ok = out.CheckState(0.0, x, status);
+    CHECK(ok == (status.reason != core::EndReason::kDiverged));
+    return ok;
+  };
+  Eigen::VectorXd x = model->x0;
+  CHECK(within(x));
+  x[2] = 1e6;  // exactly at the limit: within
+  CHECK(within(x));
+  x[2] = std::nextafter(1e6, 2e6);
+  CHECK_FALSE(within(x));
+  x = Eigen::VectorXd::Constant(n, 1e6);  // the sum of squares is n times the limit's square
+  CHECK(within(x));
+  x[n - 1] = -1e6;
+  CHECK(within(x));
+  x[0] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(within(x));
+  x[0] = -std::numeric_limits<double>::infinity();
+  CHECK_FALSE(within(x));
+  model->integration.divergence_limit = 1e300;  // limit^2 overflows: the exact test only
+  const core::detail::RunOutput wide(*model, sink);
+  core::SimStatus status;
+  CHECK(wide.CheckState(0.0, Eigen::VectorXd::Constant(n, 1e299), status));
+  CHECK_FALSE(wide.CheckState(0.0, Eigen::VectorXd::Constant(n, 2e300), status));
 }

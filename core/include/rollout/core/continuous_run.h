@@ -55,6 +55,7 @@ class RunOutput {
         state_names_(model.plant->state_names()),
         channels_(model.controller().channels()),
         row_(static_cast<Eigen::Index>(channels_.size()) + 1),
+        within_sq_(WithinSquared(model.integration.divergence_limit)),
         cpu_start_(ThreadCpuSeconds()) {}
 
   void Flush(std::vector<Event>& events) {
@@ -88,9 +89,13 @@ class RunOutput {
 
   // Finite-state check (STYLE.md 8).
   bool CheckState(double t, const ConstVecRef& x, SimStatus& status) const {
+    // The common path is one vectorised sum of squares: every x_i^2 is at most the sum, so
+    // sum <= limit^2 (1 - 1e-9) implies |x_i| < limit for every i with a margin far above the
+    // sum's rounding (n u, u = 2^-53, for any state size below 10^6); a NaN or an infinity makes
+    // the sum NaN or infinite and fails the test. Anything else takes the exact check below.
+    if (x.size() < 1'000'000 && x.squaredNorm() <= within_sq_) return true;
     const double limit = model_.integration.divergence_limit;
-    // One comparison per component on the common path: !(|x| <= limit) is also true for NaN and
-    // infinities.
+    // One comparison per component: !(|x| <= limit) is also true for NaN and infinities.
     bool all_within = true;
     for (Eigen::Index i = 0; i < x.size(); ++i) all_within &= std::abs(x[i]) <= limit;
     if (all_within) return true;
@@ -135,8 +140,15 @@ class RunOutput {
   Sink& sink_;
   std::unique_ptr<Summarizer> summarizer_;
   std::vector<std::string> state_names_;
+  // limit^2 (1 - 1e-9) for CheckState's sum of squares, where limit^2 is a normal number;
+  // otherwise -1 (every check takes the exact path).
+  static double WithinSquared(double limit) {
+    return limit >= 1e-100 && limit <= 1e100 ? limit * limit * (1.0 - 1e-9) : -1.0;
+  }
+
   std::vector<ChannelInfo> channels_;
   Eigen::VectorXd row_;
+  double within_sq_;
   double cpu_start_;
 };
 
