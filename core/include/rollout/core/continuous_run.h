@@ -58,12 +58,10 @@ class RunOutput {
         within_sq_(WithinSquared(model.integration.divergence_limit)),
         cpu_start_(ThreadCpuSeconds()) {}
 
+  // Called after every control period and integrator step, almost always with no event: the
+  // empty case returns before the call that walks the events.
   void Flush(std::vector<Event>& events) {
-    for (const auto& e : events) {
-      summarizer_->OnEvent(e);
-      sink_.OnEvent(e);
-    }
-    events.clear();
+    if (!events.empty()) FlushEvents(events);
   }
 
   // Computes and emits one row; returns false (and fills `status`) if it is not finite.
@@ -136,6 +134,14 @@ class RunOutput {
   }
 
  private:
+  void FlushEvents(std::vector<Event>& events) {
+    for (const auto& e : events) {
+      summarizer_->OnEvent(e);
+      sink_.OnEvent(e);
+    }
+    events.clear();
+  }
+
   const SimulationModel& model_;
   Sink& sink_;
   std::unique_ptr<Summarizer> summarizer_;
