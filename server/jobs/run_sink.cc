@@ -102,7 +102,9 @@ void RunSink::OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) {
     ++rows_seen_;
     if (!keep) {
       t_ = row[0];
-      if (batch_.started_ms && Clock::now() >= next_flush_) Flush();
+      // (Not at the first rows: next_flush_ starts at the start, and a short member would pay a
+      // commit for a start its final record writes anyway.)
+      if (batch_.started_ms && Clock::now() >= start_ + flush_period_) Flush();
       return;
     }
   }

@@ -150,3 +150,47 @@ TEST_CASE("jobs: a batch run stores its start with its first batch and its end w
   CHECK(rows->values[static_cast<size_t>((rows->rows() - 1) * rows->width)] == Approx(stored.t));
   CHECK(stored.t == Approx(1.0));
 }
+
+TEST_CASE("jobs: a member that keeps its summary only is one share of an insert and one finish, and a long one is seen running in the store",
+          "[jobs][studies]") {
+  TempDir dir;
+  auto store = OpenStore(dir.file("runs.db"));
+  auto service = MakeMembersService(store);
+  std::vector<std::pair<SubmitRequest, RunOrigin>> members;
+  for (int i = 0; i < 3; ++i) {
+    members.push_back(Member("s_short", i));
+    members.back().first.scenario = "unicycle.circle_start";
+  }
+  const auto results = service->SubmitMembers(members);
+  for (const auto& r : results) {
+    REQUIRE(r.ok());
+    CHECK(WaitFinished(*service, r->id).status == RunStatus::kSucceeded);
+  }
+  // Members shorter than a flush period (0.1 s): no batch, no update of their own.
+  CHECK(MemberStoreWrites(*service, StoreWrite::kInsert) == 1);
+  CHECK(MemberStoreWrites(*service, StoreWrite::kAppendBatch) == 0);
+  CHECK(MemberStoreWrites(*service, StoreWrite::kUpdate) == 0);
+  CHECK(MemberStoreWrites(*service, StoreWrite::kFinish) == 3);
+  const RunRecord first = *store->Get(results[0]->id);
+  CHECK(first.started_ms >= first.created_ms);
+  CHECK(first.finished_ms >= first.started_ms);
+
+  // A member of ~0.4 s or more (the unicycle held at its target for 10 000 s): the store says
+  // running before it ends.
+  auto long_member = Member("s_long", 0);
+  long_member.first.scenario = "unicycle.straight";
+  long_member.first.params["duration"] = 10000.0;
+  long_member.first.params["output_dt"] = 0.01;
+  const auto queued = service->SubmitMembers({long_member});
+  REQUIRE(queued.front().ok());
+  const std::string id = queued.front()->id;
+  bool seen_running = false;
+  rollout::test::WaitFor([&] {
+    const RunRecord now = *store->Get(id);
+    if (now.status == RunStatus::kRunning) seen_running = now.started_ms > 0;
+    return seen_running || IsFinished(now.status);
+  });
+  CHECK(seen_running);
+  CHECK(service->Cancel(id).ok());
+  CHECK(WaitFinished(*service, id).status == RunStatus::kCancelled);
+}
