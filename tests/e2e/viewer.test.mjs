@@ -442,20 +442,106 @@ test('a run deleted while its page opens: the Arrow request\'s problem+json is s
   await page.goto(`${server.base}/#/new`);
   await page.waitForSelector('.param-row');
   const requests = samplesRequests(page);
-  // the run's own document is answered by the server as it was; the run is deleted before the page
-  // gets it, so the samples request that follows meets the real 404
+  // the run's own document is answered by the server as it was; the run is deleted before the
+  // page gets it, and the samples requests (the early one and the one after the document) are
+  // held until then, so both meet the real 404
+  let deleted;
+  const gone = new Promise((r) => { deleted = r; });
   await page.route((url) => url.pathname === `/api/runs/${id}`, async (route) => {
     const res = await route.fetch();
     assert.equal((await api(`/api/runs/${encodeURIComponent(id)}`, { method: 'DELETE' })).status, 204);
+    deleted();
     await route.fulfill({ response: res });
+  });
+  await page.route((url) => url.pathname === `/api/runs/${id}/samples`, async (route) => {
+    await gone;
+    await route.continue();
   });
   await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
   const alert = page.locator('.page [role=alert]');
   await alert.waitFor();
   assert.equal(await alert.textContent(), `Run ${id} was not found.`);
-  assert.deepEqual(requests.map((r) => [r.format, r.status, r.type.split(';')[0]]), [['arrow', 404, 'application/problem+json']]);
-  assert.deepEqual(errors, [], 'no console errors but the 404');
+  assert.deepEqual(requests.map((r) => [r.format, r.status, r.type.split(';')[0]]), [['arrow', 404, 'application/problem+json'], ['arrow', 404, 'application/problem+json']]);
+  assert.deepEqual(errors, [], 'no console errors but the 404s');
   await page.close();
+});
+
+// The order of a page's requests to the API: [what, event, ms] with what 'run' (the document),
+// 'samples' or 'events', event 'request' or 'response'.
+function apiTraffic(page, id) {
+  const log = [];
+  const t0 = Date.now();
+  const what = (req) => {
+    const p = new URL(req.url()).pathname;
+    if (p === `/api/runs/${id}`) return 'run';
+    if (p === `/api/runs/${id}/samples`) return 'samples';
+    if (p === `/api/runs/${id}/events`) return 'events';
+    return null;
+  };
+  page.on('request', (req) => { const w = what(req); if (w) log.push([w, 'request', Date.now() - t0]); });
+  page.on('response', (res) => { const w = what(res.request()); if (w) log.push([w, 'response', Date.now() - t0]); });
+  return log;
+}
+
+test('a stored run\'s samples and events are asked for with its document, not after it', async () => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  const id = await storedRun(sc.id, { duration: 5, output_dt: 0.01 }, 'e2e-early');
+  const doc = (await api(`/api/runs/${id}`)).body;
+  const stored = (await api(`/api/runs/${id}/samples?format=json`)).body;
+  const p = await openPage('/#/new');
+  const { page } = p;
+  await page.waitForSelector('.param-row');
+  const log = apiTraffic(page, id);
+  // the document is held until the samples request has left (or 5 s have passed: then the page
+  // waited for it, and the order below says so)
+  await page.route((url) => url.pathname === `/api/runs/${id}`, async (route) => {
+    await until(() => log.some(([w, e]) => w === 'samples' && e === 'request'), { timeout: 5000, interval: 10, message: 'the samples request' }).catch(() => {});
+    await route.continue();
+  });
+  await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
+  await page.waitForSelector('[data-testid=summary][data-ready=true]');
+  const at = (w, e) => log.findIndex(([x, y]) => x === w && y === e);
+  assert.ok(at('samples', 'request') >= 0 && at('samples', 'request') < at('run', 'response'), `the samples request left before the document's answer: ${JSON.stringify(log)}`);
+  assert.ok(at('events', 'request') >= 0 && at('events', 'request') < at('run', 'response'), `so did the events request: ${JSON.stringify(log)}`);
+  assert.deepEqual(log.filter(([, e]) => e === 'request').map(([w]) => w).sort(), ['events', 'run', 'samples'], 'one request each: the early answers were complete');
+  assert.equal(Number(await page.getAttribute('.page[data-samples]', 'data-samples')), doc.samples);
+  assert.equal(stored.rows.length, doc.samples);
+  assert.equal(Number(await page.getAttribute('.plot[data-group=pose]', 'data-t-last')), stored.rows.at(-1)[0]);
+  assert.equal(await page.locator('.event-legend li').count(), new Set((await api(`/api/runs/${id}/events`)).body.events.map((e) => e.type)).size);
+  await closePage(p);
+});
+
+test('a run that finishes between its early samples and its document is shown with all its rows', async () => {
+  const sc = scenarioFor('unicycle', ['unicycle.straight']);
+  // live at 1x for 3 s: the early samples are taken while it runs
+  const run = await post({ scenario: sc.id, params: { duration: 3, output_dt: 0.001 }, mode: 'live', speed: 1, label: 'e2e-finishes-while-opening' });
+  await until(async () => { const r = (await api(`/api/runs/${run.id}`)).body; return r.status === 'running' && r.samples > 300; }, { interval: 50, message: 'some rows stored' });
+  const p = await openPage('/#/new');
+  const { page } = p;
+  await page.waitForSelector('.param-row');
+  const log = apiTraffic(page, run.id);
+  // the document is answered only once the run has finished: it says "succeeded" with 3001
+  // samples, while the early samples request was answered with the rows stored at the time
+  await page.route((url) => url.pathname === `/api/runs/${run.id}`, async (route) => {
+    await waitRun(run.id);
+    await route.continue();
+  });
+  await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, run.id);
+  await page.waitForSelector('[data-testid=summary][data-ready=true]', { timeout: 30000 });
+  const done = (await api(`/api/runs/${run.id}`)).body;
+  assert.equal(done.status, 'succeeded');
+  assert.equal(done.samples, 3001);
+  const stored = (await api(`/api/runs/${run.id}/samples?format=json`)).body;
+  assert.equal(Number(await page.getAttribute('.page[data-samples]', 'data-samples')), 3001, 'every row, not the early prefix');
+  assert.equal(Number(await page.getAttribute('.page[data-samples]', 'data-t-last')), stored.rows.at(-1)[0]);
+  assert.equal(Number(await page.getAttribute('.plot[data-group=pose]', 'data-t-last')), stored.rows.at(-1)[0]);
+  assert.equal(Number(await page.getAttribute('.page[data-cursor]', 'data-cursor')), 3000, 'the replay opens at the last row');
+  assert.deepEqual(log.filter(([w, e]) => w === 'samples' && e === 'request').length, 2, `the samples were asked for again: ${JSON.stringify(log)}`);
+  // the two answers' sizes (Resource Timing, uncompressed): the early one held fewer rows
+  const bodies = await page.evaluate(() => performance.getEntriesByType('resource').filter((e) => /\/samples\?/.test(e.name)).map((e) => e.decodedBodySize));
+  assert.equal(bodies.length, 2);
+  assert.ok(bodies[0] > 0 && bodies[0] < bodies[1], `the early answer held fewer rows (${bodies[0]} bytes) than the one used (${bodies[1]} bytes)`);
+  await closePage(p);
 });
 
 test('replay of a stored run moves the animation with the slider and plays', async () => {

@@ -114,10 +114,11 @@ export function isFinished(status) {
 
 // A 401 (the server runs with --token) asks for the token and repeats the request with it; a
 // refused token asks again, until the person declines (then the 401 is the caller's error).
-export async function request(method, path, body, { accept = 'application/json', read = readBody } = {}) {
+// signal: an AbortSignal that stops the request (and the reading of its body).
+export async function request(method, path, body, { accept = 'application/json', read = readBody, signal } = {}) {
   for (let attempt = 0; ; attempt++) {
     const sent = getToken();
-    const res = await send(method, path, body, sent, accept);
+    const res = await send(method, path, body, sent, accept, signal);
     if (res.status === 401 && attempt < 5) {
       const token = await requestToken({ rejected: !!sent });
       if (token) continue;
@@ -126,8 +127,9 @@ export async function request(method, path, body, { accept = 'application/json',
   }
 }
 
-function send(method, path, body, token, accept) {
+function send(method, path, body, token, accept, signal) {
   const init = { method, headers: { Accept: `${accept}, application/problem+json`, ...authHeaders(method, token) } };
+  if (signal) init.signal = signal;
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -179,12 +181,12 @@ export const api = {
   samples: async (id) => parseSamples(await request('GET', samplesPath(id, 'json'))),
   // A stored run's samples for plotting (STORED_SAMPLES_FORMAT), as a SeriesStore.
   // The viewer benchmark compares the forms in one sitting by setting __rolloutSamplesFormat.
-  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT) => {
+  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT, { signal } = {}) => {
     // apache-arrow's modules load while the server writes the samples, not after
     if (format === 'arrow') loadArrow().catch(() => {});
-    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples });
+    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples, signal });
   },
-  events: async (id) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`)),
+  events: async (id, { signal } = {}) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`, undefined, { signal })),
   cancelRun: (id) => request('POST', `/api/runs/${encodeURIComponent(id)}/cancel`),
   deleteRun: (id) => request('DELETE', `/api/runs/${encodeURIComponent(id)}`),
   csvUrl: (id) => `/api/runs/${encodeURIComponent(id)}/samples?format=csv`,

@@ -2,6 +2,7 @@
 // form), one run (live or replay), history, compare, studies (list, new, one study), gallery.
 import { parseHash, replaceOwnHash } from './hash.js';
 import { api } from './api.js';
+import { requestRunOpen } from './run_open.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
 import { HistoryPage } from './history.js';
 import { StudiesPage } from './studies/list_page.js';
@@ -41,22 +42,28 @@ async function route() {
   root.dataset.page = parts[0] || 'new';
   // a page module still loading when the person moves on is not shown
   const seq = ++routed;
+  // a run page's requests leave now, not after the scenario list and the page's module
+  // (run_open.js); the page takes them over, or they are aborted
+  let early = parts[0] === 'runs' && parts[1] ? requestRunOpen(parts[1]) : null;
+  const abandon = () => { if (early) early.abort(); };
   // every page but the gallery works with the scenario list; the gallery opens while it is read
   if (parts[0] !== 'gallery') {
     try {
       await scenariosRead;
     } catch (e) {
+      abandon();
       fill(main, h('div', { class: 'card error-text', role: 'alert', text: `The server did not answer /api/scenarios: ${e.message}` }));
       return;
     }
-    if (seq !== routed) return;
+    if (seq !== routed) return abandon();
   }
   switch (parts[0]) {
     case 'runs':
       if (parts[1]) {
         const { RunPage } = await runPageModule();
-        if (seq !== routed) return;
-        page = new RunPage(root, parts[1], { scenarios, navigate });
+        if (seq !== routed) return abandon();
+        page = new RunPage(root, parts[1], { scenarios, navigate, early });
+        early = null;
         document.title = `${parts[1]} · rollout viewer`;
         break;
       }

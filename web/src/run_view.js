@@ -14,12 +14,15 @@ import { LiveControls } from './run/live_controls.js';
 import { SystemPanel } from './run/system_panel.js';
 import { SummaryPanel, EventsPanel, ValuesTable } from './run/side_panels.js';
 import { PlotsPanel } from './run/plots_panel.js';
+import { storedRunData } from './run_open.js';
 
 export class RunPage {
-  constructor(root, runId, { scenarios = [], navigate } = {}) {
+  // early: the requests the router started for this run (run_open.js requestRunOpen), or null.
+  constructor(root, runId, { scenarios = [], navigate, early = null } = {}) {
     this.root = root;
     this.id = runId;
     this.navigate = navigate;
+    this.early = early;
     this.store = null;
     this.events = [];
     this.dirty = false;
@@ -55,17 +58,31 @@ export class RunPage {
   }
 
   async load() {
-    const run = await api.run(this.id);
+    const { early } = this;
+    let run;
+    try {
+      run = await (early ? early.run : api.run(this.id));
+    } catch (e) {
+      if (early) early.abort();
+      throw e;
+    }
     if (this.destroyed) return;
     this.run = run;
     this.renderHead();
-    if (isFinished(run.status)) await this.loadStored();
-    else this.connect();
+    if (isFinished(run.status)) {
+      await this.loadStored(early);
+    } else {
+      // a running run is shown from its live stream; what the early requests would bring is a
+      // prefix of it
+      if (early) early.abort();
+      this.connect();
+    }
   }
 
-  async loadStored() {
+  // early: the router's requests (used where they are complete: run_open.js), or null.
+  async loadStored(early = null) {
     const tFetch = performance.now();
-    const [store, events] = await Promise.all([api.storedSamples(this.id), api.events(this.id).catch(() => [])]);
+    const [store, events] = await storedRunData(this.id, this.run, early);
     if (this.destroyed) return;
     measure('rollout:open-fetch+decode', tFetch);
     const tSetup = performance.now();
@@ -232,6 +249,7 @@ export class RunPage {
 
   destroy() {
     this.destroyed = true;
+    if (this.early) this.early.abort();
     cancelAnimationFrame(this.raf);
     if (this.stream) this.stream.close();
     this.timeline.destroy();
