@@ -5,7 +5,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 // web/node_modules (the viewer's own copy; tests/web has no node_modules of its own)
 import { Schema, Field, Float64, Int32, Struct, RecordBatch, Table, makeData, tableToIPC } from '../../web/node_modules/apache-arrow/Arrow.node.mjs';
-import { parseArrowSamples, readBytes } from '../../web/src/samples_load.js';
+import { parseArrowSamples, readArrowSamples } from '../../web/src/samples_load.js';
 
 
 const channels = [
@@ -86,22 +86,28 @@ function chunkedResponse(pieces) {
   }));
 }
 
-test('a body read as a stream is the bytes sent, joined into one aligned buffer', async () => {
-  const t = Float64Array.from({ length: 3000 }, (_, i) => i / 1000);
-  const bytes = tableToIPC(tableOf(channels, [[t, Float64Array.from(t, Math.sin), Float64Array.from(t, Math.cos)]]), 'stream');
-  // uneven pieces, the first not at an 8-byte offset of its buffer
-  const cuts = [0, 5, 4096, 9000, bytes.length];
-  const pieces = cuts.slice(1).map((end, k) => bytes.slice(cuts[k], end));
-  const joined = await readBytes(chunkedResponse(pieces));
-  assert.deepEqual(joined, bytes);
-  assert.equal(joined.byteOffset % 8, 0);
-  const store = await parseArrowSamples(joined);
-  assert.deepEqual(bits(store.column('x')), bits(Float64Array.from(t, Math.sin)));
-  // one piece at an odd offset of a larger buffer is copied, not viewed
+test('a body read as it arrives, in pieces cut anywhere, gives the same columns; the rows hint only sizes them', async () => {
+  const mk = (a, b) => { const t = Float64Array.from({ length: b - a }, (_, i) => (a + i) / 1000); return [t, Float64Array.from(t, Math.sin), Float64Array.from(t, Math.cos)]; };
+  const bytes = tableToIPC(tableOf(channels, [mk(0, 1500), mk(1500, 2999), mk(2999, 3000)]), 'stream');
+  const whole = await parseArrowSamples(bytes);
+  assert.equal(whole.length, 3000);
+  // cuts inside the continuation marker, the metadata length, a schema, a body, a value
+  const cutSets = [[3], [5, 6, 7], [100, 101, 4096, 9000], Array.from({ length: 60 }, (_, k) => 7 + k * 1237)];
+  for (const cuts of cutSets) {
+    const ends = [...cuts.filter((c) => c < bytes.length), bytes.length];
+    const pieces = ends.map((end, k) => bytes.slice(k ? ends[k - 1] : 0, end));
+    for (const expectedRows of [undefined, 3000, 10, 5000, () => 3000, () => undefined]) {
+      const store = await readArrowSamples(chunkedResponse(pieces), { expectedRows });
+      assert.equal(store.length, 3000);
+      assert.deepEqual(store.channels, channels);
+      for (const name of ['t', 'x', 'theta']) assert.deepEqual(bits(store.column(name)), bits(whole.column(name)), `${name}, cuts ${cuts.length}, hint ${expectedRows}`);
+    }
+  }
+  // an odd offset of a larger buffer is read as well as an aligned one
   const odd = new Uint8Array(bytes.length + 3);
   odd.set(bytes, 3);
-  const one = await readBytes(chunkedResponse([odd.subarray(3)]));
-  assert.equal(one.byteOffset % 8, 0);
-  assert.deepEqual(one, bytes);
-  assert.equal((await readBytes(new Response(new Uint8Array(0)))).length, 0);
+  assert.deepEqual(bits((await readArrowSamples(chunkedResponse([odd.subarray(3)]))).column('x')), bits(whole.column('x')));
+  // a body cut short inside a message is an error, not fewer rows
+  await assert.rejects(readArrowSamples(chunkedResponse([bytes.slice(0, bytes.length - 100)])), /ends inside a message/);
+  await assert.rejects(readArrowSamples(new Response(new Uint8Array(0))), /no schema/);
 });

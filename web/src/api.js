@@ -2,7 +2,7 @@
 // problem+json errors (RFC 9457). No DOM; `fetch` is the platform's.
 import { SeriesStore } from './series.js';
 import { authHeaders, getToken, requestToken } from './token.js';
-import { ARROW_MEDIA_TYPE, loadArrow, parseArrowSamples, readBytes } from './samples_load.js';
+import { ARROW_MEDIA_TYPE, loadArrow, readArrowSamples } from './samples_load.js';
 
 // The form the viewer reads a stored run's samples in for its plots and replay (samples_load.js):
 // the Arrow IPC stream, whose columns are adopted as they arrive where JSON is megabytes of text to
@@ -157,10 +157,11 @@ async function readBody(res) {
 }
 
 // A samples response in the form it says it has (Content-Type): Arrow bytes or JSON; an error
-// (problem+json) is thrown as an ApiError whichever form was asked for.
-async function readSamples(res) {
+// (problem+json) is thrown as an ApiError whichever form was asked for. expectedRows: how long to
+// make the Arrow columns (samples_load.js), if known.
+async function readSamples(res, expectedRows) {
   const type = res.headers.get('Content-Type') || '';
-  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return parseArrowSamples(await readBytes(res));
+  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return readArrowSamples(res, { expectedRows });
   return parseSamples(await readBody(res));
 }
 
@@ -181,10 +182,12 @@ export const api = {
   samples: async (id) => parseSamples(await request('GET', samplesPath(id, 'json'))),
   // A stored run's samples for plotting (STORED_SAMPLES_FORMAT), as a SeriesStore.
   // The viewer benchmark compares the forms in one sitting by setting __rolloutSamplesFormat.
-  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT, { signal } = {}) => {
+  // expectedRows: the run's row count if known (a number, or a function read when the first rows
+  // arrive), only to size the columns.
+  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT, { signal, expectedRows } = {}) => {
     // apache-arrow's modules load while the server writes the samples, not after
     if (format === 'arrow') loadArrow().catch(() => {});
-    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples, signal });
+    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: (res) => readSamples(res, expectedRows), signal });
   },
   events: async (id, { signal } = {}) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`, undefined, { signal })),
   cancelRun: (id) => request('POST', `/api/runs/${encodeURIComponent(id)}/cancel`),

@@ -18,15 +18,17 @@ import { api, isFinished } from './api.js';
 export function requestRunOpen(id, client = api) {
   const ctl = new AbortController();
   const settled = (p) => p.then((value) => ({ value }), (error) => ({ error }));
-  const opts = { signal: ctl.signal };
   const run = client.run(id);
   // the page that takes the requests over reads the document's failure; a route left before the
   // page was made must not leave it unhandled
-  run.catch(() => {});
+  let doc = null;
+  run.then((d) => { doc = d; }, () => {});
+  // the document is usually in before the first record batch: its count sizes the columns
+  const expectedRows = () => (doc && isFinished(doc.status) ? doc.samples : undefined);
   return {
     run,
-    samples: settled(client.storedSamples(id, undefined, opts)),
-    events: settled(client.events(id, opts)),
+    samples: settled(client.storedSamples(id, undefined, { signal: ctl.signal, expectedRows })),
+    events: settled(client.events(id, { signal: ctl.signal })),
     abort: () => ctl.abort(),
   };
 }
@@ -47,7 +49,7 @@ export async function storedRunData(id, run, early, client = api) {
   const [samples, events] = early ? await Promise.all([early.samples, early.events]) : [null, null];
   const fit = earlyAnswersFit(run, samples, events);
   return Promise.all([
-    fit.samples ? samples.value : client.storedSamples(id),
+    fit.samples ? samples.value : client.storedSamples(id, undefined, { expectedRows: run.samples }),
     fit.events ? events.value : client.events(id).catch(() => []),
   ]);
 }
