@@ -53,7 +53,14 @@ export class PathView {
     this.root.className = 'view-single';
     container.append(this.root);
     this.cv = new WorldCanvas(this.root, { label, aspect });
-    this.cv.onResize = () => this.render(this.index);
+    // The observer's first call comes with the size the canvas already had when the page drew
+    // it: a redraw then would paint the same frame again on the page's first frame. Only a size
+    // that differs from the last frame's (the canvas was cleared by the resize) is drawn again.
+    this.drawnSize = null;
+    this.cv.onResize = () => {
+      const { width, height } = this.cv.canvas;
+      if (!this.drawnSize || this.drawnSize[0] !== width || this.drawnSize[1] !== height) this.render(this.index);
+    };
     this.pathChannels = pathChannels;
     this.bounds = new GrowingBounds();
     this.overlays = [];
@@ -87,6 +94,7 @@ export class PathView {
     const { width, height } = this.cv;
     const T = fitTransform(pad(mergeBounds(bounds, this.overlayBox)), width, height, 10);
     const ctx = this.cv.begin();
+    this.drawnSize = [this.cv.canvas.width, this.cv.canvas.height];
     ctx.fillStyle = background;
     ctx.fillRect(0, 0, width, height);
     drawGrid(ctx, T, width, height);
