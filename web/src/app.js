@@ -22,7 +22,10 @@ let routed = 0;
 // The run and compare pages draw the ball in 3-D (three.js, about 2 MB of modules to compile),
 // they and a study's page plot with uPlot: loaded when one is first opened, so the other pages,
 // the first one included, do not wait for them.
-const runPageModule = () => import('./run_view.js');
+// Once loaded, the run page's module is used as it is: a second import() resolves only in a task
+// of its own, which waits behind the responses that the run page's requests (already sent) queue.
+let runPageLoaded = null;
+const runPageModule = async () => (runPageLoaded ||= await import('./run_view.js'));
 const comparePageModule = () => import('./compare.js');
 const studyPageModule = () => import('./studies/study_page.js');
 
