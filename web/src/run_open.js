@@ -13,8 +13,9 @@
 import { api, isFinished } from './api.js';
 
 // Starts the three requests for run `id`. run: the document (a promise, as api.run gives it);
-// samples, events: promises that always resolve, to {value} or {error}; samplesIn: whether the
-// samples have; abort(): stops the samples and events requests (the document's is left alone).
+// samples, events: promises that always resolve, to {value} or {error}; samplesIn: true once the
+// samples request has settled; abort(): stops the samples and events requests (the document's is
+// left alone).
 export function requestRunOpen(id, client = api) {
   const ctl = new AbortController();
   const settled = (p) => p.then((value) => ({ value }), (error) => ({ error }));

@@ -1,7 +1,8 @@
 // Loading a stored run's samples: the binary Arrow IPC stream (GET .../samples?format=arrow) for
 // the viewer's plots and replay, JSON for what reads one value here and there. The Arrow form is a
 // schema (one float64 field per channel, with its unit and description in the field metadata) and
-// record batches whose value buffers are the columns' bytes: decoding is one copy of them, where the JSON form of a 25 001 x 23 run is 10 MB of text to parse. Pure but for fetch.
+// record batches whose value buffers are the columns' bytes: decoding is one copy of them, where
+// the JSON form of a 25 001 x 23 run is 10 MB of text to parse. Pure but for fetch.
 import { SeriesStore } from './series.js';
 
 export const ARROW_MEDIA_TYPE = 'application/vnd.apache.arrow.stream';
