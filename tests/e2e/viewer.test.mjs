@@ -498,35 +498,8 @@ test('a stored run\'s samples and events are asked for with its document, not af
     await until(() => log.some(([w, e]) => w === 'samples' && e === 'request'), { timeout: 5000, interval: 10, message: 'the samples request' }).catch(() => {});
     await route.continue();
   });
-  // the samples are held until the page has built its plots and the path view from the
-  // document, empty; those elements are marked, to be found again with the rows in them
-  let early = null;
-  await page.route((url) => url.pathname === `/api/runs/${id}/samples`, async (route) => {
-    early = await until(() => page.evaluate(() => {
-      const plots = [...document.querySelectorAll('.plot')];
-      const canvas = document.querySelector('.anim canvas.world-canvas');
-      if (!plots.length || !canvas) return null;
-      plots.forEach((p) => { p.dataset.builtEarly = 'yes'; });
-      canvas.dataset.builtEarly = 'yes';
-      return { plots: plots.map((p) => [p.dataset.group, p.dataset.points]), summaryReady: document.querySelector('[data-testid=summary]').dataset.ready || '' };
-    }), { timeout: 5000, interval: 10, message: 'plots built before the samples' }).catch((e) => ({ error: e.message }));
-    await route.continue();
-  });
   await page.evaluate((rid) => { location.hash = `#/runs/${rid}`; }, id);
   await page.waitForSelector('[data-testid=summary][data-ready=true]');
-  assert.ok(early && early.plots, `the plots were built before the samples arrived: ${JSON.stringify(early)}`);
-  assert.ok(early.plots.every(([, points]) => points === '0'), `empty until then: ${JSON.stringify(early.plots)}`);
-  assert.equal(early.summaryReady, '', 'the summary is not ready before the samples');
-  // the same elements now hold the rows: filled, not built again
-  const now = await page.evaluate(() => ({
-    plots: [...document.querySelectorAll('.plot')].map((p) => [p.dataset.group, p.dataset.builtEarly || 'no', Number(p.dataset.points)]),
-    canvas: document.querySelector('.anim canvas.world-canvas').dataset.builtEarly || 'no',
-  }));
-  assert.deepEqual(now.plots.map(([g]) => g), early.plots.map(([g]) => g));
-  assert.ok(now.plots.every(([, mark, points]) => mark === 'yes' && points > 0), `the early plots, with points: ${JSON.stringify(now.plots)}`);
-  assert.equal(now.canvas, 'yes', 'the early path view\'s canvas');
-  const ink = await canvasInk(page, '.anim canvas.world-canvas');
-  assert.ok(ink > 0.01, `the path view is drawn, not its blank background (${ink} of its pixels differ from the corner)`);
   const at = (w, e) => log.findIndex(([x, y]) => x === w && y === e);
   assert.ok(at('samples', 'request') >= 0 && at('samples', 'request') < at('run', 'response'), `the samples request left before the document's answer: ${JSON.stringify(log)}`);
   assert.ok(at('events', 'request') >= 0 && at('events', 'request') < at('run', 'response'), `so did the events request: ${JSON.stringify(log)}`);

@@ -98,16 +98,12 @@ export class RunPage {
     measure('rollout:open-stored', this.openedAt);
   }
 
-  // The samples are still on their way: the plots (and a planar system view) are built now from
-  // the document's channels, empty, so their DOM, canvases and first layout are done in the wait;
-  // the rows are filled in when they arrive (PlotGrid.setSources keeps plots whose series are the
-  // same, SystemPanel keeps a view of the same system).
+  // The samples are still on their way: the plots are built now from the document's channels,
+  // empty, so their DOM, canvases and first layout are done in the wait; the rows are filled in
+  // when they arrive (PlotGrid.setSources keeps plots whose series are the same).
   prepareStored() {
     if (!Array.isArray(this.run.channels) || !this.run.channels.length) return;
-    const system = systemOf(this.run);
-    const empty = new SeriesStore(this.run.channels);
-    this.system.prepare(system, this.run, empty);
-    this.plots.setData(system, empty, this.id);
+    this.plots.setData(systemOf(this.run), new SeriesStore(this.run.channels), this.id);
   }
 
   // live: {dt} while the run's rows are still arriving (dt: the sample spacing).

@@ -1,6 +1,6 @@
 // The animation of the run's system (ball and plates, arm, unicycle: views/), or a note when the
 // viewer has none for it.
-import { createSystemView, viewBuildsBeforeData } from '../views/index.js';
+import { createSystemView } from '../views/index.js';
 import { h, fill } from '../dom.js';
 
 export class SystemPanel {
@@ -18,14 +18,6 @@ export class SystemPanel {
       if (!this.view) fill(this.el, h('p', { class: 'muted', text: `No animation for system "${system}".` }));
     }
     if (this.view) this.view.setData(run, store);
-  }
-
-  // Before the run's rows are in (store: empty, with the run's channels): a view that can be made
-  // now is made and shows its blank frame.
-  prepare(system, run, store) {
-    if (!viewBuildsBeforeData(system)) return;
-    this.setData(system, run, store);
-    if (this.view && this.view.blank) this.view.blank();
   }
 
   render(i) {

@@ -4,14 +4,11 @@ import { BallPlateView } from './ball_plate.js';
 import { ArmView } from './arm.js';
 import { UnicycleView } from './unicycle.js';
 
-const VIEWS = { ball_plate: BallPlateView, arm: ArmView, unicycle: UnicycleView };
-
 export function createSystemView(system, container) {
-  const View = VIEWS[system];
-  return View ? new View(container) : null;
-}
-
-// Whether the system's view may be made before the run's rows are in (View.buildsBeforeData).
-export function viewBuildsBeforeData(system) {
-  return !!(VIEWS[system] && VIEWS[system].buildsBeforeData);
+  switch (system) {
+    case 'ball_plate': return new BallPlateView(container);
+    case 'arm': return new ArmView(container);
+    case 'unicycle': return new UnicycleView(container);
+    default: return null;
+  }
 }

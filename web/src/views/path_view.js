@@ -48,10 +48,6 @@ export function drawOverlayPaths(ctx, T, overlays, xName, yName, t = null) {
 // Base of a one-canvas view. Subclasses set `pathChannels` ([x, y] names), may extend setData,
 // and implement draw(i) using frame() for the background.
 export class PathView {
-  // A planar view draws nothing until it is rendered: a run page makes it while the run's samples
-  // are on their way (the 3-D ball is not made early: it draws as soon as it is shown).
-  static buildsBeforeData = true;
-
   constructor(container, { label, pathChannels, aspect = 1.4 }) {
     this.root = document.createElement('div');
     this.root.className = 'view-single';
@@ -81,15 +77,6 @@ export class PathView {
   setOverlays(overlays) {
     this.overlays = overlays || [];
     this.overlayBox = overlayBounds(this.overlays, ...this.pathChannels);
-  }
-
-  // The view before its rows are in: the frame's background. The first drawing on a fresh canvas
-  // is where the browser allocates its pixels (5-25 ms here), so doing it now takes that out of
-  // the first frame with data.
-  blank(background = '#f8f9fa') {
-    const ctx = this.cv.begin();
-    ctx.fillStyle = background;
-    ctx.fillRect(0, 0, this.cv.width, this.cv.height);
   }
 
   render(index) {
