@@ -132,10 +132,7 @@ export class PlotGrid {
     this.resizeObserver.observe(this.grid);
   }
 
-  // The same groups again (a page whose plots were built before its rows arrived) keep the plots
-  // as they are, with the toggles as the person left them.
   setGroups(groups) {
-    if (this.groups.length && JSON.stringify(groups) === JSON.stringify(this.groups)) return;
     this.groups = groups;
     this.visible = new Set(groups.filter((g) => g.visible).map((g) => g.id));
     this.toolbar.replaceChildren();
@@ -157,30 +154,9 @@ export class PlotGrid {
     this.rebuild();
   }
 
-  // Sources that give the built plots the same series (a stored run's rows arriving for plots
-  // built from its channels while they were on their way) are filled into them: each plot's
-  // decimation starts again and uPlot draws the new data once. Any other change rebuilds.
   setSources(sources) {
-    const same = this.plots.size > 0 && this.layoutOf(sources) === this.layout;
     this.sources = sources;
-    if (same) this.refill();
-    else this.rebuild();
-  }
-
-  // What the plots are built from besides the rows: the plots shown, each one's series, the
-  // sources' labels.
-  layoutOf(sources) {
-    const shown = this.groups.filter((g) => this.visible.has(g.id));
-    return JSON.stringify([shown.map((g) => [g.id, g.title, g.unit, g.names.map((n) => sources.map((src) => src.store.has(n)))]), sources.map((src) => src.label)]);
-  }
-
-  refill() {
-    for (const p of this.plots.values()) {
-      p.decimators = this.sources.map(() => null);
-      const data = this.data(p);
-      this.describe(p, data);
-      p.u.setData(data);
-    }
+    this.rebuild();
   }
 
   setEvents(events) {
@@ -219,7 +195,6 @@ export class PlotGrid {
 
   rebuild() {
     this.destroyPlots();
-    this.layout = this.layoutOf(this.sources);
     if (!this.sources.length) return;
     const width = this.width();
     for (const g of this.groups) {

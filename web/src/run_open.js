@@ -13,9 +13,8 @@
 import { api, isFinished } from './api.js';
 
 // Starts the three requests for run `id`. run: the document (a promise, as api.run gives it);
-// samples, events: promises that always resolve, to {value} or {error}; samplesIn: true once the
-// samples request has settled; abort(): stops the samples and events requests (the document's is
-// left alone).
+// samples, events: promises that always resolve, to {value} or {error}; abort(): stops the
+// samples and events requests (the document's is left alone).
 export function requestRunOpen(id, client = api) {
   const ctl = new AbortController();
   const settled = (p) => p.then((value) => ({ value }), (error) => ({ error }));
@@ -26,15 +25,12 @@ export function requestRunOpen(id, client = api) {
   run.then((d) => { doc = d; }, () => {});
   // the document is usually in before the first record batch: its count sizes the columns
   const expectedRows = () => (doc && isFinished(doc.status) ? doc.samples : undefined);
-  const open = {
+  return {
     run,
     samples: settled(client.storedSamples(id, undefined, { signal: ctl.signal, expectedRows })),
     events: settled(client.events(id, { signal: ctl.signal })),
-    samplesIn: false,   // the samples request has been answered (or failed)
     abort: () => ctl.abort(),
   };
-  open.samples.then(() => { open.samplesIn = true; });
-  return open;
 }
 
 // Whether early answers of a run page can stand for run `run` (its finished document).

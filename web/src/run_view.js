@@ -70,7 +70,6 @@ export class RunPage {
     this.run = run;
     this.renderHead();
     if (isFinished(run.status)) {
-      if (early && !early.samplesIn) this.prepareStored();
       await this.loadStored(early);
     } else {
       // a running run is shown from its live stream; what the early requests would bring is a
@@ -96,14 +95,6 @@ export class RunPage {
     this.timeline.seek(store.tEnd);
     this.plots.setCursor(null);
     measure('rollout:open-stored', this.openedAt);
-  }
-
-  // The samples are still on their way: the plots are built now from the document's channels,
-  // empty, so their DOM, canvases and first layout are done in the wait; the rows are filled in
-  // when they arrive (PlotGrid.setSources keeps plots whose series are the same).
-  prepareStored() {
-    if (!Array.isArray(this.run.channels) || !this.run.channels.length) return;
-    this.plots.setData(systemOf(this.run), new SeriesStore(this.run.channels), this.id);
   }
 
   // live: {dt} while the run's rows are still arriving (dt: the sample spacing).
