@@ -18,6 +18,10 @@ let scenarios = [];
 let scenariosRead = null;  // the promise of the list, read once at start
 let page = null;
 let routed = 0;
+// Runs this tab has just submitted: their page opens while they run, so it asks for the document
+// alone. The early samples of a running run would be thrown away, and the first of them loads
+// apache-arrow's modules (about a second here) while the live stream starts.
+const justSubmitted = new Set();
 
 // The run and compare pages draw the ball in 3-D (three.js, about 2 MB of modules to compile),
 // they and a study's page plot with uPlot: loaded when one is first opened, so the other pages,
@@ -47,7 +51,7 @@ async function route() {
   const seq = ++routed;
   // a run page's requests leave now, not after the scenario list and the page's module
   // (run_open.js); the page takes them over, or they are aborted
-  let early = parts[0] === 'runs' && parts[1] ? requestRunOpen(parts[1]) : null;
+  let early = parts[0] === 'runs' && parts[1] && !justSubmitted.delete(parts[1]) ? requestRunOpen(parts[1]) : null;
   const abandon = () => { if (early) early.abort(); };
   // every page but the gallery works with the scenario list; the gallery opens while it is read
   if (parts[0] !== 'gallery') {
@@ -212,6 +216,7 @@ class NewRunPage {
     this.submit.textContent = 'Starting…';
     try {
       const run = await api.submitRun(body);
+      justSubmitted.add(run.id);
       navigate(`#/runs/${encodeURIComponent(run.id)}`);
     } catch (e) {
       const by = errorsByField(e.fieldErrors || []);
