@@ -2,7 +2,7 @@
 // problem+json errors (RFC 9457). No DOM; `fetch` is the platform's.
 import { SeriesStore } from './series.js';
 import { authHeaders, getToken, requestToken } from './token.js';
-import { ARROW_MEDIA_TYPE, loadArrow, parseArrowSamples, readBytes } from './samples_load.js';
+import { ARROW_MEDIA_TYPE, loadArrow, readArrowSamples } from './samples_load.js';
 
 // The form the viewer reads a stored run's samples in for its plots and replay (samples_load.js):
 // the Arrow IPC stream, whose columns are adopted as they arrive where JSON is megabytes of text to
@@ -114,10 +114,11 @@ export function isFinished(status) {
 
 // A 401 (the server runs with --token) asks for the token and repeats the request with it; a
 // refused token asks again, until the person declines (then the 401 is the caller's error).
-export async function request(method, path, body, { accept = 'application/json', read = readBody } = {}) {
+// signal: an AbortSignal that stops the request (and the reading of its body).
+export async function request(method, path, body, { accept = 'application/json', read = readBody, signal } = {}) {
   for (let attempt = 0; ; attempt++) {
     const sent = getToken();
-    const res = await send(method, path, body, sent, accept);
+    const res = await send(method, path, body, sent, accept, signal);
     if (res.status === 401 && attempt < 5) {
       const token = await requestToken({ rejected: !!sent });
       if (token) continue;
@@ -126,8 +127,9 @@ export async function request(method, path, body, { accept = 'application/json',
   }
 }
 
-function send(method, path, body, token, accept) {
+function send(method, path, body, token, accept, signal) {
   const init = { method, headers: { Accept: `${accept}, application/problem+json`, ...authHeaders(method, token) } };
+  if (signal) init.signal = signal;
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -155,10 +157,11 @@ async function readBody(res) {
 }
 
 // A samples response in the form it says it has (Content-Type): Arrow bytes or JSON; an error
-// (problem+json) is thrown as an ApiError whichever form was asked for.
-async function readSamples(res) {
+// (problem+json) is thrown as an ApiError whichever form was asked for. expectedRows: how long to
+// make the Arrow columns (samples_load.js), if known.
+async function readSamples(res, expectedRows) {
   const type = res.headers.get('Content-Type') || '';
-  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return parseArrowSamples(await readBytes(res));
+  if (res.ok && type.startsWith(ARROW_MEDIA_TYPE)) return readArrowSamples(res, { expectedRows });
   return parseSamples(await readBody(res));
 }
 
@@ -179,12 +182,14 @@ export const api = {
   samples: async (id) => parseSamples(await request('GET', samplesPath(id, 'json'))),
   // A stored run's samples for plotting (STORED_SAMPLES_FORMAT), as a SeriesStore.
   // The viewer benchmark compares the forms in one sitting by setting __rolloutSamplesFormat.
-  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT) => {
+  // expectedRows: the run's row count if known (a number, or a function read when the first rows
+  // arrive), only to size the columns.
+  storedSamples: (id, format = globalThis.__rolloutSamplesFormat || STORED_SAMPLES_FORMAT, { signal, expectedRows } = {}) => {
     // apache-arrow's modules load while the server writes the samples, not after
     if (format === 'arrow') loadArrow().catch(() => {});
-    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: readSamples });
+    return request('GET', samplesPath(id, format), undefined, { accept: format === 'arrow' ? ARROW_MEDIA_TYPE : 'application/json', read: (res) => readSamples(res, expectedRows), signal });
   },
-  events: async (id) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`)),
+  events: async (id, { signal } = {}) => parseEvents(await request('GET', `/api/runs/${encodeURIComponent(id)}/events`, undefined, { signal })),
   cancelRun: (id) => request('POST', `/api/runs/${encodeURIComponent(id)}/cancel`),
   deleteRun: (id) => request('DELETE', `/api/runs/${encodeURIComponent(id)}`),
   csvUrl: (id) => `/api/runs/${encodeURIComponent(id)}/samples?format=csv`,

@@ -2,6 +2,7 @@
 // form), one run (live or replay), history, compare, studies (list, new, one study), gallery.
 import { parseHash, replaceOwnHash } from './hash.js';
 import { api } from './api.js';
+import { requestRunOpen } from './run_open.js';
 import { renderParamForm, errorsByField, showFieldErrors } from './form.js';
 import { HistoryPage } from './history.js';
 import { StudiesPage } from './studies/list_page.js';
@@ -17,11 +18,18 @@ let scenarios = [];
 let scenariosRead = null;  // the promise of the list, read once at start
 let page = null;
 let routed = 0;
+// Runs this tab has just submitted: their page opens while they run, so it asks for the document
+// alone. The early samples of a running run would be thrown away, and the first of them loads
+// apache-arrow's modules (about a second here) while the live stream starts.
+const justSubmitted = new Set();
 
 // The run and compare pages draw the ball in 3-D (three.js, about 2 MB of modules to compile),
 // they and a study's page plot with uPlot: loaded when one is first opened, so the other pages,
 // the first one included, do not wait for them.
-const runPageModule = () => import('./run_view.js');
+// Once loaded, the run page's module is used as it is: a second import() resolves only in a task
+// of its own, which waits behind the responses that the run page's requests (already sent) queue.
+let runPageLoaded = null;
+const runPageModule = async () => (runPageLoaded ||= await import('./run_view.js'));
 const comparePageModule = () => import('./compare.js');
 const studyPageModule = () => import('./studies/study_page.js');
 
@@ -41,22 +49,28 @@ async function route() {
   root.dataset.page = parts[0] || 'new';
   // a page module still loading when the person moves on is not shown
   const seq = ++routed;
+  // a run page's requests leave now, not after the scenario list and the page's module
+  // (run_open.js); the page takes them over, or they are aborted
+  let early = parts[0] === 'runs' && parts[1] && !justSubmitted.delete(parts[1]) ? requestRunOpen(parts[1]) : null;
+  const abandon = () => { if (early) early.abort(); };
   // every page but the gallery works with the scenario list; the gallery opens while it is read
   if (parts[0] !== 'gallery') {
     try {
       await scenariosRead;
     } catch (e) {
+      abandon();
       fill(main, h('div', { class: 'card error-text', role: 'alert', text: `The server did not answer /api/scenarios: ${e.message}` }));
       return;
     }
-    if (seq !== routed) return;
+    if (seq !== routed) return abandon();
   }
   switch (parts[0]) {
     case 'runs':
       if (parts[1]) {
         const { RunPage } = await runPageModule();
-        if (seq !== routed) return;
-        page = new RunPage(root, parts[1], { scenarios, navigate });
+        if (seq !== routed) return abandon();
+        page = new RunPage(root, parts[1], { scenarios, navigate, early });
+        early = null;
         document.title = `${parts[1]} · rollout viewer`;
         break;
       }
@@ -202,6 +216,7 @@ class NewRunPage {
     this.submit.textContent = 'Starting…';
     try {
       const run = await api.submitRun(body);
+      justSubmitted.add(run.id);
       navigate(`#/runs/${encodeURIComponent(run.id)}`);
     } catch (e) {
       const by = errorsByField(e.fieldErrors || []);
