@@ -36,9 +36,11 @@ api::McapOptions McapExportOptions(const RunRecord& run) {
 }
 
 api::ArrowOptions ArrowExportOptions(const RunRecord& run) {
-  // 16 Ki rows per batch: a response holds one open batch (3 MiB at 23 channels), and a reader
-  // still gets few, long column chunks.
-  return api::ArrowOptions{ExportMetadata(run), 16384};
+  // 4 Ki rows per batch: nothing is sent before a whole batch is encoded, so a smaller one is an
+  // earlier first byte (a stored 30 001-row unicycle run: 16 -> 6 ms, BENCHMARKS.md, Viewer) and
+  // a smaller open batch in memory (0.75 MiB at 23 channels); a reader still gets long column
+  // chunks (apache-arrow and pyarrow join them).
+  return api::ArrowOptions{ExportMetadata(run), 4096};
 }
 
 std::string SamplesToMcap(const SampleTable& table) {

@@ -337,8 +337,13 @@ std::vector<ServiceResult<RunRecord>> RunService::Enqueue(std::vector<Admission>
     std::lock_guard lock(active_mutex_);
     active_[records.back().id] = runs.back();
   }
-  // One run alone is an Insert; many, one transaction.
-  auto stored = records.size() == 1 ? store_->Insert(records.front()) : store_->InsertMany(records);
+  // One run alone is an Insert; many, one transaction; none (no room), no write.
+  ServiceResult<Done> stored = Done{};
+  if (records.size() == 1) {
+    stored = store_->Insert(records.front());
+  } else if (!records.empty()) {
+    stored = store_->InsertMany(records);
+  }
   if (!stored.ok()) {
     for (const RunRecord& r : records) {
       {
