@@ -332,6 +332,9 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
 
 namespace {
 
+void CheckRestartedStudy(ServerBinary& server, const std::string& id,
+                         std::map<std::int64_t, std::string>& finished_before);
+
 // Kills the server (kill -9) while a 600-member study runs on database `db`, restarts it on the
 // same database, and checks what the restart did.
 void CheckStudySurvivesKill(const rollout::test::TempDir& dir, const std::string& db) {
@@ -357,6 +360,21 @@ void CheckStudySurvivesKill(const rollout::test::TempDir& dir, const std::string
   {
     ServerBinary server(db, dir.file("web"));
     if (!server.started()) FAIL("restart failed: " << server.stderr_text());
+    // A request the restarted server does not answer (it died: a sanitizer's report, a crash)
+    // fails with what the server wrote, not only the client's "end of stream".
+    try {
+      CheckRestartedStudy(server, id, finished_before);
+    } catch (const std::exception& e) {
+      FAIL("request to the restarted server failed: " << e.what() << "\nits stderr:\n"
+                                                       << server.stderr_text());
+    }
+  }
+}
+
+// The restarted server of CheckStudySurvivesKill: finished members kept, the rest run, none twice.
+void CheckRestartedStudy(ServerBinary& server, const std::string& id,
+                         std::map<std::int64_t, std::string>& finished_before) {
+  {
     HttpClient client(server.port());
     // What the crash left: finished members (read before they could change).
     for (const auto& row : AllStudyMembers(client, id)) {
