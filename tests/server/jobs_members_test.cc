@@ -20,13 +20,6 @@ using rollout::test::OpenStore;
 using rollout::test::TempDir;
 using rollout::test::WaitFinished;
 
-std::unique_ptr<RunService> MakeMembersService(const std::shared_ptr<RunStore>& store,
-                                        RunServiceOptions o = {}) {
-  auto s = RunService::Create(store, o);
-  if (!s.ok()) throw std::runtime_error(s.error().message);
-  return std::move(*s);
-}
-
 // A member that keeps only its summary. The ball-plate preset takes ~25 ms (Release), so the
 // members queued behind the first are still queued when the test's next request comes.
 std::pair<SubmitRequest, RunOrigin> Member(const std::string& study, std::int64_t index) {
@@ -74,7 +67,7 @@ TEST_CASE("jobs: members are stored in one transaction, refused one by one, and 
   RunServiceOptions o;
   o.workers = 1;
   o.queue_capacity = 6;
-  auto service = MakeMembersService(store, o);
+  auto service = rollout::test::MakeRunService(store, o);
 
   std::vector<std::pair<SubmitRequest, RunOrigin>> members;
   for (int i = 0; i < 8; ++i) members.push_back(Member("s_1", i));
@@ -130,7 +123,7 @@ TEST_CASE("jobs: a batch run stores its start with its first batch and its end w
           "[jobs]") {
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
-  auto service = MakeMembersService(store);
+  auto service = rollout::test::MakeRunService(store);
   auto r = service->Submit(rollout::test::MakeRequest("unicycle.straight", 1.0));
   REQUIRE(r.ok());
   const RunRecord done = WaitFinished(*service, r->id);
@@ -155,7 +148,7 @@ TEST_CASE("jobs: a member that keeps its summary only is one share of an insert 
           "[jobs][studies]") {
   TempDir dir;
   auto store = OpenStore(dir.file("runs.db"));
-  auto service = MakeMembersService(store);
+  auto service = rollout::test::MakeRunService(store);
   std::vector<std::pair<SubmitRequest, RunOrigin>> members;
   for (int i = 0; i < 3; ++i) {
     members.push_back(Member("s_short", i));

@@ -30,13 +30,6 @@ using rollout::test::WaitFor;
 using rollout::test::SendLiveCommand;
 using Clock = std::chrono::steady_clock;
 
-std::unique_ptr<RunService> MakeService(const std::shared_ptr<RunStore>& store,
-                                        RunServiceOptions o = {}) {
-  auto s = RunService::Create(store, o);
-  if (!s.ok()) throw std::runtime_error(s.error().message);
-  return std::move(*s);
-}
-
 bool WaitRunningAt(RunService& service, const std::string& id, double t) {
   return WaitFor([&] {
     auto r = service.Get(id);
@@ -64,7 +57,7 @@ TEST_CASE("jobs: a submitted run succeeds and stores exactly what Simulate produ
   REQUIRE_SCENARIO(scenario);
   TempDir dir;
   auto store = OpenStore(dir.file("jobs.db"));
-  auto service = MakeService(store);
+  auto service = rollout::test::MakeRunService(store);
   auto submitted = service->Submit(MakeRequest(scenario, 1.0));
   REQUIRE(submitted.ok());
   CHECK(submitted->status == RunStatus::kQueued);
@@ -154,7 +147,7 @@ TEST_CASE("jobs: invalid requests name the field and store nothing", "[jobs]") {
   REQUIRE_SCENARIO(scenario);
   TempDir dir;
   auto store = OpenStore(dir.file("invalid.db"));
-  auto service = MakeService(store);
+  auto service = rollout::test::MakeRunService(store);
   rollout::server::SubmitRequest bad = MakeRequest(scenario, 1.0);
   bad.scenario = "no.such";
   auto r = service->Submit(bad);
@@ -179,7 +172,7 @@ TEST_CASE("jobs: a full queue refuses before storing and queued or running runs 
   RunServiceOptions o;
   o.live_workers = 1;
   o.queue_capacity = 2;
-  auto service = MakeService(store, o);
+  auto service = rollout::test::MakeRunService(store, o);
   // A slow live run occupies the only live worker; live runs queue behind it.
   rollout::server::SubmitRequest slow = MakeRequest(scenario, 1.0);
   slow.mode = rollout::server::RunMode::kLive;
@@ -239,7 +232,7 @@ TEST_CASE("jobs: live runs are paced at speed x wall clock, pause holds them", "
   REQUIRE_SCENARIO(scenario);
   TempDir dir;
   auto store = OpenStore(dir.file("live.db"));
-  auto service = MakeService(store);
+  auto service = rollout::test::MakeRunService(store);
 
   // Unpaced reference: the same run in batch mode.
   auto batch = service->Submit(MakeRequest(scenario, 1.0));
@@ -313,7 +306,7 @@ TEST_CASE("jobs: a live disturbance sets the state now and shows in the samples"
   REQUIRE_SCENARIO(scenario);
   TempDir dir;
   auto store = OpenStore(dir.file("disturb.db"));
-  auto service = MakeService(store);
+  auto service = rollout::test::MakeRunService(store);
   rollout::server::SubmitRequest req = MakeRequest(scenario, 1.0);
   req.mode = rollout::server::RunMode::kLive;
   req.speed = 1;
@@ -391,7 +384,7 @@ TEST_CASE("jobs: start-up recovery marks running runs interrupted and re-runs qu
     auto store = OpenStore(path);
     RunServiceOptions o;
     o.live_workers = 1;
-    auto service = MakeService(store, o);
+    auto service = rollout::test::MakeRunService(store, o);
     rollout::server::SubmitRequest slow = MakeRequest(scenario, 1.0);
     slow.mode = rollout::server::RunMode::kLive;
     slow.speed = 0.25;
@@ -411,7 +404,7 @@ TEST_CASE("jobs: start-up recovery marks running runs interrupted and re-runs qu
   CHECK(store->Get(queued_id)->status == RunStatus::kQueued);
   const std::int64_t partial = store->Get(running_id)->num_samples;
   CHECK(partial > 0);
-  auto service = MakeService(store);
+  auto service = rollout::test::MakeRunService(store);
   const RunRecord redone = WaitFinished(*service, queued_id);
   CHECK(redone.status == RunStatus::kSucceeded);
   const RunRecord interrupted = *store->Get(running_id);

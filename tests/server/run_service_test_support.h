@@ -1,5 +1,7 @@
 #pragma once
 // Waiting on a RunService in tests: shared by the jobs, cache and sink tests.
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -9,6 +11,14 @@
 #include "server/jobs/run_service.h"
 
 namespace rollout::test {
+
+// A RunService on `store` with options `o`; throws (failing the test) if Create refuses them.
+inline std::unique_ptr<server::RunService> MakeRunService(
+    const std::shared_ptr<server::RunStore>& store, server::RunServiceOptions o = {}) {
+  auto s = server::RunService::Create(store, o);
+  if (!s.ok()) throw std::runtime_error(s.error().message);
+  return std::move(*s);
+}
 
 // The run's last record seen within `timeout_s`: finished (IsFinished) unless the wait timed out.
 inline server::RunRecord WaitFinished(server::RunService& service, const std::string& id,

@@ -168,9 +168,7 @@ std::unique_ptr<RunService> MakeFaultService(const std::shared_ptr<RunStore>& st
   RunServiceOptions o;
   o.batch_rows = 100;  // a 2 s run at 1 kHz: 21 batches, so "mid-run" is well inside it
   o.batch_wall_s = 60;  // batches cut by rows (and events), not by a slow machine's clock
-  auto s = RunService::Create(store, o);
-  if (!s.ok()) throw std::runtime_error(s.error().message);
-  return std::move(*s);
+  return rollout::test::MakeRunService(store, o);
 }
 
 // 2001 rows of arm3.no_subtask (2 s at 1 kHz output).
