@@ -49,6 +49,9 @@ core::Status Config::Validate() const {
   if (max_db_bytes < (std::int64_t{1} << 20)) {
     return Status::Invalid("--max-db-bytes", "must be >= 1048576 (1 MiB)");
   }
+  if (!(lease_s >= 0.1 && lease_s <= 3600)) {
+    return Status::Invalid("--lease-s", "must be in [0.1, 3600] seconds");
+  }
   if (limits.max_body_bytes < 1024) return Status::Invalid("--max-body", "must be >= 1024 bytes");
   if (limits.ws_max_message_bytes < 128) {
     return Status::Invalid("--ws-max-message", "must be >= 128 bytes");
@@ -76,6 +79,8 @@ std::string Config::ReplicaId() const {
   if (gethostname(name, sizeof name - 1) != 0) std::snprintf(name, sizeof name, "localhost");
   return std::string(name) + ":" + std::to_string(getpid());
 }
+
+std::int64_t Config::LeaseMs() const { return static_cast<std::int64_t>(lease_s * 1000.0); }
 
 std::string Config::FiguresPath() const {
   if (!figures.empty()) return figures;
@@ -133,8 +138,13 @@ int ParseCommandLine(int argc, const char* const* argv, Config& config) {
                  "members one study may have (a larger study is refused with 422)")
       ->envname("ROLLOUT_MAX_STUDY_MEMBERS")->capture_default_str();
   cli.add_option("--replica-id", config.replica_id,
-                 "name GET /api/health answers with (default: host name:process id)")
+                 "this replica's name: GET /api/health answers with it, and with PostgreSQL it owns the "
+                 "runs it claims; unique among running replicas (default: host name:process id)")
       ->envname("ROLLOUT_REPLICA_ID");
+  cli.add_option("--lease-s", config.lease_s,
+                 "with PostgreSQL: seconds a replica's claimed runs outlive its last lease "
+                 "renewal before other replicas take them over")
+      ->envname("ROLLOUT_LEASE_S")->capture_default_str();
   cli.add_option("--io-threads", config.io_threads, "network threads")
       ->envname("ROLLOUT_IO_THREADS")->capture_default_str();
   cli.add_option("--token", config.token,

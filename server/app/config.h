@@ -34,6 +34,10 @@ struct Config {
   // --replica-id, ROLLOUT_REPLICA_ID: the name GET /api/health answers with, to tell replicas on
   // one database apart; "" = HOSTNAME:PID (ReplicaId()).
   std::string replica_id;
+  // --lease-s, ROLLOUT_LEASE_S: with PostgreSQL, how long a replica's claims outlive its last
+  // renewal (store/run_claims.h); a replica that dies has its runs handed to the others after
+  // at most this plus half of it. In [0.1, 3600] s.
+  double lease_s = 10.0;
   std::string token;                    // --token, ROLLOUT_TOKEN: bearer token for changes
   std::vector<std::string> allowed_origins;  // --allowed-origins, ROLLOUT_ALLOWED_ORIGINS
   // --allowed-hosts, ROLLOUT_ALLOWED_HOSTS: Host names served besides localhost, 127.0.0.1, ::1
@@ -56,6 +60,7 @@ struct Config {
   std::string OpenApiPath() const;
   std::string FiguresPath() const;  // the gallery's catalogue (api/figures.json by default)
   std::string ReplicaId() const;    // replica_id, or HOSTNAME:PID
+  std::int64_t LeaseMs() const;
 };
 
 // Reads config.db_file (if set) into config.db. Empty if fine, else the problem, which names the

@@ -3,10 +3,14 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <spdlog/spdlog.h>
 
 #include "server/handlers/routes.h"
 #include "server/store/db_uri.h"
+#include "server/app/stale_replicas.h"
+#include "server/store/postgres_run_claims.h"
 #include "server/store/postgres_run_store.h"
 #include "server/store/sqlite_run_store.h"
 #include "server/studies/postgres_study_store.h"
@@ -31,6 +35,7 @@ ServiceResult<std::shared_ptr<RunStore>> OpenStore(const Config& config) {
   if (uri->kind == DbUri::Kind::kPostgres) {
     PostgresStoreOptions options;
     options.max_db_bytes = config.max_db_bytes;
+    options.owner = config.ReplicaId();
     auto store = PostgresRunStore::Open(uri->target, options);
     if (!store.ok()) return store.error();
     return std::shared_ptr<RunStore>(std::move(store).value());
@@ -49,13 +54,30 @@ ServiceResult<std::unique_ptr<StudyStore>> OpenStudyStore(const Config& config) 
   auto uri = ParseDbUri(config.db);
   if (!uri.ok()) return uri.error();
   if (uri->kind == DbUri::Kind::kPostgres) {
-    auto store = PostgresStudyStore::Open(uri->target);
+    auto store = PostgresStudyStore::Open(uri->target, config.ReplicaId());
     if (!store.ok()) return store.error();
     return std::unique_ptr<StudyStore>(std::move(store).value());
   }
   auto store = SqliteStudyStore::Open(uri->target);
   if (!store.ok()) return store.error();
   return std::unique_ptr<StudyStore>(std::move(store).value());
+}
+
+// Replicas share a PostgreSQL database's queue (store/run_claims.h); SQLite: none.
+ServiceResult<std::shared_ptr<RunClaims>> OpenClaims(const Config& config) {
+  auto uri = ParseDbUri(config.db);
+  if (!uri.ok()) return uri.error();
+  if (uri->kind != DbUri::Kind::kPostgres) return std::shared_ptr<RunClaims>();
+  auto claims = PostgresRunClaims::Open(uri->target, config.ReplicaId(), config.LeaseMs());
+  if (!claims.ok()) return claims.error();
+  std::shared_ptr<RunClaims> shared(std::move(claims).value());
+  if (config.replica_id.empty()) {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) == 0) {
+      ExpireDeadLocalReplicas(*shared, host, config.ReplicaId());
+    }
+  }
+  return shared;
 }
 
 }  // namespace
@@ -68,6 +90,8 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   }
   auto store = OpenStore(config);
   if (!store.ok()) return store.error();
+  auto claims = OpenClaims(config);
+  if (!claims.ok()) return claims.error();
   RunServiceOptions options;
   options.workers = config.workers;
   options.live_workers = config.live_workers;
@@ -77,11 +101,21 @@ ServiceResult<std::unique_ptr<Server>> Server::Start(const Config& config) {
   options.hub.subscriber_capacity = config.subscriber_queue;
   options.hub.max_subscribers_per_run = config.max_subscribers_per_run;
   auto service =
-      RunService::Create(std::move(store).value(), options);
+      RunService::Create(std::move(store).value(), options, std::move(claims).value());
   if (!service.ok()) return service.error();
 
   std::unique_ptr<Server> server(new Server(config));
   server->service_ = std::move(service).value();
+  if (server->service_->claims() != nullptr) {
+    auto uri = ParseDbUri(config.db);
+    if (!uri.ok()) return uri.error();
+    RunService* runs = server->service_.get();
+    auto notices = PostgresRunNotices::Open(uri->target,
+                                            [runs](const RunNotice& n) { runs->OnNotice(n); });
+    if (!notices.ok()) return notices.error();
+    server->notices_ = std::move(notices).value();
+    runs->SetNoticeSender(server->notices_);
+  }
   auto study_store = OpenStudyStore(config);
   if (!study_store.ok()) return study_store.error();
   StudyServiceOptions study_options;
@@ -144,6 +178,7 @@ void Server::Stop() {
   if (listener_) listener_->Stop();
   // Simulations first: after this no worker publishes (and so wakes a session) any more.
   if (studies_) studies_->Shutdown();
+  if (notices_) notices_->StopListening();  // no notice is delivered to a stopping service
   if (service_) service_->Shutdown();
   ioc_.stop();
   for (auto& t : threads_) t.join();

@@ -11,6 +11,7 @@
 #include "server/jobs/run_service.h"
 #include "server/net/beast.h"
 #include "server/net/listener.h"
+#include "server/store/postgres_run_notices.h"
 #include "server/studies/study_service.h"
 
 namespace rollout::server::app {
@@ -40,6 +41,8 @@ class Server {
   Config config_;
   std::unique_ptr<RunService> service_;
   std::unique_ptr<StudyService> studies_;  // after service_: destroyed (stopped) first
+  // Replicas: the other replicas' notices, delivered to service_ (stopped before it).
+  std::shared_ptr<PostgresRunNotices> notices_;
   net::asio::io_context ioc_;
   std::shared_ptr<net::Listener> listener_;
   std::vector<std::thread> threads_;

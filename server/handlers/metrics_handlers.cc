@@ -28,6 +28,9 @@ void RunFamilies(RunService& service, PrometheusText& out) {
       .Sample("rollout_simulated_seconds_total", {}, m.simulated_seconds());
   out.Family("rollout_claims_total", "counter", "Queued runs taken by a worker of this server.")
       .Sample("rollout_claims_total", {}, static_cast<double>(m.claims()));
+  out.Family("rollout_lease_expiries_total", "counter",
+             "Replicas whose lease ran out, expired by this server (their runs handed back).")
+      .Sample("rollout_lease_expiries_total", {}, static_cast<double>(m.lease_expiries()));
 }
 
 void WorkerFamilies(RunService& service, PrometheusText& out) {

@@ -6,6 +6,7 @@
 // ORDER: two lanes, each FIFO. Pop takes a kForeground item (a run a person submitted) before
 // any kBackground one (a study member), so a study's queued members never delay a person's run
 // beyond the run a worker is finishing; the bound counts both lanes.
+#include <algorithm>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -58,6 +59,37 @@ class JobQueue {
     from.pop_front();
     return item;
   }
+  // Pop for replicas (store/run_claims.h): waits at most `wait`, or until Wake; nullopt then
+  // (or when closed: see closed()), and the worker looks for a run to claim in the database.
+  template <class Duration>
+  std::optional<T> PopFor(Duration wait) {
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, wait, [&] {
+      return closed_ || !items_.empty() || !background_.empty() || wakes_ > 0;
+    });
+    if (closed_) return std::nullopt;
+    if (items_.empty() && background_.empty()) {
+      if (wakes_ > 0) --wakes_;
+      return std::nullopt;
+    }
+    std::deque<T>& from = items_.empty() ? background_ : items_;
+    T item = std::move(from.front());
+    from.pop_front();
+    return item;
+  }
+  // Ends up to n PopFor waits early (runs to claim were stored). A wake nobody waits for is
+  // kept for the next PopFor, at most `n` of them.
+  void Wake(std::size_t n) {
+    {
+      std::lock_guard lock(mutex_);
+      wakes_ = std::max(wakes_, n);
+    }
+    cv_.notify_all();
+  }
+  bool closed() const {
+    std::lock_guard lock(mutex_);
+    return closed_;
+  }
   // Removes the first item for which pred is true (a cancelled queued run).
   template <class Pred>
   bool RemoveIf(Pred pred) {
@@ -96,6 +128,7 @@ class JobQueue {
   std::deque<T> items_;       // kForeground
   std::deque<T> background_;  // kBackground
   std::size_t reserved_ = 0;
+  std::size_t wakes_ = 0;  // Wake calls not yet consumed by a PopFor
   bool closed_ = false;
 };
 

@@ -75,6 +75,29 @@ std::optional<ServiceError> SpeedProblem(double speed, double max_speed) {
                                     "must be in (0, " + api::FormatDouble(max_speed) + "]");
 }
 
+// A disturbance checked against the run's settable states: its assignments, or the fields at fault.
+ServiceResult<std::vector<std::pair<std::string, double>>> CheckDisturbance(
+    const RunRecord& record, const std::map<std::string, double>& set) {
+  const std::vector<std::string>& settable = record.layout.settable_states;
+  std::vector<FieldError> errors;
+  std::vector<std::pair<std::string, double>> assignments;
+  for (const auto& [name, value] : set) {
+    const std::string ptr = "/set/" + api::PointerToken(name);
+    if (std::find(settable.begin(), settable.end(), name) == settable.end()) {
+      std::string known;
+      for (const auto& n : settable) known += (known.empty() ? "" : ", ") + n;
+      errors.push_back({ptr, "not a settable state of " + record.scenario + " (settable: " +
+                                 known + ")"});
+    } else if (!std::isfinite(value)) {
+      errors.push_back({ptr, "must be a finite number"});
+    } else {
+      assignments.emplace_back(name, value);
+    }
+  }
+  if (!errors.empty()) return ServiceError::Invalid("invalid disturbance", std::move(errors));
+  return assignments;
+}
+
 }  // namespace
 
 core::Status RunServiceOptions::Validate() const {
@@ -113,6 +136,9 @@ core::Status RunServiceOptions::Validate() const {
   if (run_cache_entries < 1 || run_cache_entries > 1'000'000) {
     return Status::Invalid("run_cache_entries", "must be in 1..1e6");
   }
+  if (!(claim_poll_s >= 0.001 && claim_poll_s <= 60)) {
+    return Status::Invalid("claim_poll_s", "must be in [0.001, 60]");
+  }
   return Status::Ok();
 }
 
@@ -126,28 +152,49 @@ RunService::RunService(std::shared_ptr<RunStore> store, RunServiceOptions option
       live_queue_(options_.queue_capacity) {}
 
 ServiceResult<std::unique_ptr<RunService>> RunService::Create(std::shared_ptr<RunStore> store,
-                                                              RunServiceOptions options) {
+                                                              RunServiceOptions options,
+                                                              std::shared_ptr<RunClaims> claims) {
   if (!store) return ServiceError::Invalid("RunService needs a store");
   if (core::Status problem = options.Validate(); !problem.ok()) {
     return ServiceError::Invalid("run service options: " + problem.field() + " " +
                                  problem.message());
   }
   std::unique_ptr<RunService> service(new RunService(std::move(store), options));
-  auto queued = service->store_->Recover(NowUnixMs());
-  if (!queued.ok()) return queued.error();
-  for (RunRecord& r : *queued) service->Requeue(std::move(r));
-  if (!queued->empty()) spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
-  service->final_retry_ = std::thread([s = service.get()] { s->FinalRetryLoop(); });
-  for (int i = 0; i < options.workers; ++i) {
-    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->queue_, s->busy_batch_); });
+  service->claims_ = std::move(claims);
+  if (RunClaims* c = service->claims_.get()) {
+    if (auto renewed = c->Renew(NowUnixMs()); !renewed.ok()) return renewed.error();
+    auto swept = c->Sweep(NowUnixMs(), true);
+    if (!swept.ok()) return swept.error();
+    service->ApplySweep(*swept);
+  } else {
+    auto queued = service->store_->Recover(NowUnixMs());
+    if (!queued.ok()) return queued.error();
+    for (RunRecord& r : *queued) service->Requeue(std::move(r));
+    if (!queued->empty()) {
+      spdlog::info("re-queued {} run(s) found queued at start-up", queued->size());
+    }
   }
-  for (int i = 0; i < options.live_workers; ++i) {
-    service->workers_.emplace_back([s = service.get()] { s->WorkerLoop(s->live_queue_, s->busy_live_); });
-  }
+  RunService* s = service.get();
+  service->final_retry_ = std::thread([s] { s->FinalRetryLoop(); });
+  if (s->claims_) service->heartbeat_ = std::thread([s] { s->HeartbeatLoop(); });
+  auto start = [s](JobQueue<std::shared_ptr<ActiveRun>>& queue, std::atomic<int>& busy) {
+    if (s->claims_) {
+      s->workers_.emplace_back([s, &queue, &busy] { s->ClaimingWorkerLoop(queue, busy); });
+    } else {
+      s->workers_.emplace_back([s, &queue, &busy] { s->WorkerLoop(queue, busy); });
+    }
+  };
+  for (int i = 0; i < options.workers; ++i) start(s->queue_, s->busy_batch_);
+  for (int i = 0; i < options.live_workers; ++i) start(s->live_queue_, s->busy_live_);
   return service;
 }
 
 void RunService::Requeue(RunRecord r) {
+  const QueueLane lane = r.study ? QueueLane::kBackground : QueueLane::kForeground;
+  if (auto run = Adopt(std::move(r))) QueueFor(run->live()).PushUnbounded(run, lane);
+}
+
+std::shared_ptr<ActiveRun> RunService::Adopt(RunRecord r) {
   // Its parameters were resolved and validated when it was accepted; this build's registry may
   // still refuse them (a scenario renamed or a range narrowed since), and then the run fails.
   auto model = core::BuildScenario(r.scenario, r.params.values());
@@ -165,13 +212,20 @@ void RunService::Requeue(RunRecord r) {
       rec.finished_ms = NowUnixMs();
       rec.error = std::move(refused);
     }));
-    return;
+    return nullptr;
   }
   {
     std::lock_guard lock(active_mutex_);
     active_[r.id] = run;
   }
-  QueueFor(run->live()).PushUnbounded(run, r.study ? QueueLane::kBackground : QueueLane::kForeground);
+  {
+    std::lock_guard relay(relay_mutex_);
+    relays_.erase(r.id);  // relayed while unclaimed: its channel is this replica's own now
+  }
+  // Claimed by a worker while Shutdown went through the active runs: told here instead.
+  std::lock_guard lock(shutdown_mutex_);
+  if (shut_down_) run->RequestShutdown();
+  return run;
 }
 
 RunService::~RunService() { Shutdown(); }
@@ -200,10 +254,19 @@ void RunService::Shutdown() {
   }
   retry_wake_.notify_all();
   if (final_retry_.joinable()) final_retry_.join();
+  if (heartbeat_.joinable()) heartbeat_.join();
   if (const std::size_t left = unstored_finals_.RetryAll(*store_); left > 0) {
     spdlog::error("{} final record(s) not stored at shutdown; the next start marks those runs "
                   "interrupted",
                   left);
+  }
+  // The runs this replica claimed and did not start are handed to the others now, not after
+  // its lease runs out.
+  if (claims_) {
+    if (auto left = claims_->Leave(); !left.ok()) {
+      spdlog::warn("replica {}: leaving: {} (its claims expire with its lease)",
+                   claims_->replica(), left.error().message);
+    }
   }
 }
 
@@ -327,12 +390,17 @@ std::vector<ServiceResult<RunRecord>> RunService::Enqueue(std::vector<Admission>
   while (reserved < admitted.size() && queue.TryReserve()) ++reserved;
   std::vector<RunRecord> records;
   std::vector<std::shared_ptr<ActiveRun>> runs;
+  // Replicas: study members are stored for any replica to claim (RunService::Create); this one
+  // keeps nothing of them in memory, and its own workers claim them like the others'.
+  const bool unclaimed = claims_ && lane == QueueLane::kBackground;
   for (std::size_t k = 0; k < reserved; ++k) {
+    records.push_back(admitted[k].record);
+    if (unclaimed) continue;
+    if (claims_) records.back().owner = claims_->replica();
     // Visible to viewers and controls before it is visible in the store, so no request can see
     // a stored queued run that the runner does not know. The model built here is the one that
     // runs (Execute).
-    records.push_back(admitted[k].record);
-    runs.push_back(std::make_shared<ActiveRun>(admitted[k].record, std::move(admitted[k].model)));
+    runs.push_back(std::make_shared<ActiveRun>(records.back(), std::move(admitted[k].model)));
     hub_->OpenRun(records.back());
     std::lock_guard lock(active_mutex_);
     active_[records.back().id] = runs.back();
@@ -344,13 +412,14 @@ std::vector<ServiceResult<RunRecord>> RunService::Enqueue(std::vector<Admission>
   } else if (!records.empty()) {
     stored = store_->InsertMany(records);
   }
-  if (!stored.ok()) {
+  if (!stored.ok() || unclaimed) {
     for (const RunRecord& r : records) {
+      queue.Release();
+      if (unclaimed) continue;
       {
         std::lock_guard lock(active_mutex_);
         active_.erase(r.id);
       }
-      queue.Release();
       hub_->DiscardRun(r.id);
     }
   }
@@ -359,10 +428,15 @@ std::vector<ServiceResult<RunRecord>> RunService::Enqueue(std::vector<Admission>
       results.emplace_back(stored.error());
       continue;
     }
-    runs[k]->Mutate([&](RunRecord& rec) { rec.seq = records[k].seq; });
     hub_->PublishRunChanged(records[k]);
-    queue.Push(runs[k], lane);
+    if (!unclaimed) {
+      runs[k]->Mutate([&](RunRecord& rec) { rec.seq = records[k].seq; });
+      queue.Push(runs[k], lane);
+    }
     results.emplace_back(std::move(records[k]));
+  }
+  if (unclaimed && stored.ok() && !records.empty()) {
+    queue.Wake(static_cast<std::size_t>(live ? options_.live_workers : options_.workers));
   }
   for (std::size_t k = reserved; k < admitted.size(); ++k) {
     results.emplace_back(ServiceError::QueueFull(
@@ -571,6 +645,13 @@ ServiceResult<RunRecord> RunService::Cancel(const std::string& id) {
   if (!run) {
     auto stored = store_->Get(id);
     if (!stored.ok()) return stored.error();
+    if (claims_ && !IsFinished(stored->status)) {
+      if (stored->owner.empty()) return CancelUnclaimed(*stored);
+      if (auto passed = PassToOwner(id, CancelCommand{})) {
+        if (!passed->ok()) return passed->error();
+        return *stored;  // as at the request; it turns cancelled on its owner within a step
+      }
+    }
     return ServiceError::Conflict("run " + id + " is already " + ToString(stored->status));
   }
   // Still waiting in the queue: take it out and finish it here.
@@ -616,6 +697,11 @@ ServiceResult<std::shared_ptr<ActiveRun>> RunService::FindLive(const std::string
   if (!run) {
     auto stored = store_->Get(id);
     if (!stored.ok()) return stored.error();
+    if (claims_ && !IsFinished(stored->status) && !stored->owner.empty()) {
+      return ServiceError::Conflict("run " + id + " is " + ToString(stored->status) +
+                                    " on replica " + stored->owner +
+                                    "; send live controls through that replica");
+    }
     return ServiceError::Conflict("run " + id + " is " + ToString(stored->status) +
                                   "; live controls need a queued or running live run");
   }
@@ -628,14 +714,17 @@ ServiceResult<std::shared_ptr<ActiveRun>> RunService::FindLive(const std::string
 
 ServiceResult<LiveState> RunService::Pace(const std::string& id, double speed) {
   if (auto problem = SpeedProblem(speed, options_.max_speed)) return *problem;
+  if (auto passed = PassToOwner(id, PaceCommand{speed})) return *passed;
   return ApplyAndAnnounce(id, [speed](ActiveRun& run) { run.SetSpeed(speed); });
 }
 
 ServiceResult<LiveState> RunService::Pause(const std::string& id) {
+  if (auto passed = PassToOwner(id, PauseCommand{true})) return *passed;
   return ApplyAndAnnounce(id, [](ActiveRun& run) { run.SetPaused(true); });
 }
 
 ServiceResult<LiveState> RunService::Resume(const std::string& id) {
+  if (auto passed = PassToOwner(id, PauseCommand{false})) return *passed;
   return ApplyAndAnnounce(id, [](ActiveRun& run) { run.SetPaused(false); });
 }
 
@@ -651,30 +740,26 @@ ServiceResult<LiveState> RunService::ApplyAndAnnounce(
 
 ServiceResult<LiveState> RunService::Disturb(const std::string& id,
                                              const std::map<std::string, double>& set) {
+  // Checked here against the stored layout before it is passed to another replica.
+  if (claims_ && !FindActive(id)) {
+    auto stored = store_->Get(id);
+    if (stored.ok() && stored->mode == RunMode::kLive && !IsFinished(stored->status)) {
+      if (set.empty()) return ServiceError::InvalidField("/set", "must name at least one state");
+      auto checked = CheckDisturbance(*stored, set);
+      if (!checked.ok()) return checked.error();
+      if (auto passed = PassToOwner(id, DisturbCommand{set})) return *passed;
+    }
+  }
   auto run = FindLive(id);
   if (!run.ok()) return run.error();
   if (set.empty()) return ServiceError::InvalidField("/set", "must name at least one state");
-  const RunRecord record = (*run)->record();
-  const std::vector<std::string>& settable = record.layout.settable_states;
-  std::vector<FieldError> errors;
-  std::vector<std::pair<std::string, double>> assignments;
-  for (const auto& [name, value] : set) {
-    const std::string ptr = "/set/" + api::PointerToken(name);
-    if (std::find(settable.begin(), settable.end(), name) == settable.end()) {
-      std::string known;
-      for (const auto& n : settable) known += (known.empty() ? "" : ", ") + n;
-      errors.push_back({ptr, "not a settable state of " + record.scenario + " (settable: " +
-                                 known + ")"});
-    } else if (!std::isfinite(value)) {
-      errors.push_back({ptr, "must be a finite number"});
-    } else {
-      assignments.emplace_back(name, value);
-    }
-  }
-  if (!errors.empty()) return ServiceError::Invalid("invalid disturbance", std::move(errors));
-  (*run)->AddResets(assignments);
+  auto assignments = CheckDisturbance((*run)->record(), set);
+  if (!assignments.ok()) return assignments.error();
+  (*run)->AddResets(*assignments);
   return (*run)->state();
 }
+
+
 
 ServiceResult<LiveState> RunService::Control(const std::string& id, const LiveCommand& command) {
   if (const auto* pace = std::get_if<PaceCommand>(&command)) return Pace(id, pace->speed);
@@ -682,6 +767,7 @@ ServiceResult<LiveState> RunService::Control(const std::string& id, const LiveCo
     return pause->paused ? Pause(id) : Resume(id);
   }
   if (const auto* disturb = std::get_if<DisturbCommand>(&command)) return Disturb(id, disturb->set);
+  if (auto passed = PassToOwner(id, CancelCommand{})) return *passed;
   auto run = FindLive(id);
   if (!run.ok()) return run.error();
   auto cancelled = Cancel(id);
@@ -690,6 +776,7 @@ ServiceResult<LiveState> RunService::Control(const std::string& id, const LiveCo
 }
 
 ServiceResult<std::shared_ptr<Subscription>> RunService::SubscribeRun(const std::string& id) {
+  if (claims_ && !FindActive(id)) return SubscribeRelayed(id);
   return hub_->SubscribeRun(id);
 }
 
@@ -724,10 +811,17 @@ bool RunService::EndRun(const std::shared_ptr<ActiveRun>& run, const RunRecord& 
       if (!store_->Finish(*last->PendingBatch(), final_record).ok()) return false;
       last->BatchStored();
     } else if (auto stored = store_->Update(final_record); !stored.ok()) {
-      // Held and served from memory, and retried until the store takes it (unstored_finals.h).
-      spdlog::error("run {}: final status not stored, held for retry: {}", final_record.id,
-                    stored.error().message);
-      unstored_finals_.Hold(final_record);
+      if (stored.error().kind == ServiceError::Kind::kConflict) {
+        // Replicas: the run is another replica's now (this one's lease ran out); its end there
+        // is the one that counts, and no retry would be taken.
+        spdlog::error("run {}: final status not stored: {}", final_record.id,
+                      stored.error().message);
+      } else {
+        // Held and served from memory, and retried until the store takes it (unstored_finals.h).
+        spdlog::error("run {}: final status not stored, held for retry: {}", final_record.id,
+                      stored.error().message);
+        unstored_finals_.Hold(final_record);
+      }
     }
     metrics_->RunFinished(final_record.status, final_record.t);
     hub_->CloseRun(final_record);

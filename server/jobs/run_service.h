@@ -50,6 +50,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <variant>
@@ -61,6 +62,8 @@
 #include "server/jobs/unstored_finals.h"
 #include "server/jobs/sample_pager.h"
 #include "server/metrics/run_metrics.h"
+#include "server/store/run_claims.h"
+#include "server/store/run_notices.h"
 #include "server/store/run_store.h"
 #include "server/stream/stream_hub.h"
 
@@ -114,6 +117,9 @@ struct RunServiceOptions {
   std::int64_t max_sample_values = 20'000'000;  // per samples response (PlanSamples)
   // Bound of the cache of finished runs' JSON texts (run_json_cache.h states the policy).
   std::size_t run_cache_entries = 1024;
+  // REPLICAS (store/run_claims.h; only with a RunClaims): an idle worker looks in the database
+  // for a run to claim this often [s], and at once when this server stores study members.
+  double claim_poll_s = 0.1;
 
   // Empty if valid, else the first problem ("workers must be in 1..64").
   core::Status Validate() const;  // the field is the option's name
@@ -161,8 +167,15 @@ class RunService {
  public:
   // Runs start-up recovery on the store (running -> interrupted, queued re-queued), then starts
   // the workers. kInvalid for bad options, the store's error if recovery fails.
+  //
+  // With `claims` (replicas on one PostgreSQL database, store/run_claims.h) the database is the
+  // queue: recovery is the claims' start-up Sweep instead (the runs of this replica's previous
+  // life and of expired replicas), a person's runs are claimed by this replica when stored and
+  // run here, study members are stored unclaimed and run by whichever replica's idle worker
+  // claims them first, and a heartbeat renews this replica's lease and sweeps expired ones.
   static ServiceResult<std::unique_ptr<RunService>> Create(std::shared_ptr<RunStore> store,
-                                                           RunServiceOptions options = {});
+                                                           RunServiceOptions options = {},
+                                                           std::shared_ptr<RunClaims> claims = {});
   ~RunService();  // Shutdown()
   RunService(const RunService&) = delete;
   RunService& operator=(const RunService&) = delete;
@@ -224,6 +237,13 @@ class RunService {
   int busy_workers(bool live) const { return (live ? busy_live_ : busy_batch_).load(); }
   // Final records the store refused, held and retried (jobs/unstored_finals.h).
   std::size_t unstored_finals() const { return unstored_finals_.size(); }
+  // Replicas: this replica's claims (nullptr: one server on the store).
+  RunClaims* claims() const { return claims_.get(); }
+  // Replicas: how this replica passes live commands to the replica that executes a run (set
+  // once, before requests are served), and the other replicas' notices, delivered one at a
+  // time (run_service_replicas.cc says what each changes here).
+  void SetNoticeSender(std::shared_ptr<RunNoticeSender> sender);
+  void OnNotice(const RunNotice& notice);
 
  private:
   RunService(std::shared_ptr<RunStore> store, RunServiceOptions options);
@@ -241,6 +261,34 @@ class RunService {
   std::vector<ServiceResult<RunRecord>> Enqueue(std::vector<Admission> admitted, bool live,
                                                 QueueLane lane);
   void WorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue, std::atomic<int>& busy);
+  // Replicas: the local queue first, then runs claimed from the database.
+  void ClaimingWorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue, std::atomic<int>& busy);
+  // A run this replica claimed from the database, made ready to execute (its model rebuilt as
+  // Requeue does); nullptr when this build refuses its parameters (it is then stored failed).
+  std::shared_ptr<ActiveRun> Adopt(RunRecord claimed);
+  // Replicas: renews the lease every lease/3 and sweeps expired replicas every lease/2.
+  void HeartbeatLoop();
+  void ApplySweep(const LeaseSweep& sweep);
+  // A queued run another replica may claim, not known here: cancelled in the store if nobody has
+  // claimed it yet (kConflict otherwise).
+  ServiceResult<RunRecord> CancelUnclaimed(RunRecord stored);
+  // Another replica's run changed: lifecycle subscribers told, a relayed channel updated or
+  // closed, this replica's study told of its member's end.
+  void OnRemoteChange(const RunNotice& notice);
+  // RELAYS: a viewer here of a run another replica executes gets a channel opened from the
+  // stored record, fed with the rows and events each batch notice says are stored (read back
+  // from the store), and closed by the run's end notice.
+  ServiceResult<std::shared_ptr<Subscription>> SubscribeRelayed(const std::string& id);
+  bool IsRelayed(const std::string& id);
+  void RelayRows(const std::string& id, std::int64_t samples, std::int64_t events);
+  void RelayRowsLocked(const std::string& id, std::int64_t samples, std::int64_t events);
+  // After missed notices: every relayed run caught up with the store.
+  void Resync();
+  // A command for a run that another replica executes, sent to it; nullopt when the run is not
+  // another replica's (the local rules apply).
+  std::optional<ServiceResult<LiveState>> PassToOwner(const std::string& id,
+                                                      const LiveCommand& command);
+  void ApplyPassedCommand(const std::string& id, const std::string& text);
   JobQueue<std::shared_ptr<ActiveRun>>& QueueFor(bool live) { return live ? live_queue_ : queue_; }
   // A worker's whole handling of one run: MarkRunning, Simulate, then Conclude.
   void Execute(const std::shared_ptr<ActiveRun>& run);
@@ -296,6 +344,12 @@ class RunService {
   std::condition_variable retry_wake_;
   bool retry_stop_ = false;  // guarded by retry_mutex_
   std::thread final_retry_;
+  std::shared_ptr<RunClaims> claims_;
+  std::mutex sender_mutex_;
+  std::shared_ptr<RunNoticeSender> notice_sender_;  // guarded by sender_mutex_
+  std::mutex relay_mutex_;           // taken before the hub's locks, never after
+  std::set<std::string> relays_;     // runs relayed to viewers here (guarded by relay_mutex_)
+  std::thread heartbeat_;  // stopped with retry_stop_ (retry_mutex_, retry_wake_)
 };
 
 }  // namespace rollout::server

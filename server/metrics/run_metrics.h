@@ -52,9 +52,12 @@ class RunMetrics {
   // A worker took a queued run to execute it.
   void RunClaimed() { claims_.fetch_add(1, std::memory_order_relaxed); }
   void StoreWriteDone(StoreWrite write, double seconds, bool ok);
+  // Replicas (store/run_claims.h): this server's sweep expired n replicas' leases.
+  void LeasesExpired(std::uint64_t n) { lease_expiries_.fetch_add(n, std::memory_order_relaxed); }
 
   std::uint64_t finished(RunStatus status) const;
   std::uint64_t claims() const { return claims_.load(std::memory_order_relaxed); }
+  std::uint64_t lease_expiries() const { return lease_expiries_.load(std::memory_order_relaxed); }
   double simulated_seconds() const;
   LatencyHistogram::Snapshot store_latency(StoreWrite write) const;
   std::uint64_t store_failures(StoreWrite write) const;
@@ -63,6 +66,7 @@ class RunMetrics {
   static std::size_t Index(RunStatus status);
   std::array<std::atomic<std::uint64_t>, kFinalStatuses.size()> finished_{};
   std::atomic<std::uint64_t> claims_{0};
+  std::atomic<std::uint64_t> lease_expiries_{0};
   std::atomic<std::uint64_t> simulated_ns_{0};
   std::array<LatencyHistogram, kStoreWrites.size()> store_latency_;
   std::array<std::atomic<std::uint64_t>, kStoreWrites.size()> store_failures_{};

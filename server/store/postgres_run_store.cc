@@ -11,6 +11,8 @@
 #include <utility>
 
 #include "server/store/postgres_errors.h"
+#include "server/store/postgres_run_notices.h"
+#include "server/store/postgres_rows.h"
 #include "server/store/postgres_schema.h"
 #include "server/store/run_columns.h"
 #include "server/store/sample_chunk.h"
@@ -19,64 +21,20 @@
 namespace rollout::server {
 namespace {
 
-// Shortest text that reads back as the same double (std::to_chars), in PostgreSQL's spelling of
-// the non-finite values (float8in, manual 8.1.3).
-std::string Num(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using pg::Num;
+using pg::NullIfEmpty;
+using pg::NullOr;
+using pg::ReadRun;
+using pg::ReadDouble;
+using pg::TextOrNull;
+using pg::kRunColumns;
 
-// float8out's text (shortest exact with the default extra_float_digits = 1) back to the double.
-double ReadDouble(const pqxx::field& f) {
-  const char* b = f.c_str();
-  const char* e = b + f.size();
-  double v = 0.0;
-  if (std::from_chars(b, e, v).ec != std::errc()) {
-    throw std::runtime_error(std::string("not a number in column ") + f.name() + ": " + b);
-  }
-  return v;
-}
 
-std::optional<std::string> TextOrNull(const pqxx::field& f) {
-  if (f.is_null()) return std::nullopt;
-  return std::string(f.c_str(), f.size());
-}
-
-const char* NullOr(const std::optional<std::string>& s) { return s ? s->c_str() : nullptr; }
-
-constexpr const char* kPgRunColumns =
-    "seq, id, scenario, system, params, seed, mode, speed, status, label, created_ms, "
-    "started_ms, finished_ms, t, progress, num_samples, num_events, layout, summary, error, "
-    "end_status, study_id, member_idx, keep_rows";
-
-RunRecord ReadPgRun(const pqxx::row& row) {
-  RunRecord r;
-  r.seq = row[0].as<std::int64_t>();
-  r.id = row[1].as<std::string>();
-  r.scenario = row[2].as<std::string>();
-  r.system = row[3].as<std::string>();
-  r.seed = static_cast<std::uint64_t>(row[5].as<std::int64_t>());
-  r.mode = ParseRunMode(row[6].as<std::string>()).value_or(RunRecord{}.mode);
-  r.speed = ReadDouble(row[7]);
-  r.status = ParseRunStatus(row[8].as<std::string>()).value_or(RunStatus::kFailed);
-  r.label = row[9].as<std::string>();
-  r.created_ms = row[10].as<std::int64_t>();
-  r.started_ms = row[11].as<std::int64_t>();
-  r.finished_ms = row[12].as<std::int64_t>();
-  r.t = ReadDouble(row[13]);
-  r.progress = ReadDouble(row[14]);
-  r.num_samples = row[15].as<std::int64_t>();
-  r.num_events = row[16].as<std::int64_t>();
-  ReadDocuments(r, TextOrNull(row[4]), TextOrNull(row[17]), TextOrNull(row[18]),
-                TextOrNull(row[19]), TextOrNull(row[20]));
-  if (!row[21].is_null()) {
-    r.study = StudyMembership{row[21].as<std::string>(), row[22].as<std::int64_t>()};
-  }
-  r.keep_rows = row[23].as<std::int64_t>();
-  return r;
+// A write of a run this replica does not hold (PostgresStoreOptions::owner).
+ServiceError LostClaim(const std::string& id, const std::optional<std::string>& holder) {
+  return ServiceError::Conflict("run " + id + " is " +
+                                (holder ? "claimed by replica " + *holder : "no longer claimed") +
+                                ": this replica's claim was lost (its lease ran out)");
 }
 
 struct PgRunCounters {
@@ -148,6 +106,11 @@ ServiceResult<std::unique_ptr<PostgresRunStore>> PostgresRunStore::Open(
   return store;
 }
 
+void PostgresRunStore::NotifyIn(pqxx::transaction_base& tx, RunNotice notice) {
+  if (options_.owner.empty()) return;
+  tx.exec_params("SELECT pg_notify($1, $2)", kRunNoticeChannel, FormatRunNotice(notice));
+}
+
 std::optional<ServiceError> PostgresRunStore::CheckSize(pqxx::connection& connection) {
   const std::int64_t now = NowUnixMs();
   std::lock_guard lock(size_mutex_);
@@ -190,17 +153,25 @@ ServiceResult<Done> PostgresRunStore::InsertIn(pqxx::transaction_base& tx, RunRe
   const pqxx::result r = tx.exec_params(
       "INSERT INTO runs (id, scenario, system, params, seed, mode, speed, status, label, "
       "created_ms, started_ms, finished_ms, t, progress, num_samples, num_events, layout, "
-      "summary, error, end_status, study_id, member_idx, keep_rows) VALUES ($1,$2,$3,$4,$5,$6,"
-      "$7::float8,$8,$9,$10,$11,$12,$13::float8,$14::float8,$15,$16,$17,$18,$19,$20,$21,$22,"
-      "$23) ON CONFLICT (id) DO NOTHING RETURNING seq",
+      "summary, error, end_status, study_id, member_idx, keep_rows, owner) VALUES ($1,$2,$3,$4,"
+      "$5,$6,$7::float8,$8,$9,$10,$11,$12,$13::float8,$14::float8,$15,$16,$17,$18,$19,$20,$21,"
+      "$22,$23,$24) ON CONFLICT (id) DO NOTHING RETURNING seq",
       run.id, run.scenario, run.system, docs.params, static_cast<std::int64_t>(run.seed),
       ToString(run.mode), Num(run.speed), ToString(run.status), run.label, run.created_ms,
       run.started_ms, run.finished_ms, Num(run.t), Num(run.progress), run.num_samples,
       run.num_events, docs.layout, NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end),
       run.study ? run.study->study.c_str() : nullptr,
-      run.study ? std::optional<std::int64_t>(run.study->member) : std::nullopt, run.keep_rows);
+      run.study ? std::optional<std::int64_t>(run.study->member) : std::nullopt, run.keep_rows,
+      NullIfEmpty(run.owner));
   if (r.empty()) return ServiceError::Conflict("run '" + run.id + "' already exists");
   run.seq = r[0][0].as<std::int64_t>();
+  NotifyIn(tx, RunNotice::Of(RunNotice::Kind::kStored, options_.owner, run.id, run.status,
+                run.study ? run.study->study : std::string()));
+  // A claim at submission (the submitting replica runs it) is a claim like any other.
+  if (!run.owner.empty()) {
+    tx.exec_params0("INSERT INTO run_claims (run_seq, owner, claimed_ms) VALUES ($1, $2, $3)",
+                    run.seq, run.owner, run.created_ms);
+  }
   return Done{};
 }
 
@@ -224,10 +195,18 @@ ServiceResult<Done> PostgresRunStore::UpdateIn(pqxx::transaction_base& tx, const
   const pqxx::result r = tx.exec_params(
       "UPDATE runs SET status = $1, speed = $2::float8, started_ms = $3, finished_ms = $4, "
       "t = $5::float8, progress = $6::float8, summary = $7, error = $8, end_status = $9 "
-      "WHERE id = $10",
+      "WHERE id = $10 AND ($11::text IS NULL OR owner = $11 OR "
+      "(owner IS NULL AND status = 'queued'))",
       ToString(run.status), Num(run.speed), run.started_ms, run.finished_ms, Num(run.t),
-      Num(run.progress), NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end), run.id);
-  if (r.affected_rows() == 0) return UnknownRunId(run.id);
+      Num(run.progress), NullOr(docs.summary), NullOr(docs.error), NullOr(docs.end), run.id,
+      NullIfEmpty(options_.owner));
+  if (r.affected_rows() == 0) {
+    const pqxx::result o = tx.exec_params("SELECT owner FROM runs WHERE id = $1", run.id);
+    if (o.empty()) return UnknownRunId(run.id);
+    return LostClaim(run.id, TextOrNull(o[0][0]));
+  }
+  NotifyIn(tx, RunNotice::Of(RunNotice::Kind::kChanged, options_.owner, run.id, run.status,
+                run.study ? run.study->study : std::string()));
   return Done{};
 }
 
@@ -236,9 +215,9 @@ ServiceResult<RunRecord> PostgresRunStore::Get(const std::string& id) {
     auto lease = connections_.Acquire();
     pqxx::read_transaction tx(lease.get());
     const pqxx::result r =
-        tx.exec_params(std::string("SELECT ") + kPgRunColumns + " FROM runs WHERE id = $1", id);
+        tx.exec_params(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = $1", id);
     if (r.empty()) return UnknownRunId(id);
-    return ReadPgRun(r[0]);
+    return ReadRun(r[0]);
   });
 }
 
@@ -250,7 +229,7 @@ ServiceResult<RunPage> PostgresRunStore::List(const RunFilter& f) {
       params.push_back(std::move(value));
       return "$" + std::to_string(params.size());
     };
-    std::string sql = std::string("SELECT ") + kPgRunColumns + " FROM runs WHERE TRUE";
+    std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE TRUE";
     if (f.scenario) sql += " AND scenario = " + param(*f.scenario);
     if (f.system) sql += " AND system = " + param(*f.system);
     if (f.label) sql += " AND label = " + param(*f.label);
@@ -279,7 +258,7 @@ ServiceResult<RunPage> PostgresRunStore::List(const RunFilter& f) {
     pqxx::read_transaction tx(lease.get());
     const pqxx::result r = tx.exec_params(sql, pqxx::prepare::make_dynamic_params(params));
     RunPage page;
-    for (const auto& row : r) page.runs.push_back(ReadPgRun(row));
+    for (const auto& row : r) page.runs.push_back(ReadRun(row));
     if (page.runs.size() > static_cast<size_t>(f.limit)) {
       page.runs.pop_back();
       page.next_before_seq = page.runs.back().seq;
@@ -295,6 +274,7 @@ ServiceResult<Done> PostgresRunStore::Delete(const std::string& id) {
     // The run's chunks and events go with it (ON DELETE CASCADE), in this transaction.
     const pqxx::result r = tx.exec_params("DELETE FROM runs WHERE id = $1", id);
     if (r.affected_rows() == 0) return UnknownRunId(id);
+    NotifyIn(tx, RunNotice::Of(RunNotice::Kind::kDeleted, options_.owner, id));
     tx.commit();
     return Done{};
   });
@@ -339,8 +319,11 @@ ServiceResult<Done> PostgresRunStore::AppendBatchIn(pqxx::transaction_base& tx, 
   const std::int64_t rows = b.rows();
   // FOR UPDATE: two writers of one run serialise here, so the index check below holds.
   const pqxx::result c = tx.exec_params(
-      "SELECT seq, num_samples, num_events FROM runs WHERE id = $1 FOR UPDATE", b.run_id);
+      "SELECT seq, num_samples, num_events, owner FROM runs WHERE id = $1 FOR UPDATE", b.run_id);
   if (c.empty()) return UnknownRunId(b.run_id);
+  if (!options_.owner.empty() && c[0][3].c_str() != options_.owner) {
+    return LostClaim(b.run_id, TextOrNull(c[0][3]));
+  }
   const PgRunCounters counters{c[0][0].as<std::int64_t>(), c[0][1].as<std::int64_t>(),
                              c[0][2].as<std::int64_t>()};
   if (counters.num_samples != b.first_index) {
@@ -372,7 +355,13 @@ ServiceResult<Done> PostgresRunStore::AppendBatchIn(pqxx::transaction_base& tx, 
   if (b.started_ms) {
     tx.exec_params0("UPDATE runs SET status = $1, started_ms = $2 WHERE seq = $3",
                     ToString(RunStatus::kRunning), *b.started_ms, counters.seq);
+    NotifyIn(tx, RunNotice::Of(RunNotice::Kind::kChanged, options_.owner, b.run_id, RunStatus::kRunning));
   }
+  RunNotice stored =
+      RunNotice::Of(RunNotice::Kind::kBatch, options_.owner, b.run_id, RunStatus::kRunning);
+  stored.samples = counters.num_samples + rows;
+  stored.events = counters.num_events + static_cast<std::int64_t>(b.events.size());
+  NotifyIn(tx, std::move(stored));
   return Done{};
 }
 
@@ -462,10 +451,10 @@ ServiceResult<std::vector<RunRecord>> PostgresRunStore::Recover(std::int64_t now
         "UPDATE runs SET status = 'interrupted', finished_ms = $1, error = $2 "
         "WHERE status = 'running'",
         now_ms, InterruptedErrorDocument());
-    const pqxx::result r = tx.exec(std::string("SELECT ") + kPgRunColumns +
+    const pqxx::result r = tx.exec(std::string("SELECT ") + kRunColumns +
                                    " FROM runs WHERE status = 'queued' ORDER BY seq");
     std::vector<RunRecord> queued;
-    for (const auto& row : r) queued.push_back(ReadPgRun(row));
+    for (const auto& row : r) queued.push_back(ReadRun(row));
     tx.commit();
     return queued;
   });

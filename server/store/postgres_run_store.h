@@ -18,6 +18,7 @@
 
 #include "server/store/db_uri.h"
 #include "server/store/postgres_connections.h"
+#include "server/store/run_notices.h"
 #include "server/store/run_store.h"
 
 namespace rollout::server {
@@ -32,6 +33,13 @@ struct PostgresStoreOptions {
   // can be freed. >= 1 MiB.
   std::int64_t max_db_bytes = std::int64_t{10} << 30;  // 10 GiB
   int size_check_period_ms = 1000;
+  // FENCING (replicas, run_claims.h): set to the replica's id, the store refuses (kConflict) a
+  // batch, an end or an update of a run that another replica has claimed since, so a replica
+  // whose lease ran out while it was cut off cannot write into a run that is now someone
+  // else's. An update of a queued run nobody has claimed (a cancel) is allowed to anyone.
+  // Empty: no fencing (one server on the database). With an owner, every write also sends its
+  // notice to the other replicas (run_notices.h).
+  std::string owner;
 };
 
 class PostgresRunStore final : public RunStore {
@@ -79,6 +87,9 @@ class PostgresRunStore final : public RunStore {
   std::optional<ServiceError> SizeRefusal(pqxx::connection& connection, const SampleBatch& b);
   // kUnavailable once the database is larger than max_db_bytes.
   std::optional<ServiceError> CheckSize(pqxx::connection& connection);
+  // With an owner (replicas): the notice of this write to the other replicas, sent when the
+  // transaction commits (postgres_run_notices.h).
+  void NotifyIn(pqxx::transaction_base& tx, RunNotice notice);
   void NoteDamage(const std::string& problem);
 
   DbUri uri_;

@@ -112,6 +112,26 @@ const std::vector<const char*>& PostgresMigrations() {
         CREATE INDEX studies_by_scenario ON studies(scenario, seq);
         CREATE INDEX studies_by_label    ON studies(label, seq);
       )sql",
+      // 4: replicas on one database (run_claims.h). A replica names itself in `replicas` and
+      // renews its lease there; a run's `owner` is the replica that claimed it, a study's the
+      // replica that schedules its members. run_claims keeps every claim, for the audit of "one
+      // execution per run". The partial index serves the claim query (queued, unowned).
+      R"sql(
+        CREATE TABLE replicas (
+          id             TEXT PRIMARY KEY,
+          started_ms     BIGINT NOT NULL,
+          lease_until_ms BIGINT NOT NULL);
+        ALTER TABLE runs ADD COLUMN owner TEXT;
+        ALTER TABLE studies ADD COLUMN owner TEXT;
+        CREATE INDEX runs_claimable ON runs(mode, (study_id IS NOT NULL), seq)
+          WHERE status = 'queued' AND owner IS NULL;
+        CREATE INDEX runs_by_owner ON runs(owner) WHERE owner IS NOT NULL;
+        CREATE TABLE run_claims (
+          run_seq    BIGINT NOT NULL REFERENCES runs(seq) ON DELETE CASCADE,
+          owner      TEXT NOT NULL,
+          claimed_ms BIGINT NOT NULL);
+        CREATE INDEX run_claims_by_run ON run_claims(run_seq);
+      )sql",
   };
   return m;
 }

@@ -80,6 +80,9 @@ struct RunRecord {
   // The sample rows the run stores: -1 every row, 0 none, N > 0 every k-th row and at most N
   // (k = ceil(planned rows / N)); a study's `keep`. The summary always sees every row.
   std::int64_t keep_rows = -1;
+  // The replica that has claimed the run (replicas on one PostgreSQL database: run_claims.h);
+  // empty: none (a run waiting to be claimed, and every run of a SQLite store).
+  std::string owner;
 };
 
 }  // namespace rollout::server

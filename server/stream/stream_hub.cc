@@ -127,7 +127,26 @@ void StreamHub::OpenRun(const RunRecord& run) {
   ch->frames_published = run.num_samples;
   ch->events_published = run.num_events;
   std::lock_guard lock(mutex_);
+  if (auto it = runs_.find(run.id); it != runs_.end()) {
+    std::lock_guard ch_lock(it->second->mutex);
+    it->second->run = ch->run;
+    it->second->state = ch->state;
+    return;
+  }
   runs_[run.id] = std::move(ch);
+}
+
+std::optional<StreamHub::Published> StreamHub::PublishedOf(const std::string& run_id) {
+  std::lock_guard lock(mutex_);
+  auto it = runs_.find(run_id);
+  if (it == runs_.end()) return std::nullopt;
+  std::lock_guard ch_lock(it->second->mutex);
+  return Published{it->second->frames_published, it->second->events_published};
+}
+
+bool StreamHub::HasLifecycleSubscribers() {
+  std::lock_guard lock(mutex_);
+  return !lifecycle_.empty();
 }
 
 void StreamHub::PublishBatch(const std::string& run_id, std::int64_t first_index, int width,

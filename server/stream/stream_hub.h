@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,9 @@ class StreamHub {
   ServiceResult<std::shared_ptr<Subscription>> SubscribeLifecycle();
 
   // --- publishers (RunService and its workers) ---
-  // Opens the run's channel (at submission, before the run is stored, or at recovery).
+  // Opens the run's channel (at submission, before the run is stored, or at recovery). A
+  // channel already open for the run (a replica relaying it until this replica claimed it)
+  // keeps its subscribers and takes the record.
   void OpenRun(const RunRecord& run);
   // Rows [first_index, first_index + rows) and events [first_event, ...) just stored.
   void PublishBatch(const std::string& run_id, std::int64_t first_index, int width,
@@ -64,6 +67,15 @@ class StreamHub {
   void PublishRunDeleted(const std::string& run_id);
   // Any other lifecycle message (studies: {"type":"study"}, {"type":"study_deleted"}).
   void PublishLifecycle(Message message);
+
+  // Replicas (jobs/run_service.h): a channel can relay a run another replica executes; these
+  // say where it stands. Published: the rows and events the channel has carried so far.
+  struct Published {
+    std::int64_t frames = 0;
+    std::int64_t events = 0;
+  };
+  std::optional<Published> PublishedOf(const std::string& run_id);
+  bool HasLifecycleSubscribers();
 
   std::size_t subscriber_count(const std::string& run_id);  // tests
   std::size_t open_runs();                                  // tests

@@ -2,6 +2,8 @@
 
 #include <pqxx/pqxx>
 
+#include <algorithm>
+
 #include <utility>
 
 #include "server/store/postgres_errors.h"
@@ -46,19 +48,19 @@ auto PostgresStudyStore::Guarded(const std::string& what, F&& f) -> decltype(f()
   }
 }
 
-PostgresStudyStore::PostgresStudyStore(DbUri uri)
-    : uri_(std::move(uri)), connections_(uri_.target, kStudyConnections) {}
+PostgresStudyStore::PostgresStudyStore(DbUri uri, std::string owner)
+    : uri_(std::move(uri)), owner_(std::move(owner)), connections_(uri_.target, kStudyConnections) {}
 
 PostgresStudyStore::~PostgresStudyStore() = default;
 
 ServiceResult<std::unique_ptr<PostgresStudyStore>> PostgresStudyStore::Open(
-    const std::string& uri) {
+    const std::string& uri, std::string owner) {
   auto parsed = ParseDbUri(uri, "database URI");
   if (!parsed.ok()) return parsed.error();
   if (parsed->kind != DbUri::Kind::kPostgres) {
     return ServiceError::Invalid("not a PostgreSQL URI: " + parsed->display);
   }
-  std::unique_ptr<PostgresStudyStore> store(new PostgresStudyStore(*parsed));
+  std::unique_ptr<PostgresStudyStore> store(new PostgresStudyStore(*parsed, std::move(owner)));
   auto checked = store->Guarded("study store", [&]() -> ServiceResult<Done> {
     auto lease = store->connections_.Acquire();
     pqxx::read_transaction tx(lease.get());
@@ -75,9 +77,9 @@ ServiceResult<Done> PostgresStudyStore::Insert(StudyRecord& s) {
     pqxx::work tx(lease.get());
     const pqxx::row r = tx.exec_params1(
         "INSERT INTO studies (id, scenario, label, spec, status, members, created_ms, "
-        "finished_ms) VALUES ($1, $2, $3, $4, $5, $6, $7, $8) RETURNING seq",
+        "finished_ms, owner) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9) RETURNING seq",
         s.id, s.scenario, s.label, s.spec_text, ToString(s.status), s.members, s.created_ms,
-        s.finished_ms);
+        s.finished_ms, owner_.empty() ? nullptr : owner_.c_str());
     tx.commit();
     s.seq = r[0].as<std::int64_t>();
     return Done{};
@@ -145,11 +147,20 @@ ServiceResult<StudyPage> PostgresStudyStore::List(const StudyFilter& f) {
 ServiceResult<std::vector<StudyRecord>> PostgresStudyStore::Unfinished() {
   return Guarded("reading unfinished studies", [&]() -> ServiceResult<std::vector<StudyRecord>> {
     auto lease = connections_.Acquire();
-    pqxx::read_transaction tx(lease.get());
-    const pqxx::result r = tx.exec(std::string("SELECT ") + kPgStudyColumns +
-                                   " FROM studies WHERE status IN ('queued', 'running') ORDER BY seq");
+    pqxx::work tx(lease.get());
+    const pqxx::result r =
+        owner_.empty()
+            ? tx.exec(std::string("SELECT ") + kPgStudyColumns +
+                      " FROM studies WHERE status IN ('queued', 'running') ORDER BY seq")
+            : tx.exec_params(std::string("UPDATE studies SET owner = $1 WHERE status IN "
+                                         "('queued', 'running') AND (owner IS NULL OR owner = "
+                                         "$1) RETURNING ") + kPgStudyColumns,
+                             owner_);
     std::vector<StudyRecord> out;
     for (const auto& row : r) out.push_back(ReadPgStudy(row));
+    std::sort(out.begin(), out.end(),
+              [](const StudyRecord& a, const StudyRecord& b) { return a.seq < b.seq; });
+    tx.commit();
     return out;
   });
 }

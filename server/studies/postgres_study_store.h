@@ -16,7 +16,12 @@ class PostgresStudyStore final : public StudyStore {
  public:
   // The database must have been opened (and so migrated) by PostgresRunStore first: kUnavailable
   // when it has no studies table (or cannot be reached).
-  static ServiceResult<std::unique_ptr<PostgresStudyStore>> Open(const std::string& uri);
+  // `owner`: the replica's id (store/run_claims.h): a study is stored owned by the replica that
+  // accepted it, and Unfinished returns only the unfinished studies it owns or that have no
+  // owner, claiming those (one replica's study service schedules a study's members). Empty:
+  // one server on the database, every unfinished study.
+  static ServiceResult<std::unique_ptr<PostgresStudyStore>> Open(const std::string& uri,
+                                                                 std::string owner = {});
   ~PostgresStudyStore() override;
 
   ServiceResult<Done> Insert(StudyRecord& study) override;
@@ -29,11 +34,12 @@ class PostgresStudyStore final : public StudyStore {
   ServiceResult<Done> Delete(const std::string& id) override;
 
  private:
-  explicit PostgresStudyStore(DbUri uri);
+  PostgresStudyStore(DbUri uri, std::string owner);
   template <class F>
   auto Guarded(const std::string& what, F&& f) -> decltype(f());
 
   DbUri uri_;
+  std::string owner_;
   PostgresConnections connections_;
 };
 

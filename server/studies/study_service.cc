@@ -144,53 +144,58 @@ ServiceResult<std::unique_ptr<StudyService>> StudyService::Create(RunService& ru
   auto unfinished = s->store_->Unfinished();
   if (!unfinished.ok()) return unfinished.error();
   for (const StudyRecord& rec : *unfinished) {
-    auto made = s->MakeState(rec);
-    if (!made.ok()) {
-      spdlog::error("{}", made.error().message);
-      continue;
-    }
-    auto st = *made;
-    auto members = s->store_->Members(rec.id);
-    if (!members.ok()) return members.error();
-    std::vector<bool> has_run(static_cast<size_t>(rec.members), false);
-    for (const StudyMemberRun& m : *members) {
-      if (m.member < 0 || m.member >= rec.members) continue;
-      auto& row = st->rows[static_cast<size_t>(m.member)];
-      if (m.status == RunStatus::kInterrupted) {
-        // Running at the crash: its partial data goes, the member runs again.
-        if (auto d = runs.Delete(m.run_id); !d.ok()) {
-          spdlog::warn("study {}: interrupted member run {} not deleted: {}", rec.id, m.run_id,
-                       d.error().message);
-          continue;
-        }
-        continue;
-      }
-      has_run[static_cast<size_t>(m.member)] = true;
-      row.run_id = m.run_id;
-      if (IsFinalMemberStatus(m.status)) {
-        row.status = ToString(m.status);
-        row.summary = SummaryJson(m.summary);
-        ++st->finished;
-        ++st->counts[row.status];
-      } else {
-        row.status = "running";  // re-queued by RunService's recovery
-        ++st->in_flight;
-        ++s->in_flight_;
-      }
-    }
-    for (std::int64_t i = 0; i < rec.members; ++i) {
-      if (!has_run[static_cast<size_t>(i)]) st->pending.push_back(i);
-    }
-    s->active_[rec.id] = st;
-    if (!st->pending.empty()) s->round_robin_.push_back(rec.id);
-    spdlog::info("study {}: resumed with {} of {} members finished, {} to run", rec.id,
-                 st->finished, rec.members, st->pending.size() + static_cast<size_t>(st->in_flight));
-    if (st->finished == rec.members) s->FinishStudyLocked(*st);
+    if (auto resumed = s->ResumeLocked(rec); !resumed.ok()) return resumed.error();
   }
   lock.unlock();
   s->scheduler_ = std::thread([self] { self->SchedulerLoop(); });
   s->ticker_ = std::thread([self] { self->TickerLoop(); });
   return s;
+}
+
+ServiceResult<Done> StudyService::ResumeLocked(const StudyRecord& rec) {
+  auto made = MakeState(rec);
+  if (!made.ok()) {
+    spdlog::error("{}", made.error().message);
+    return Done{};
+  }
+  auto st = *made;
+  auto members = store_->Members(rec.id);
+  if (!members.ok()) return members.error();
+  std::vector<bool> has_run(static_cast<size_t>(rec.members), false);
+  for (const StudyMemberRun& m : *members) {
+    if (m.member < 0 || m.member >= rec.members) continue;
+    auto& row = st->rows[static_cast<size_t>(m.member)];
+    if (m.status == RunStatus::kInterrupted) {
+      // Running at the crash: its partial data goes, the member runs again.
+      if (auto d = runs_.Delete(m.run_id); !d.ok()) {
+        spdlog::warn("study {}: interrupted member run {} not deleted: {}", rec.id, m.run_id,
+                     d.error().message);
+        continue;
+      }
+      continue;
+    }
+    has_run[static_cast<size_t>(m.member)] = true;
+    row.run_id = m.run_id;
+    if (IsFinalMemberStatus(m.status)) {
+      row.status = ToString(m.status);
+      row.summary = SummaryJson(m.summary);
+      ++st->finished;
+      ++st->counts[row.status];
+    } else {
+      row.status = "running";  // re-queued by RunService's recovery
+      ++st->in_flight;
+      ++in_flight_;
+    }
+  }
+  for (std::int64_t i = 0; i < rec.members; ++i) {
+    if (!has_run[static_cast<size_t>(i)]) st->pending.push_back(i);
+  }
+  active_[rec.id] = st;
+  if (!st->pending.empty()) round_robin_.push_back(rec.id);
+  spdlog::info("study {}: resumed with {} of {} members finished, {} to run", rec.id,
+               st->finished, rec.members, st->pending.size() + static_cast<size_t>(st->in_flight));
+  if (st->finished == rec.members) FinishStudyLocked(*st);
+  return Done{};
 }
 
 Json StudyService::CountsJsonLocked(const ActiveStudy& st) const {
@@ -356,16 +361,47 @@ void StudyService::SchedulerLoop() {
   }
 }
 
+void StudyService::AdoptAndReconcileLocked() {
+  // Studies left without an owner (their replica's lease ran out) are claimed by Unfinished.
+  if (auto unfinished = store_->Unfinished(); unfinished.ok()) {
+    for (const StudyRecord& rec : *unfinished) {
+      if (active_.count(rec.id) || finished_.count(rec.id)) continue;
+      spdlog::info("study {}: adopted from a replica that is gone", rec.id);
+      if (auto resumed = ResumeLocked(rec); !resumed.ok()) {
+        spdlog::warn("study {}: not adopted: {}", rec.id, resumed.error().message);
+      }
+    }
+  }
+  // A member's end whose notice this replica missed is read from the store.
+  for (auto& [id, st] : active_) {
+    if (st->done || st->in_flight == 0) continue;
+    auto members = store_->Members(id);
+    if (!members.ok()) continue;
+    for (const StudyMemberRun& m : *members) {
+      if (IsFinalMemberStatus(m.status)) {
+        ApplyFinishedLocked({id, m.run_id, m.status, m.member, SummaryJson(m.summary)});
+      }
+    }
+  }
+}
+
 void StudyService::TickerLoop() {
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.progress_period_s));
   auto next = std::chrono::steady_clock::now() + period;
+  // Replicas: how often orphaned studies are looked for and members' ends read back.
+  constexpr auto kAdoptionPeriod = std::chrono::seconds(2);
+  auto next_adoption = std::chrono::steady_clock::now() + kAdoptionPeriod;
   std::unique_lock lock(mutex_);
   while (!stopping_) {
     wake_.wait_until(lock, next, [&] { return stopping_; });
     if (stopping_) break;
     next += period;
     if (next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now() + period;
+    if (runs_.claims() != nullptr && std::chrono::steady_clock::now() >= next_adoption) {
+      next_adoption = std::chrono::steady_clock::now() + kAdoptionPeriod;
+      AdoptAndReconcileLocked();
+    }
     for (auto& [id, st] : active_) {
       if (st->subscribers.empty() || st->done) continue;
       st->Push(MakeMessage({{"type", "progress"},

@@ -110,6 +110,12 @@ class StudyService {
   };
   void ApplyFinishedLocked(const FinishedMember& f);
   void DrainFinishedLocked();
+  // A stored unfinished study made active here: its finished members kept, its unfinished ones
+  // in flight, the rest pending (at start-up, and when adopted from a replica that is gone).
+  ServiceResult<Done> ResumeLocked(const StudyRecord& record);
+  // Replicas (store/run_claims.h), every 2 s: adopts the studies that lost their owner, and
+  // applies members' ends this replica was not told of.
+  void AdoptAndReconcileLocked();
   // Members that finished, handed from the workers to the scheduler thread. Its own mutex, never
   // held with another: a worker never waits for mutex_ (which recovery holds while it deletes
   // runs through RunService), so the two cannot wait for each other.
