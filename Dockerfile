@@ -61,6 +61,8 @@ ARG DEBIAN_FRONTEND=noninteractive
 # brings TLS (libssl3, GnuTLS through LDAP) and Kerberos: every package of those libraries is
 # listed, so the check below sees each one installed.
 # tests/packaging/docker_packages.sh checks this list against the built binaries' ldd.
+# The user's uid and gid are fixed (999): Kubernetes can only verify runAsNonRoot for a numeric
+# user, so deploy/k8s names it (tests/deploy checks the two agree).
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
       libsqlite3-0 libspdlog1.10 libfmt9 zlib1g \
@@ -68,7 +70,9 @@ RUN apt-get update -qq \
       libcom-err2 libkeyutils1 libldap-2.5-0 libsasl2-2 libgnutls30 libp11-kit0 libidn2-0 \
       libunistring2 libtasn1-6 libnettle8 libhogweed6 libgmp10 libffi8 \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log \
- && useradd --system --create-home --home-dir /home/rollout --shell /usr/sbin/nologin rollout \
+ && groupadd --system --gid 999 rollout \
+ && useradd --system --uid 999 --gid rollout --create-home --home-dir /home/rollout \
+      --shell /usr/sbin/nologin rollout \
  && mkdir -p /data \
  && chown rollout:rollout /data
 

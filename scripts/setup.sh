@@ -57,3 +57,7 @@ fi
 if [ -f "$here/tests/interop/package.json" ] && ! (cd "$here/tests/interop" && npm ls --depth=0 >/dev/null 2>&1) ; then
   (cd "$here/tests/interop" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
 fi
+# The deployment tests' YAML parser (npm's yaml), which reads deploy/compose.yaml and deploy/k8s/.
+if [ -f "$here/tests/deploy/package.json" ] && ! (cd "$here/tests/deploy" && npm ls --depth=0 >/dev/null 2>&1) ; then
+  (cd "$here/tests/deploy" && npm ci --no-audit --no-fund --loglevel=error 2>/dev/null || npm install --no-audit --no-fund --loglevel=error)
+fi

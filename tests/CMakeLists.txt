@@ -88,6 +88,7 @@ endif()
 add_test(NAME "packaging: the Dockerfile's stages install setup.sh's build packages and what the binaries link"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/docker_packages.sh ${rollout_shipped_binaries})
 add_subdirectory(interop)
+add_subdirectory(deploy)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
   add_subdirectory(e2e)
 endif()
