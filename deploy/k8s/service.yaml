@@ -15,6 +15,7 @@ spec:
     - name: http
       port: 8080
       targetPort: http
-  # A live run's WebSocket and its commands (pause, disturb, cancel) reach the process that runs
-  # it; keeping one client on one replica sends the stream it opens after submitting there too.
+  # Any replica serves any run (a viewer elsewhere gets it relayed through the database, and
+  # commands are passed on), but a client kept on one replica watches the runs it submits
+  # there straight from memory.
   sessionAffinity: ClientIP
