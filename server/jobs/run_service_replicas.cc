@@ -18,6 +18,10 @@ void RunService::HeartbeatLoop() {
   const auto renew_every = std::chrono::milliseconds(std::max<std::int64_t>(1, claims_->lease_ms() / 3));
   const std::int64_t sweep_every_ms = claims_->lease_ms() / 2;
   std::int64_t swept_ms = NowUnixMs();
+  // A replica sweeps only after a whole lease of its own renewals: when the database comes back
+  // from an outage every lease has run out, and the first replica to sweep would otherwise
+  // expire all the others before they could renew.
+  std::int64_t healthy_since_ms = NowUnixMs();
   bool failing = false;
   std::unique_lock lock(retry_mutex_);
   while (!retry_stop_) {
@@ -30,8 +34,10 @@ void RunService::HeartbeatLoop() {
     } else if (renewed.ok() && failing) {
       spdlog::info("replica {}: lease renewed again", claims_->replica());
     }
+    if (renewed.ok() && failing) healthy_since_ms = NowUnixMs();
     failing = !renewed.ok();
-    if (const std::int64_t now = NowUnixMs(); renewed.ok() && now - swept_ms >= sweep_every_ms) {
+    if (const std::int64_t now = NowUnixMs(); renewed.ok() && now - swept_ms >= sweep_every_ms &&
+                                               now - healthy_since_ms >= claims_->lease_ms()) {
       swept_ms = now;
       if (auto swept = claims_->Sweep(now, false); swept.ok()) ApplySweep(*swept);
     }

@@ -15,7 +15,9 @@
 //   one per transaction, with FOR UPDATE SKIP LOCKED so that replicas claiming at once never
 //   wait for each other or take the same run. Every claim is kept in `run_claims`.
 // - A replica whose lease ran out (it died, or was cut off from the database for longer than a
-//   lease) is EXPIRED by the next Sweep of any replica: its live runs that were running are
+//   lease) is EXPIRED by the next Sweep of any replica that has itself renewed its lease for a
+//   whole lease time (after an outage of the database every lease has run out at once, and the
+//   replicas renew before any of them sweeps): its live runs that were running are
 //   stored `interrupted` (a person was steering them; they cannot resume), its batch runs and
 //   study members that were running or claimed go back to the queue unowned with their partial
 //   samples and events deleted (they run again from the start, on whichever replica claims them

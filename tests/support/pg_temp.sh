@@ -11,6 +11,8 @@
 #                               there); prints the database's URI on stdout, the reason on stderr
 #                               and exit status 1 if it cannot
 #        pg_temp.sh stop DIR    stops it (immediate shutdown) and removes DIR
+#        pg_temp.sh halt DIR    stops it (immediate shutdown: a crash), keeping its data
+#        pg_temp.sh resume DIR  starts a halted server again
 set -euo pipefail
 bin="${ROLLOUT_PG_BIN:-/usr/lib/postgresql/15/bin}"
 cmd="${1:-}"
@@ -34,6 +36,12 @@ stop() {
 
 case "$cmd" in
   stop) stop; exit 0;;
+  halt)
+    "${as_owner[@]}" "$bin/pg_ctl" -D "$dir/data" -m immediate -w -t 20 stop >/dev/null
+    exit 0;;
+  resume)
+    "${as_owner[@]}" "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 30 start >/dev/null
+    exit 0;;
   start) ;;
   *) echo "pg_temp.sh: unknown command '$cmd'" >&2; exit 2;;
 esac
