@@ -10,6 +10,7 @@ import { measure } from './perf.js';
 import { PALETTE } from './palette.js';
 import { exportButtons } from './plot_export.js';
 import { modelFromUplot } from './plot_model.js';
+import { takePlot, keepPlot } from './plot_pool.js';
 
 export { PALETTE };
 const DASHES = [[], [6, 3], [2, 3], [10, 3, 2, 3]];
@@ -187,8 +188,14 @@ export class PlotGrid {
     return Math.max(240, Math.floor((w - (cols - 1) * 12) / cols));
   }
 
+  // The charts leave with their page but are kept for the next one (plot_pool.js).
   destroyPlots() {
-    for (const p of this.plots.values()) p.u.destroy();
+    for (const p of this.plots.values()) {
+      p.box.remove();
+      // a kept chart must not hold its page (and its samples) alive
+      p.owner = null;
+      keepPlot(p.key, p);
+    }
     this.plots.clear();
     this.grid.replaceChildren();
   }
@@ -201,15 +208,7 @@ export class PlotGrid {
       if (!this.visible.has(g.id)) continue;
       const names = g.names.filter((n) => this.sources.some((s) => s.store.has(n)));
       if (!names.length) continue;
-      const box = el('figure', 'plot');
-      box.dataset.group = g.id;
       const title = g.title + (g.unit ? ` [${g.unit}]` : '');
-      const caption = el('figcaption');
-      caption.append(el('span', null, title), exportButtons(() => ({
-        model: modelFromUplot(p.u, { title, yLabel: `${names.join(', ')}${g.unit ? ` [${g.unit}]` : ''}` }), prefix: this.filePrefix, title: g.title,
-      }), g.title));
-      box.append(caption);
-      this.grid.append(box);
       const series = [{ label: 't [s]' }];
       let k = 0;
       for (const [si, src] of this.sources.entries()) {
@@ -227,24 +226,54 @@ export class PlotGrid {
           k++;
         }
       }
-      const opts = {
-        width,
-        height: this.height,
-        series,
-        scales: { x: { time: false }, y: { range: yRange } },
-        axes: [{ label: 't [s]', labelSize: 16, size: 34 }, { size: 56 }],
-        legend: { live: true },
-        cursor: { drag: { x: true, y: false } },
-        plugins: [markersPlugin(() => ({ events: this.events, cursorT: this.cursorT }))],
-      };
-      // the x range shown, for the zoom-keeping test (uPlot zooms on a drag, resets on a double click)
-      opts.hooks = { setScale: [(u, key) => { if (key === 'x') Object.assign(box.dataset, { xMin: String(u.scales.x.min), xMax: String(u.scales.x.max) }); }] };
-      const p = { names, box, decimators: this.sources.map(() => null), maxBuckets: Math.max(100, Math.round(width)) };
-      const data = this.data(p);
-      this.describe(p, data);
-      p.u = new uPlot(opts, data, box);
+      // everything the chart and its caption are built from: a kept chart with the same key is
+      // this plot as a new one would be, but for its data
+      const key = JSON.stringify([g.id, title, names, series, width, this.height]);
+      let p = takePlot(key);
+      if (p) {
+        this.grid.append(p.box);
+        p.owner = this;
+        p.decimators = this.sources.map(() => null);
+        const data = this.data(p);
+        this.describe(p, data);
+        // a series the person hid on the last page is shown again, as on a new chart
+        p.u.series.forEach((s, i) => { if (i > 0 && !s.show) p.u.setSeries(i, { show: true }); });
+        p.u.setData(data);
+      } else {
+        p = this.newPlot(key, g, title, names, series, width);
+      }
       this.plots.set(g.id, p);
     }
+  }
+
+  // A new chart for group g. What it reads of the grid (events, cursor, file names) goes through
+  // p.owner, the grid it is on now: a chart outlives its page (plot_pool.js).
+  newPlot(key, g, title, names, series, width) {
+    const box = el('figure', 'plot');
+    box.dataset.group = g.id;
+    const p = { key, names, box, owner: this, decimators: this.sources.map(() => null), maxBuckets: Math.max(100, Math.round(width)) };
+    const caption = el('figcaption');
+    caption.append(el('span', null, title), exportButtons(() => ({
+      model: modelFromUplot(p.u, { title, yLabel: `${names.join(', ')}${g.unit ? ` [${g.unit}]` : ''}` }), prefix: p.owner ? p.owner.filePrefix : 'plot', title: g.title,
+    }), g.title));
+    box.append(caption);
+    this.grid.append(box);
+    const opts = {
+      width,
+      height: this.height,
+      series,
+      scales: { x: { time: false }, y: { range: yRange } },
+      axes: [{ label: 't [s]', labelSize: 16, size: 34 }, { size: 56 }],
+      legend: { live: true },
+      cursor: { drag: { x: true, y: false } },
+      plugins: [markersPlugin(() => (p.owner ? { events: p.owner.events, cursorT: p.owner.cursorT } : { events: [], cursorT: null }))],
+    };
+    // the x range shown, for the zoom-keeping test (uPlot zooms on a drag, resets on a double click)
+    opts.hooks = { setScale: [(u, k) => { if (k === 'x') Object.assign(box.dataset, { xMin: String(u.scales.x.min), xMax: String(u.scales.x.max) }); }] };
+    const data = this.data(p);
+    this.describe(p, data);
+    p.u = new uPlot(opts, data, box);
+    return p;
   }
 
   // uPlot data for one plot: decimated per source (each source's decimator reads only the rows

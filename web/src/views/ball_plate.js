@@ -23,7 +23,7 @@ export class BallPlateView {
     const ball = document.createElement('div');
     ball.className = 'view-cell';
     this.root.append(top, ball);
-    this.top = new WorldCanvas(top, { label: 'Top view of the lower plate: ball, upper plate and trajectories' });
+    this.top = new WorldCanvas(top, { label: 'Top view of the lower plate: ball, upper plate and trajectories', keep: true });
     this.top.onResize = () => this.render(this.index);
     this.ball = createBallView(ball);
     this.bounds = new GrowingBounds();

@@ -2,15 +2,38 @@
 // shared drawing helpers for the per-system views (world coordinates: SI, y up).
 import { strideIndices } from '../decimate.js';
 
+// Canvases kept between pages (`keep`), by label. A new canvas's first draw allocates its backing
+// store, and on a software rasterizer that, with its first hand-over to the compositor, is a large
+// part of opening a run (BENCHMARKS.md, Viewer); the next run page of the same system takes the
+// canvas its predecessor left. A kept canvas carries nothing but its size and pixels: what is
+// added to it (listeners, data attributes) would outlive its page, so only views that add nothing
+// keep theirs.
+const KEPT_MAX = 4;
+const keptCanvases = [];
+
+function takeCanvas(label) {
+  const i = keptCanvases.findIndex((c) => (c.getAttribute('aria-label') || '') === label);
+  return i < 0 ? null : keptCanvases.splice(i, 1)[0];
+}
+
 export class WorldCanvas {
-  constructor(container, { label, aspect = 1 } = {}) {
-    this.canvas = document.createElement('canvas');
-    this.canvas.className = 'world-canvas';
-    this.canvas.setAttribute('role', 'img');
-    if (label) this.canvas.setAttribute('aria-label', label);
+  constructor(container, { label, aspect = 1, keep = false } = {}) {
+    this.keep = keep;
+    const kept = keep ? takeCanvas(label || '') : null;
+    this.canvas = kept || document.createElement('canvas');
+    if (!kept) {
+      this.canvas.className = 'world-canvas';
+      this.canvas.setAttribute('role', 'img');
+      if (label) this.canvas.setAttribute('aria-label', label);
+    }
     this.aspect = aspect;
     container.append(this.canvas);
     this.ctx = this.canvas.getContext('2d');
+    // the last page's picture is not shown while this one waits for its data
+    if (kept) {
+      this.ctx.setTransform(1, 0, 0, 1, 0, 0);
+      this.ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    }
     this.onResize = null;
     this.ro = new ResizeObserver(() => {
       this.fit();
@@ -45,6 +68,10 @@ export class WorldCanvas {
   destroy() {
     this.ro.disconnect();
     this.canvas.remove();
+    if (this.keep) {
+      keptCanvases.push(this.canvas);
+      if (keptCanvases.length > KEPT_MAX) keptCanvases.shift();
+    }
   }
 }
 

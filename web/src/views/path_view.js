@@ -52,7 +52,7 @@ export class PathView {
     this.root = document.createElement('div');
     this.root.className = 'view-single';
     container.append(this.root);
-    this.cv = new WorldCanvas(this.root, { label, aspect });
+    this.cv = new WorldCanvas(this.root, { label, aspect, keep: true });
     // The observer's first call comes with the size the canvas already had when the page drew
     // it: a redraw then would paint the same frame again on the page's first frame. Only a size
     // that differs from the last frame's (the canvas was cleared by the resize) is drawn again.
