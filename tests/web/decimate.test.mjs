@@ -105,6 +105,20 @@ test('incremental time buckets equal a full decimation of the same rows after ev
   }
 });
 
+test('the columns picked from a decimator of several equal a decimator of only those', () => {
+  const rand = lcg(5);
+  const [t, y1, y2] = liveColumns(12000, rand);
+  const opts = { width: 1e-3, maxBuckets: 300 };
+  const all = new TimeBucketDecimator(2, opts);
+  const one = new TimeBucketDecimator(1, opts);
+  for (const n of [1, 500, 7000, 12000]) {
+    all.update(prefix([t, y1, y2], n));
+    one.update(prefix([t, y2], n));
+    assert.deepEqual(all.output(prefix([t, y1, y2], n), [1]), one.output(prefix([t, y2], n)), `${n} rows`);
+    assert.deepEqual(all.output(prefix([t, y1, y2], n), [1, 0]), decimateTimeBuckets(prefix([t, y2, y1], n), opts), `${n} rows, reordered`);
+  }
+});
+
 test('time buckets keep the global extremes, the first and last time, and a one-sample spike', () => {
   const n = 30001;
   const t = Float64Array.from({ length: n }, (_, i) => i * 1e-3);

@@ -164,9 +164,12 @@ export class TimeBucketDecimator {
     this.count = out + 1;
   }
 
-  // uPlot data [x, y1, ...] of the rows consumed so far (see bucketsToColumns).
-  output(columns) {
-    return bucketsToColumns(columns, this.count, this.first, this.last, this.iMin, this.iMax);
+  // uPlot data [x, y1, ...] of the rows consumed so far (see bucketsToColumns). pick: which y
+  // columns (indices from 0), all when omitted. The buckets depend on x alone, so the columns
+  // picked are decimated exactly as a decimator of only those would decimate them.
+  output(columns, pick = null) {
+    if (!pick) return bucketsToColumns(columns, this.count, this.first, this.last, this.iMin, this.iMax);
+    return bucketsToColumns([columns[0], ...pick.map((c) => columns[c + 1])], this.count, this.first, this.last, pick.map((c) => this.iMin[c]), pick.map((c) => this.iMax[c]));
   }
 }
 

@@ -113,6 +113,9 @@ export class PlotGrid {
     this.container = container;
     this.height = height;
     this.plots = new Map();   // group id -> {u, group, box}
+    // per source, one decimator of every plotted channel: the plots share the buckets (they
+    // depend on t alone), so t and each channel are read once, not once per plot
+    this.decimation = [];
     this.groups = [];
     this.sources = [];
     this.events = [];
@@ -204,6 +207,9 @@ export class PlotGrid {
     this.destroyPlots();
     if (!this.sources.length) return;
     const width = this.width();
+    this.maxBuckets = Math.max(100, Math.round(width));
+    this.plotted = [...new Set(this.groups.filter((g) => this.visible.has(g.id)).flatMap((g) => g.names))];
+    this.decimation = this.sources.map(() => null);
     for (const g of this.groups) {
       if (!this.visible.has(g.id)) continue;
       const names = g.names.filter((n) => this.sources.some((s) => s.store.has(n)));
@@ -233,7 +239,6 @@ export class PlotGrid {
       if (p) {
         this.grid.append(p.box);
         p.owner = this;
-        p.decimators = this.sources.map(() => null);
         const data = this.data(p);
         this.describe(p, data);
         // a series the person hid on the last page is shown again, as on a new chart
@@ -251,7 +256,7 @@ export class PlotGrid {
   newPlot(key, g, title, names, series, width) {
     const box = el('figure', 'plot');
     box.dataset.group = g.id;
-    const p = { key, names, box, owner: this, decimators: this.sources.map(() => null), maxBuckets: Math.max(100, Math.round(width)) };
+    const p = { key, names, box, owner: this };
     const caption = el('figcaption');
     caption.append(el('span', null, title), exportButtons(() => ({
       model: modelFromUplot(p.u, { title, yLabel: `${names.join(', ')}${g.unit ? ` [${g.unit}]` : ''}` }), prefix: p.owner ? p.owner.filePrefix : 'plot', title: g.title,
@@ -276,18 +281,21 @@ export class PlotGrid {
     return p;
   }
 
-  // uPlot data for one plot: decimated per source (each source's decimator reads only the rows
-  // added since the last call), then joined on t for overlays.
+  // uPlot data for one plot: its columns of each source's shared decimator (which reads only the
+  // rows added since its last call, once for all plots), joined on t for overlays.
   data(p) {
     const tables = this.sources.map((src, si) => {
-      const cols = [src.store.t, ...p.names.filter((n) => src.store.has(n)).map((n) => src.store.column(n))];
-      if (!p.decimators[si]) {
-        const w = bucketWidth(src.store, src.dt, p.maxBuckets);
-        if (w === null) return cols.map((c) => Array.from(c, (v) => (Number.isFinite(v) ? v : null)));
-        p.decimators[si] = new TimeBucketDecimator(cols.length - 1, { width: w, maxBuckets: p.maxBuckets });
+      const names = p.names.filter((n) => src.store.has(n));
+      let d = this.decimation[si];
+      if (!d) {
+        const w = bucketWidth(src.store, src.dt, this.maxBuckets);
+        if (w === null) return [src.store.t, ...names.map((n) => src.store.column(n))].map((c) => Array.from(c, (v) => (Number.isFinite(v) ? v : null)));
+        const channels = this.plotted.filter((n) => src.store.has(n));
+        d = this.decimation[si] = { channels, at: new Map(channels.map((n, k) => [n, k])), dec: new TimeBucketDecimator(channels.length, { width: w, maxBuckets: this.maxBuckets }) };
       }
-      p.decimators[si].update(cols);
-      return p.decimators[si].output(cols);
+      const cols = [src.store.t, ...d.channels.map((n) => src.store.column(n))];
+      d.dec.update(cols);
+      return d.dec.output(cols, names.map((n) => d.at.get(n)));
     });
     if (tables.length === 1) return tables[0];
     return uPlot.join(tables);
