@@ -93,7 +93,7 @@ TEST_CASE("replicas on PostgreSQL: the database crashes and comes back under loa
   {
     HttpClient c1(r1.port()), c2(r2.port());
     for (int i = 0; i < 160; ++i) {
-      auto r = (i % 2 ? c2 : c1).Post("/api/runs", R"({"scenario":"ball_plate.simultaneous_perturbed"})");
+      auto r = (i % 2 ? c2 : c1).Post("/api/runs", R"({"scenario":"ball_plate.simultaneous"})");
       REQUIRE(r.status == 202);
       accepted.insert(r.json().at("id").get<std::string>());
     }

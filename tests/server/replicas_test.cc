@@ -70,12 +70,12 @@ TEST_CASE("replicas on PostgreSQL: 500 runs on 3 replicas, one killed: each run 
   HttpClient* clients[] = {&c1, &c2, &c3};
 
   // 350 runs a person submits, in turn to each replica (each runs its own), and a 150-member
-  // study on r2 (its members go to whichever replica claims them first). ~25 ms each.
-  const char* run = R"({"scenario":"ball_plate.simultaneous_perturbed"})";
+  // study on r2 (its members go to whichever replica claims them first). ~5 ms each (more under the sanitizers).
+  const char* run = R"({"scenario":"ball_plate.simultaneous"})";
   for (int i = 0; i < 350; ++i) REQUIRE(clients[i % 3]->Post("/api/runs", run).status == 202);
   std::string seeds;
   for (int i = 1; i <= 150; ++i) seeds += (i > 1 ? "," : "") + std::to_string(i);
-  auto study = c2.Post("/api/studies", R"({"scenario":"ball_plate.simultaneous_perturbed",
+  auto study = c2.Post("/api/studies", R"({"scenario":"ball_plate.simultaneous",
       "keep":"summary","vary":{"grid":[{"param":"seed","values":[)" + seeds + "]}]}}");
   if (study.status != 202) FAIL(study.body);
   const std::string study_id = study.json().at("id");
