@@ -11,7 +11,7 @@ one replica and two replicas on a fresh PostgreSQL database, and measures for ea
   - claim latency: for the study's members, claimed_ms - created_ms from run_claims (queue wait
     included), median and p95;
 and once, on PostgreSQL:
-  - ingest: a stored unicycle.straight run of 30 001 rows (t_f 30 s, output_dt 1 ms), the store's
+  - ingest: a stored unicycle.straight run of 30 001 rows (30 s, output_dt 1 ms), the store's
     write time for it (the sum of its append_batch and finish latencies, from /metrics);
   - cross-replica frame latency: a live run executing on replica B watched on A and on B; for
     each frames message, its arrival on A minus its arrival on B (B publishes a batch right
@@ -127,7 +127,9 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(dir="/tmp") as d:
-        pg_dir = os.path.join(d, "pg")
+        # Not under d: the PostgreSQL server runs as the user postgres when this runs as root,
+        # and d is readable by its owner only.
+        pg_dir = f"/tmp/rollout-bench-pg-{os.getpid()}"
         uri = subprocess.run(["bash", PG_TEMP, "start", pg_dir], capture_output=True, text=True,
                              check=True).stdout.strip()
         try:
@@ -146,7 +148,7 @@ def main():
                     try:
                         wall, study = asyncio.run(study_wall(procs[0][1], a.members))
                         line = f"{name:24s} {a.members / wall:7.0f} runs/s ({wall:.2f} s)"
-                        if kind:
+                        if kind and psql(db, "SELECT to_regclass('run_claims') IS NOT NULL") == "t":
                             lat = [float(x) for x in psql(db, "SELECT c.claimed_ms - r.created_ms "
                                    "FROM run_claims c JOIN runs r ON r.seq = c.run_seq").split()]
                             owners = psql(db, "SELECT owner || ':' || COUNT(*) FROM runs GROUP BY "
@@ -165,8 +167,8 @@ def main():
             try:
                 port_a, port_b = procs[0][1], procs[1][1]
                 before = store_write_sum(port_a)
-                run = post(port_a, "/api/runs", {"scenario": "unicycle.straight",
-                                                  "params": {"t_f": 30, "output_dt": 0.001}})
+                run = post(port_a, "/api/runs", {"scenario": "unicycle.straight", "duration": 30,
+                                                  "params": {"output_dt": 0.001}})
                 deadline = time.monotonic() + 60
                 while json.loads(get_text(port_a, f"/api/runs/{run['id']}"))["status"] != "succeeded":
                     if time.monotonic() > deadline:
