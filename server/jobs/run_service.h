@@ -269,6 +269,9 @@ class RunService {
   // Replicas: renews the lease every lease/3 and sweeps expired replicas every lease/2.
   void HeartbeatLoop();
   void ApplySweep(const LeaseSweep& sweep);
+  // Every sweep: the runs the store says this replica owns that it does not hold go back to the
+  // queue (RunClaims::ReleaseUnknown).
+  void ReleaseUnknownClaims(std::int64_t now_ms);
   // A queued run another replica may claim, not known here: cancelled in the store if nobody has
   // claimed it yet (kConflict otherwise).
   ServiceResult<RunRecord> CancelUnclaimed(RunRecord stored);

@@ -40,8 +40,26 @@ void RunService::HeartbeatLoop() {
                                                now - healthy_since_ms >= claims_->lease_ms()) {
       swept_ms = now;
       if (auto swept = claims_->Sweep(now, false); swept.ok()) ApplySweep(*swept);
+      ReleaseUnknownClaims(now);
     }
     lock.lock();
+  }
+}
+
+void RunService::ReleaseUnknownClaims(std::int64_t now_ms) {
+  std::vector<std::string> known = unstored_finals_.Ids();
+  {
+    std::lock_guard lock(active_mutex_);
+    for (const auto& [id, run] : active_) known.push_back(id);
+  }
+  // A claim younger than a lease may be on its way into active_ (ClaimNext returned, Adopt not
+  // yet done): left alone.
+  auto released = claims_->ReleaseUnknown(known, now_ms - claims_->lease_ms());
+  if (released.ok() && *released > 0) {
+    spdlog::warn("replica {}: {} run(s) it owned but did not hold (a claim's answer was lost) "
+                 "back in the queue", claims_->replica(), *released);
+    queue_.Wake(static_cast<std::size_t>(options_.workers));
+    live_queue_.Wake(static_cast<std::size_t>(options_.live_workers));
   }
 }
 

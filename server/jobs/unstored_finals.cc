@@ -58,6 +58,13 @@ std::size_t UnstoredFinals::RetryAll(RunStore& store) {
   return held_.size();
 }
 
+std::vector<std::string> UnstoredFinals::Ids() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> ids;
+  for (const auto& [id, record] : held_) ids.push_back(id);
+  return ids;
+}
+
 std::size_t UnstoredFinals::size() const {
   std::lock_guard lock(mutex_);
   return held_.size();

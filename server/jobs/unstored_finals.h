@@ -12,6 +12,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "server/store/run_store.h"
 
@@ -31,6 +32,7 @@ class UnstoredFinals {
   // Tries to store every held record once; returns how many are still held.
   std::size_t RetryAll(RunStore& store);
   std::size_t size() const;
+  std::vector<std::string> Ids() const;  // the held runs' ids
 
  private:
   const std::size_t capacity_;

@@ -147,6 +147,31 @@ ServiceResult<LeaseSweep> PostgresRunClaims::Sweep(std::int64_t now_ms, bool sta
   });
 }
 
+ServiceResult<std::int64_t> PostgresRunClaims::ReleaseUnknown(
+    const std::vector<std::string>& known, std::int64_t claimed_before_ms) {
+  return Guarded("replica " + replica_ + ": release", [&]() -> ServiceResult<std::int64_t> {
+    auto lease = connections_.Acquire();
+    pqxx::work tx(lease.get());
+    // Run ids are r_<digits>_<hex> (RunService): an array literal needs no quoting for them.
+    std::string ids = "{";
+    for (const std::string& id : known) ids += (ids.size() > 1 ? "," : "") + tx.esc(id);
+    ids += "}";
+    const std::string unknown =
+        "seq IN (SELECT r.seq FROM runs r WHERE r.owner = $1 AND r.status IN ('queued', "
+        "'running') AND NOT (r.id = ANY($2::text[])) AND (SELECT MAX(c.claimed_ms) FROM "
+        "run_claims c WHERE c.run_seq = r.seq AND c.owner = $1) < $3)";
+    tx.exec_params0("DELETE FROM sample_chunks WHERE run_" + unknown, replica_, ids,
+                    claimed_before_ms);
+    tx.exec_params0("DELETE FROM events WHERE run_" + unknown, replica_, ids, claimed_before_ms);
+    const pqxx::result released = tx.exec_params(
+        "UPDATE runs SET status = 'queued', owner = NULL, started_ms = 0, t = 0, progress = 0, "
+        "num_samples = 0, num_events = 0, summary = NULL, error = NULL, end_status = NULL "
+        "WHERE " + unknown + " RETURNING id", replica_, ids, claimed_before_ms);
+    tx.commit();
+    return static_cast<std::int64_t>(released.size());
+  });
+}
+
 ServiceResult<std::vector<std::string>> PostgresRunClaims::Replicas() {
   return Guarded("replica " + replica_ + ": replicas",
                  [&]() -> ServiceResult<std::vector<std::string>> {

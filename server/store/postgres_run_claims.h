@@ -25,6 +25,8 @@ class PostgresRunClaims final : public RunClaims {
   ServiceResult<std::optional<RunRecord>> ClaimNext(RunMode mode, std::int64_t now_ms) override;
   ServiceResult<LeaseSweep> Sweep(std::int64_t now_ms, bool startup) override;
   ServiceResult<Done> Leave() override;
+  ServiceResult<std::int64_t> ReleaseUnknown(const std::vector<std::string>& known,
+                                             std::int64_t claimed_before_ms) override;
   ServiceResult<std::vector<std::string>> Replicas() override;
   ServiceResult<Done> Expire(const std::string& replica) override;
 

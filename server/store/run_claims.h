@@ -60,6 +60,12 @@ class RunClaims {
   // Expires the replicas whose lease ran out before now_ms (with `startup`, also this replica's
   // previous life), as the rules say.
   virtual ServiceResult<LeaseSweep> Sweep(std::int64_t now_ms, bool startup) = 0;
+  // Runs this replica owns in the store but does not hold (`known`: the ids it does hold),
+  // claimed before `claimed_before_ms`, go back to the queue as the sweep hands back an expired
+  // replica's: a claim whose commit succeeded while its answer was lost (the connection broke at
+  // the commit) is owned by a replica that never ran it. Returns how many.
+  virtual ServiceResult<std::int64_t> ReleaseUnknown(const std::vector<std::string>& known,
+                                                     std::int64_t claimed_before_ms) = 0;
   // The replicas that have a row (alive, or expired and not yet swept).
   virtual ServiceResult<std::vector<std::string>> Replicas() = 0;
   // Ends a replica's lease now (one known to be dead: the next Sweep takes its runs).

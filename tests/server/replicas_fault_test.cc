@@ -163,6 +163,16 @@ TEST_CASE("replicas on PostgreSQL: the database crashes and comes back under loa
     if (study.at("status") != "running" && study.at("status") != "queued") break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
+  if (study.at("status") == "running") {
+    // What the study waits for, to tell a lost notice from a run nobody executes.
+    std::string waiting;
+    for (const auto& row : q.exec("SELECT id, status, COALESCE(owner, '-') FROM runs WHERE "
+                                  "study_id IS NOT NULL AND status IN ('queued', 'running')")) {
+      waiting += row[0].as<std::string>() + " " + row[1].as<std::string>() + " " +
+                 row[2].as<std::string>() + "\n";
+    }
+    UNSCOPED_INFO("member runs unfinished:\n" << waiting << "study: " << study.dump());
+  }
   CHECK(study.at("status") != "running");
   CHECK(study.at("counts").at("succeeded").get<int>() + study.at("counts").at("failed").get<int>() ==
         40);
