@@ -27,9 +27,24 @@ constexpr const char* kOrphaned =
     " OR (owner IS NOT NULL AND owner NOT IN (SELECT id FROM replicas))"
     " OR (owner IS NULL AND status = 'running'))";
 
-// Sent when the sweep commits (postgres_run_notices.h): the other replicas show the change.
-void Notify(pqxx::transaction_base& tx, const RunNotice& notice) {
-  tx.exec_params("SELECT pg_notify($1, $2)", kRunNoticeChannel, FormatRunNotice(notice));
+// The runs `which` selects (a condition on runs.seq, with the parameters `params`) go back to
+// the queue unowned, to run again from the start: their partial rows and events are deleted,
+// and each change is noticed by the other replicas when the transaction commits. Returns how
+// many.
+template <class... Params>
+std::int64_t HandBack(pqxx::transaction_base& tx, const std::string& from,
+                      const std::string& which, const Params&... params) {
+  tx.exec_params0("DELETE FROM sample_chunks WHERE run_" + which, params...);
+  tx.exec_params0("DELETE FROM events WHERE run_" + which, params...);
+  const pqxx::result back = tx.exec_params(
+      "UPDATE runs SET status = 'queued', owner = NULL, started_ms = 0, t = 0, progress = 0, "
+      "num_samples = 0, num_events = 0, summary = NULL, error = NULL, end_status = NULL "
+      "WHERE " + which + " RETURNING id, COALESCE(study_id, '')", params...);
+  for (const auto& row : back) {
+    NotifyRunIn(tx, RunNotice::Of(RunNotice::Kind::kChanged, from, row[0].as<std::string>(),
+                                  RunStatus::kQueued, row[1].as<std::string>()));
+  }
+  return static_cast<std::int64_t>(back.size());
 }
 
 }  // namespace
@@ -117,22 +132,12 @@ ServiceResult<LeaseSweep> PostgresRunClaims::Sweep(std::int64_t now_ms, bool sta
         now_ms, replica_, startup, now_ms, InterruptedErrorDocument());
     for (const auto& row : live) sweep.interrupted.push_back(pg::ReadRun(row));
     for (const RunRecord& r : sweep.interrupted) {
-      Notify(tx, RunNotice::Of(RunNotice::Kind::kChanged, replica_, r.id, r.status,
+      NotifyRunIn(tx, RunNotice::Of(RunNotice::Kind::kChanged, replica_, r.id, r.status,
                                r.study ? r.study->study : std::string()));
     }
-    // The rest run again from the start: their partial rows go first.
-    const std::string requeue = "seq IN (SELECT seq FROM runs WHERE " + orphaned + ")";
-    tx.exec_params0("DELETE FROM sample_chunks WHERE run_" + requeue, now_ms, replica_, startup);
-    tx.exec_params0("DELETE FROM events WHERE run_" + requeue, now_ms, replica_, startup);
-    const pqxx::result requeued = tx.exec_params(
-        "UPDATE runs SET status = 'queued', owner = NULL, started_ms = 0, t = 0, progress = 0, "
-        "num_samples = 0, num_events = 0, summary = NULL, error = NULL, end_status = NULL "
-        "WHERE " + orphaned + " RETURNING id, COALESCE(study_id, '')", now_ms, replica_, startup);
-    sweep.requeued = static_cast<std::int64_t>(requeued.size());
-    for (const auto& row : requeued) {
-      Notify(tx, RunNotice::Of(RunNotice::Kind::kChanged, replica_, row[0].as<std::string>(),
-                               RunStatus::kQueued, row[1].as<std::string>()));
-    }
+    // The rest run again from the start.
+    sweep.requeued = HandBack(tx, replica_, "seq IN (SELECT seq FROM runs WHERE " + orphaned + ")",
+                              now_ms, replica_, startup);
     sweep.orphaned_studies = tx.exec_params(
         "UPDATE studies SET owner = NULL WHERE status = 'running' AND owner IS NOT NULL AND ("
         "owner IN (SELECT id FROM replicas WHERE lease_until_ms < $1 AND id <> $2) OR ($3 AND "
@@ -152,23 +157,18 @@ ServiceResult<std::int64_t> PostgresRunClaims::ReleaseUnknown(
   return Guarded("replica " + replica_ + ": release", [&]() -> ServiceResult<std::int64_t> {
     auto lease = connections_.Acquire();
     pqxx::work tx(lease.get());
-    // Run ids are r_<digits>_<hex> (RunService): an array literal needs no quoting for them.
+    // Run ids are r_<digits>_<hex> (RunService): in an array literal they need no quoting.
     std::string ids = "{";
-    for (const std::string& id : known) ids += (ids.size() > 1 ? "," : "") + tx.esc(id);
+    for (const std::string& id : known) ids += (ids.size() > 1 ? "," : "") + id;
     ids += "}";
-    const std::string unknown =
+    const std::int64_t released = HandBack(
+        tx, replica_,
         "seq IN (SELECT r.seq FROM runs r WHERE r.owner = $1 AND r.status IN ('queued', "
         "'running') AND NOT (r.id = ANY($2::text[])) AND (SELECT MAX(c.claimed_ms) FROM "
-        "run_claims c WHERE c.run_seq = r.seq AND c.owner = $1) < $3)";
-    tx.exec_params0("DELETE FROM sample_chunks WHERE run_" + unknown, replica_, ids,
-                    claimed_before_ms);
-    tx.exec_params0("DELETE FROM events WHERE run_" + unknown, replica_, ids, claimed_before_ms);
-    const pqxx::result released = tx.exec_params(
-        "UPDATE runs SET status = 'queued', owner = NULL, started_ms = 0, t = 0, progress = 0, "
-        "num_samples = 0, num_events = 0, summary = NULL, error = NULL, end_status = NULL "
-        "WHERE " + unknown + " RETURNING id", replica_, ids, claimed_before_ms);
+        "run_claims c WHERE c.run_seq = r.seq AND c.owner = $1) < $3)",
+        replica_, ids, claimed_before_ms);
     tx.commit();
-    return static_cast<std::int64_t>(released.size());
+    return released;
   });
 }
 

@@ -23,6 +23,10 @@ class PostgresRunNotices::Receiver final : public pqxx::notification_receiver {
   const std::function<void(const RunNotice&)>& deliver_;
 };
 
+void NotifyRunIn(pqxx::transaction_base& tx, const RunNotice& notice) {
+  tx.exec_params("SELECT pg_notify($1, $2)", kRunNoticeChannel, FormatRunNotice(notice));
+}
+
 PostgresRunNotices::PostgresRunNotices(DbUri uri, std::function<void(const RunNotice&)> deliver)
     : uri_(std::move(uri)), deliver_(std::move(deliver)), senders_(uri_.target, 1) {}
 
@@ -90,7 +94,7 @@ ServiceResult<Done> PostgresRunNotices::Send(const RunNotice& notice) {
   try {
     auto lease = senders_.Acquire();
     pqxx::nontransaction tx(lease.get());
-    tx.exec_params("SELECT pg_notify($1, $2)", kRunNoticeChannel, FormatRunNotice(notice));
+    NotifyRunIn(tx, notice);
     return Done{};
   } catch (...) {
     return CurrentPostgresFailure("replica notices: send", uri_).error;

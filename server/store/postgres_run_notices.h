@@ -12,12 +12,17 @@
 #include <thread>
 
 #include "server/store/db_uri.h"
+#include <pqxx/transaction_base>
+
 #include "server/store/postgres_connections.h"
 #include "server/store/run_notices.h"
 
 namespace rollout::server {
 
 inline constexpr const char* kRunNoticeChannel = "rollout_runs";
+
+// NOTIFY of one notice in `tx`: delivered to the listeners when it commits, not if it rolls back.
+void NotifyRunIn(pqxx::transaction_base& tx, const RunNotice& notice);
 
 class PostgresRunNotices final : public RunNoticeSender {
  public:

@@ -108,7 +108,7 @@ ServiceResult<std::unique_ptr<PostgresRunStore>> PostgresRunStore::Open(
 
 void PostgresRunStore::NotifyIn(pqxx::transaction_base& tx, RunNotice notice) {
   if (options_.owner.empty()) return;
-  tx.exec_params("SELECT pg_notify($1, $2)", kRunNoticeChannel, FormatRunNotice(notice));
+  NotifyRunIn(tx, notice);
 }
 
 std::optional<ServiceError> PostgresRunStore::CheckSize(pqxx::connection& connection) {
