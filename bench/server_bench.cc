@@ -3,9 +3,11 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
+#include "server/store/postgres_run_store.h"
 #include "server/store/sqlite_run_store.h"
 #include "server/stream/stream_messages.h"
 
@@ -25,12 +27,12 @@ std::string TempDb(const char* name) {
   return (dir / name).string();
 }
 
-std::vector<double> Rows(std::int64_t n) {
-  std::vector<double> v(static_cast<size_t>(n * kWidth));
+std::vector<double> Rows(std::int64_t n, int width = kWidth) {
+  std::vector<double> v(static_cast<size_t>(n * width));
   for (std::int64_t i = 0; i < n; ++i) {
-    v[static_cast<size_t>(i * kWidth)] = static_cast<double>(i) * 1e-3;
-    for (int c = 1; c < kWidth; ++c) {
-      v[static_cast<size_t>(i * kWidth + c)] = std::sin(0.001 * static_cast<double>(i * c));
+    v[static_cast<size_t>(i * width)] = static_cast<double>(i) * 1e-3;
+    for (int c = 1; c < width; ++c) {
+      v[static_cast<size_t>(i * width + c)] = std::sin(0.001 * static_cast<double>(i * c));
     }
   }
   return v;
@@ -59,26 +61,33 @@ std::unique_ptr<SqliteRunStore> OpenWithPageSize(const std::string& path,
 }
 
 // One whole run: insert, 60 batches of 500 rows (one transaction each), final update.
+void IngestOneRun(RunStore& store, const std::vector<double>& all, int width,
+                  const std::string& id, const std::string& owner, benchmark::State& state) {
+  RunRecord r = Run(id);
+  r.owner = owner;
+  if (!store.Insert(r).ok()) state.SkipWithError("insert failed");
+  for (std::int64_t first = 0; first < kRows; first += kBatch) {
+    SampleBatch b;
+    b.run_id = r.id;
+    b.first_index = first;
+    b.width = width;
+    b.values.assign(all.begin() + first * width, all.begin() + (first + kBatch) * width);
+    b.t = static_cast<double>(first + kBatch - 1) * 1e-3;
+    if (auto appended = store.AppendBatch(b); !appended.ok()) {
+      state.SkipWithError(appended.error().message.c_str());
+      return;
+    }
+  }
+  r.status = RunStatus::kSucceeded;
+  if (!store.Update(r).ok()) state.SkipWithError("update failed");
+}
+
 void BM_StoreIngest30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("ingest.db");
   auto store = OpenWithPageSize(path, state, state.range(1) != 0);
   const std::vector<double> all = Rows(kRows);
   std::int64_t n = 0;
-  for (auto _ : state) {
-    RunRecord r = Run("r_" + std::to_string(n++));
-    if (!store->Insert(r).ok()) state.SkipWithError("insert failed");
-    for (std::int64_t first = 0; first < kRows; first += kBatch) {
-      SampleBatch b;
-      b.run_id = r.id;
-      b.first_index = first;
-      b.width = kWidth;
-      b.values.assign(all.begin() + first * kWidth, all.begin() + (first + kBatch) * kWidth);
-      b.t = static_cast<double>(first + kBatch - 1) * 1e-3;
-      if (!store->AppendBatch(b).ok()) state.SkipWithError("append failed");
-    }
-    r.status = RunStatus::kSucceeded;
-    if (!store->Update(r).ok()) state.SkipWithError("update failed");
-  }
+  for (auto _ : state) IngestOneRun(*store, all, kWidth, "r_" + std::to_string(n++), "", state);
   state.counters["rows/s"] =
       benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
   store.reset();
@@ -92,6 +101,36 @@ BENCHMARK(BM_StoreIngest30sAt1kHz)
 BENCHMARK(BM_StoreIngest30sAt1kHz)
     ->Args({16384, 1})->Args({16384, 0})->MeasureProcessCPUTime()->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+
+// The same run into PostgreSQL (the database of ROLLOUT_BENCH_PG, a postgresql:// URI, e.g.
+// from tests/support/pg_temp.sh). Args: 1 as a replica (an owner: fencing and a notice per
+// write) or 0 one server; the row width (16: 3.84 MB per run; 1: the same writes with almost
+// no bytes, i.e. their round trips and statements). Real time: the database server's work is in another process.
+void BM_PostgresIngest30sAt1kHz(benchmark::State& state) {
+  const char* uri = std::getenv("ROLLOUT_BENCH_PG");
+  if (uri == nullptr) {
+    state.SkipWithError("set ROLLOUT_BENCH_PG to a postgresql:// URI");
+    return;
+  }
+  PostgresStoreOptions options;
+  if (state.range(0) != 0) options.owner = "bench";
+  auto opened = PostgresRunStore::Open(uri, options);
+  if (!opened.ok()) {
+    state.SkipWithError(opened.error().message.c_str());
+    return;
+  }
+  auto store = std::move(opened).value();
+  const int width = static_cast<int>(state.range(1));
+  const std::vector<double> all = Rows(kRows, width);
+  const std::string prefix = "r_" + std::to_string(std::random_device{}()) + "_";
+  std::int64_t n = 0;
+  for (auto _ : state) {
+    IngestOneRun(*store, all, width, prefix + std::to_string(n++), options.owner, state);
+  }
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PostgresIngest30sAt1kHz)->Args({0, 16})->Args({1, 16})->Args({1, 1})->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("read.db");

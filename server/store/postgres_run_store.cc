@@ -285,6 +285,9 @@ ServiceResult<Done> PostgresRunStore::AppendBatch(const SampleBatch& b) {
   return Guarded("store: append samples to run " + b.run_id, [&]() -> ServiceResult<Done> {
     auto lease = connections_.Acquire();
     if (auto full = SizeRefusal(lease.get(), b)) return *full;
+    // Most batches: rows and no events. Six round trips (begin, lock, chunk, counters, notice,
+    // commit) were half of a long run's write time; one statement is its own transaction.
+    if (b.events.empty() && b.rows() > 0) return AppendSamplesAlone(lease.get(), b);
     pqxx::work tx(lease.get());
     auto appended = AppendBatchIn(tx, b);
     if (appended.ok()) tx.commit();
@@ -362,6 +365,61 @@ ServiceResult<Done> PostgresRunStore::AppendBatchIn(pqxx::transaction_base& tx, 
   stored.samples = counters.num_samples + rows;
   stored.events = counters.num_events + static_cast<std::int64_t>(b.events.size());
   NotifyIn(tx, std::move(stored));
+  return Done{};
+}
+
+// AppendBatchIn as one statement. `run` locks the row as AppendBatchIn's SELECT does;
+// `writable` is it when the batch continues the run's rows and (with an owner) the run is this
+// replica's; the chunk, the counters and the notices are written only then (a data-modifying
+// WITH runs once whether or not it is read, manual 7.8.4). The final row gives the refusals
+// their numbers. The notices go in VALUES order: `changed` (the first batch) before `batch`.
+ServiceResult<Done> PostgresRunStore::AppendSamplesAlone(pqxx::connection& connection,
+                                                         const SampleBatch& b) {
+  const std::int64_t rows = b.rows();
+  const std::size_t bytes = b.values.size() * sizeof(double);
+  std::optional<std::string> changed;
+  if (b.started_ms) {
+    changed = FormatRunNotice(
+        RunNotice::Of(RunNotice::Kind::kChanged, options_.owner, b.run_id, RunStatus::kRunning));
+  }
+  RunNotice stored =
+      RunNotice::Of(RunNotice::Kind::kBatch, options_.owner, b.run_id, RunStatus::kRunning);
+  stored.samples = b.first_index + rows;
+  const RunNoticeAroundEvents batch = FormatRunNoticeAroundEvents(stored);
+  pqxx::nontransaction q(connection);
+  const pqxx::result r = q.exec_params(
+      "WITH run AS (SELECT seq, num_samples, num_events, owner FROM runs WHERE id = $1 "
+      "               FOR UPDATE), "
+      "writable AS (SELECT * FROM run WHERE num_samples = $2 AND ($9 = '' OR owner = $9)), "
+      "chunk AS (INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, t_first, t_last, "
+      "            data, crc) "
+      "          SELECT seq, $2, $3, $4, $5::float8, $6::float8, $7, $8 FROM writable), "
+      "counters AS (UPDATE runs SET t = $10::float8, progress = $11::float8, "
+      "               num_samples = $2::bigint + $3::bigint, "
+      "               status = CASE WHEN $12::bigint IS NULL THEN runs.status ELSE $13 END, "
+      "               started_ms = COALESCE($12::bigint, runs.started_ms) "
+      "             FROM writable WHERE runs.seq = writable.seq), "
+      "notices AS (SELECT pg_notify($14, n.payload) FROM writable, "
+      "              LATERAL (VALUES (1, $15::text), "
+      "                              (2, $16::text || writable.num_events || $17::text)) "
+      "                AS n(k, payload) "
+      "            WHERE $9 <> '' AND n.payload IS NOT NULL) "
+      "SELECT run.num_samples, run.owner, (SELECT count(*) FROM notices) FROM run",
+      b.run_id, b.first_index, rows, b.width, Num(b.values.front()),
+      Num(b.values[static_cast<size_t>((rows - 1) * b.width)]),
+      pqxx::binarystring(b.values.data(), bytes), ChunkCrc(b.values.data(), bytes),
+      options_.owner, Num(b.t), Num(b.progress), b.started_ms, ToString(RunStatus::kRunning),
+      kRunNoticeChannel, NullOr(changed), batch.head, batch.tail);
+  if (r.empty()) return UnknownRunId(b.run_id);
+  if (!options_.owner.empty() && r[0][1].c_str() != options_.owner) {
+    return LostClaim(b.run_id, TextOrNull(r[0][1]));
+  }
+  const auto num_samples = r[0][0].as<std::int64_t>();
+  if (num_samples != b.first_index) {
+    return ServiceError::Internal("store: run " + b.run_id + " has " +
+                                  std::to_string(num_samples) + " samples, batch starts at " +
+                                  std::to_string(b.first_index));
+  }
   return Done{};
 }
 

@@ -81,6 +81,9 @@ class PostgresRunStore final : public RunStore {
   ServiceResult<Done> UpdateOnce(const RunRecord& run);
   // The statements of AppendBatch and Update inside the caller's transaction.
   ServiceResult<Done> AppendBatchIn(pqxx::transaction_base& tx, const SampleBatch& b);
+  // A batch of rows without events in one statement (one round trip): the checks, the chunk,
+  // the counters and the notices of AppendBatchIn.
+  ServiceResult<Done> AppendSamplesAlone(pqxx::connection& connection, const SampleBatch& b);
   ServiceResult<Done> UpdateIn(pqxx::transaction_base& tx, const RunRecord& run);
   ServiceResult<Done> InsertIn(pqxx::transaction_base& tx, RunRecord& run);
   // CheckSize for a batch that adds rows (a batch of events or progress only always fits).

@@ -28,17 +28,25 @@ std::optional<std::int64_t> Int(std::string_view s) {
 
 }  // namespace
 
-std::string FormatRunNotice(const RunNotice& n) {
-  std::string out = kKinds[static_cast<int>(n.kind)];
-  for (const std::string& f :
-       {n.from, n.run_id, std::string(ToString(n.status)), n.study, std::to_string(n.samples),
-        std::to_string(n.events), n.to}) {
-    out += '\t';
-    out += f;
+RunNoticeAroundEvents FormatRunNoticeAroundEvents(const RunNotice& n) {
+  RunNoticeAroundEvents out;
+  out.head = kKinds[static_cast<int>(n.kind)];
+  for (const std::string& f : {n.from, n.run_id, std::string(ToString(n.status)), n.study,
+                               std::to_string(n.samples)}) {
+    out.head += '\t';
+    out.head += f;
   }
-  out += '\t';
-  out += n.command;  // last: the only field that may hold anything but a tab
+  out.head += '\t';
+  out.tail = '\t';
+  out.tail += n.to;
+  out.tail += '\t';
+  out.tail += n.command;  // last: the only field that may hold anything but a tab
   return out;
+}
+
+std::string FormatRunNotice(const RunNotice& n) {
+  RunNoticeAroundEvents text = FormatRunNoticeAroundEvents(n);
+  return text.head + std::to_string(n.events) + text.tail;
 }
 
 std::optional<RunNotice> ParseRunNotice(std::string_view text) {

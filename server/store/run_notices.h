@@ -48,6 +48,13 @@ struct RunNotice {
 // One line of tab-separated fields (ids and replica names hold no tab: they are refused where
 // they are made); at most PostgreSQL's 8000-byte payload for the commands the API accepts.
 std::string FormatRunNotice(const RunNotice& notice);
+// The notice's text without its `events` field: head + the count + tail is FormatRunNotice's
+// text. For a writer that learns the count inside the database (one statement per batch,
+// PostgresRunStore::AppendSamplesAlone).
+struct RunNoticeAroundEvents {
+  std::string head, tail;
+};
+RunNoticeAroundEvents FormatRunNoticeAroundEvents(const RunNotice& notice);
 std::optional<RunNotice> ParseRunNotice(std::string_view text);
 
 // Sends a notice outside a store write (the commands).

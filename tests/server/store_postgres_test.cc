@@ -11,12 +11,16 @@
 #include <cstring>
 #include <future>
 #include <limits>
+#include <mutex>
+#include <random>
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "postgres_server.h"
+#include "server/store/postgres_run_notices.h"
 #include "server/store/postgres_run_store.h"
 #include "server/store/sample_chunk.h"
 
@@ -311,4 +315,137 @@ TEST_CASE("postgres store: batches past max_db_bytes fail with the limit, final 
   REQUIRE(roomy->Insert(r2).ok());
   b.run_id = r2.id;
   CHECK(roomy->AppendBatch(b).ok());
+}
+
+TEST_CASE("postgres store: a run at rest is stored compressed, a moving one as it is, both bit "
+          "for bit",
+          "[store][postgres]") {
+  TempDatabase db;
+  auto store = OpenPostgresStore(db.uri());
+  RunRecord r = PostgresRun("r_rest");
+  REQUIRE(store->Insert(r).ok());
+  // 500 rows at rest (only t moves; the state holds awkward values), then 500 rows of random
+  // bit patterns (NaN payloads included), which no compressor can shrink.
+  const double payload_nan = std::bit_cast<double>(std::uint64_t{0x7ff8000000123456});
+  SampleBatch rest;
+  rest.run_id = r.id;
+  rest.width = 3;
+  for (int i = 0; i < 500; ++i) rest.values.insert(rest.values.end(), {i * 1e-3, payload_nan, -0.0});
+  rest.t = 0.499;
+  REQUIRE(store->AppendBatch(rest).ok());
+  SampleBatch moving;
+  moving.run_id = r.id;
+  moving.first_index = 500;
+  moving.width = 3;
+  std::mt19937_64 bits(7);
+  for (int i = 0; i < 1500; ++i) moving.values.push_back(std::bit_cast<double>(bits()));
+  moving.t = 1.0;
+  REQUIRE(store->AppendBatch(moving).ok());
+
+  auto rows = store->ReadSamples(r.id, {});
+  REQUIRE(rows.ok());
+  std::vector<double> all = rest.values;
+  all.insert(all.end(), moving.values.begin(), moving.values.end());
+  REQUIRE(rows->values.size() == all.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) differing += Bits(rows->values[i]) != Bits(all[i]);
+  CHECK(differing == 0);
+  CHECK(store->IntegrityCheck().ok());
+
+  // 12 000 bytes each: the resting chunk is held in well under half of that (its t column
+  // still moves: a third of the bytes), the other whole.
+  CHECK(CountOf(db.uri(), "SELECT octet_length(data) FROM sample_chunks WHERE first_idx = 0") ==
+        12000);
+  CHECK(CountOf(db.uri(), "SELECT pg_column_size(data) FROM sample_chunks WHERE first_idx = 0") <
+        12000 / 2);
+  CHECK(CountOf(db.uri(), "SELECT pg_column_size(data) FROM sample_chunks WHERE first_idx = 500") >=
+        12000);
+  CHECK(CountOf(db.uri(), "SELECT count(*) FROM pg_attribute WHERE attrelid = "
+                          "'sample_chunks'::regclass AND attname = 'data' AND attcompression = 'l'") ==
+        1);
+}
+
+TEST_CASE("postgres store: a replica's batches send their notices in commit order, with the "
+          "database's counts",
+          "[store][postgres][replicas]") {
+  TempDatabase db;
+  PostgresStoreOptions a;
+  a.owner = "a";
+  auto store = OpenPostgresStore(db.uri(), a);
+  std::mutex m;
+  std::vector<RunNotice> got;
+  auto listening = PostgresRunNotices::Open(db.uri(), [&](const RunNotice& n) {
+    std::lock_guard lock(m);
+    got.push_back(n);
+  });
+  REQUIRE(listening.ok());
+  RunRecord r = PostgresRun("r_noticed");
+  r.status = RunStatus::kQueued;
+  r.owner = "a";
+  REQUIRE(store->Insert(r).ok());
+
+  auto batch = [&](std::int64_t first, int rows, std::vector<rollout::core::Event> events) {
+    SampleBatch b;
+    b.run_id = r.id;
+    b.first_index = first;
+    b.width = 1;
+    for (int i = 0; i < rows; ++i) b.values.push_back(static_cast<double>(first + i));
+    b.t = b.values.back();
+    b.events = std::move(events);
+    return b;
+  };
+  SampleBatch first = batch(0, 10, {});  // the run starts: `changed` before `batch`
+  first.started_ms = 5;
+  REQUIRE(store->AppendBatch(first).ok());
+  REQUIRE(store->AppendBatch(batch(10, 5, {{1.0, "switch", "a", {}}, {2.0, "switch", "b", {}}})).ok());
+  REQUIRE(store->AppendBatch(batch(15, 5, {})).ok());
+
+  // Refused batches write nothing and send nothing: a gap, an unknown run, another replica.
+  auto gap = store->AppendBatch(batch(7, 5, {}));
+  REQUIRE_FALSE(gap.ok());
+  CHECK(gap.error().message == "store: run r_noticed has 20 samples, batch starts at 7");
+  SampleBatch unknown = batch(20, 5, {});
+  unknown.run_id = "r_nobody";
+  CHECK(store->AppendBatch(unknown).error().kind == ServiceError::Kind::kNotFound);
+  PostgresStoreOptions b_options;
+  b_options.owner = "b";
+  auto other = OpenPostgresStore(db.uri(), b_options);
+  auto fenced = other->AppendBatch(batch(20, 5, {}));
+  REQUIRE_FALSE(fenced.ok());
+  CHECK(fenced.error().kind == ServiceError::Kind::kConflict);
+  CHECK(fenced.error().message.find("claimed by replica a") != std::string::npos);
+
+  // The last one, so that every notice before it has arrived when it has.
+  REQUIRE(store->AppendBatch(batch(20, 1, {})).ok());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (;;) {
+    {
+      std::lock_guard lock(m);
+      if (got.size() >= 6 || std::chrono::steady_clock::now() > deadline) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  (*listening)->StopListening();
+  REQUIRE(got.size() == 6);
+  using Kind = RunNotice::Kind;
+  const std::vector<std::tuple<Kind, RunStatus, std::int64_t, std::int64_t>> expected = {
+      {Kind::kStored, RunStatus::kQueued, 0, 0},   {Kind::kChanged, RunStatus::kRunning, 0, 0},
+      {Kind::kBatch, RunStatus::kRunning, 10, 0},  {Kind::kBatch, RunStatus::kRunning, 15, 2},
+      {Kind::kBatch, RunStatus::kRunning, 20, 2},  {Kind::kBatch, RunStatus::kRunning, 21, 2}};
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    INFO("notice " << i << ": " << FormatRunNotice(got[i]));
+    CHECK(got[i].kind == std::get<0>(expected[i]));
+    CHECK(got[i].status == std::get<1>(expected[i]));
+    CHECK(got[i].samples == std::get<2>(expected[i]));
+    CHECK(got[i].events == std::get<3>(expected[i]));
+    CHECK(got[i].from == "a");
+    CHECK(got[i].run_id == r.id);
+  }
+  auto stored = store->Get(r.id);
+  REQUIRE(stored.ok());
+  CHECK(stored->status == RunStatus::kRunning);
+  CHECK(stored->started_ms == 5);
+  CHECK(stored->num_samples == 21);
+  CHECK(stored->num_events == 2);
+  CHECK(stored->t == 20.0);
 }
