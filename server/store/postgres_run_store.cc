@@ -12,6 +12,7 @@
 
 #include "server/store/postgres_errors.h"
 #include "server/store/postgres_run_notices.h"
+#include "server/store/postgres_ping.h"
 #include "server/store/postgres_rows.h"
 #include "server/store/postgres_schema.h"
 #include "server/store/run_columns.h"
@@ -519,12 +520,7 @@ ServiceResult<std::vector<RunRecord>> PostgresRunStore::Recover(std::int64_t now
 }
 
 ServiceResult<Done> PostgresRunStore::Ping() {
-  return Guarded("store: ping", [&]() -> ServiceResult<Done> {
-    auto lease = connections_.Acquire();
-    pqxx::nontransaction q(lease.get());
-    q.exec1("SELECT 1");
-    return Done{};
-  });
+  return PingPostgres(uri_, std::chrono::milliseconds(options_.ping_deadline_ms));
 }
 
 ServiceResult<std::string> PostgresRunStore::IntegrityCheck() {

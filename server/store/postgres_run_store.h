@@ -33,6 +33,9 @@ struct PostgresStoreOptions {
   // can be freed. >= 1 MiB.
   std::int64_t max_db_bytes = std::int64_t{10} << 30;  // 10 GiB
   int size_check_period_ms = 1000;
+  // Ping (the readiness of /api/health) answers within this: a connection of its own, so a
+  // black-holed network cannot hold the thread that asked (postgres_ping.h).
+  int ping_deadline_ms = 2000;
   // FENCING (replicas, run_claims.h): set to the replica's id, the store refuses (kConflict) a
   // batch, an end or an update of a run that another replica has claimed since, so a replica
   // whose lease ran out while it was cut off cannot write into a run that is now someone

@@ -5,6 +5,11 @@
 
 #include <pqxx/pqxx>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -20,6 +25,7 @@
 #include <vector>
 
 #include "postgres_server.h"
+#include "server/store/postgres_ping.h"
 #include "server/store/postgres_run_notices.h"
 #include "server/store/postgres_run_store.h"
 #include "server/store/sample_chunk.h"
@@ -448,4 +454,42 @@ TEST_CASE("postgres store: a replica's batches send their notices in commit orde
   CHECK(stored->num_samples == 21);
   CHECK(stored->num_events == 2);
   CHECK(stored->t == 20.0);
+}
+
+TEST_CASE("postgres store: the readiness ping answers within its deadline when the network "
+          "swallows the connection",
+          "[store][postgres][health]") {
+  TempDatabase db;
+  auto reached = PingPostgres(ParseDbUri(db.uri()).value(), std::chrono::milliseconds(2000));
+  CHECK(reached.ok());
+
+  // A listening socket nobody accepts from: the kernel completes the handshake and then nothing
+  // ever answers, as with a database behind a black-holing firewall.
+  const int hole = socket(AF_INET, SOCK_STREAM, 0);
+  REQUIRE(hole >= 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(bind(hole, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+  REQUIRE(listen(hole, 4) == 0);
+  socklen_t len = sizeof a;
+  REQUIRE(getsockname(hole, reinterpret_cast<sockaddr*>(&a), &len) == 0);
+  const std::string port = std::to_string(ntohs(a.sin_port));
+  const auto uri = ParseDbUri("postgresql://rollout:pw-77@127.0.0.1:" + port + "/x").value();
+  const auto start = std::chrono::steady_clock::now();
+  auto swallowed = PingPostgres(uri, std::chrono::milliseconds(300));
+  const auto took = std::chrono::steady_clock::now() - start;
+  close(hole);
+  REQUIRE_FALSE(swallowed.ok());
+  CHECK(swallowed.error().kind == ServiceError::Kind::kUnavailable);
+  CHECK(swallowed.error().message ==
+        "store: ping: the database did not answer within 300 ms");
+  CHECK(took >= std::chrono::milliseconds(290));
+  CHECK(took < std::chrono::milliseconds(1500));
+
+  // Nothing listens there now: refused at once, libpq's reason named, the password not.
+  auto refused = PingPostgres(uri, std::chrono::milliseconds(2000));
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("Connection refused") != std::string::npos);
+  CHECK(refused.error().message.find("pw-77") == std::string::npos);
 }
