@@ -282,6 +282,7 @@ class RunService {
   // stored record, fed with the rows and events each batch notice says are stored (read back
   // from the store), and closed by the run's end notice.
   ServiceResult<std::shared_ptr<Subscription>> SubscribeRelayed(const std::string& id);
+  bool EndRelayIfRestarted(const RunRecord& r);
   bool IsRelayed(const std::string& id);
   void RelayRows(const std::string& id, std::int64_t samples, std::int64_t events);
   void RelayRowsLocked(const std::string& id, std::int64_t samples, std::int64_t events);

@@ -60,6 +60,7 @@ void RunService::ReleaseUnknownClaims(std::int64_t now_ms) {
                  "back in the queue", claims_->replica(), *released);
     queue_.Wake(static_cast<std::size_t>(options_.workers));
     live_queue_.Wake(static_cast<std::size_t>(options_.live_workers));
+    Resync();  // as after a sweep: a relay of one of them ends
   }
 }
 
@@ -81,6 +82,9 @@ void RunService::ApplySweep(const LeaseSweep& sweep) {
     queue_.Wake(static_cast<std::size_t>(options_.workers));
     live_queue_.Wake(static_cast<std::size_t>(options_.live_workers));
   }
+  // This replica's own notices are not delivered to it: its relays of the runs it just
+  // interrupted or handed back learn of them here.
+  if (sweep.requeued > 0 || !sweep.interrupted.empty()) Resync();
 }
 
 void RunService::ClaimingWorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue,
@@ -170,6 +174,10 @@ void RunService::OnNotice(const RunNotice& n) {
 
 void RunService::OnRemoteChange(const RunNotice& n) {
   const bool relayed = IsRelayed(n.run_id);
+  if (relayed && n.status == RunStatus::kQueued) {
+    if (auto r = store_->Get(n.run_id); r.ok()) EndRelayIfRestarted(*r);
+    return;
+  }
   if (!IsFinished(n.status)) {
     if (!relayed && !hub_->HasLifecycleSubscribers()) return;
     if (auto r = store_->Get(n.run_id); r.ok()) hub_->PublishRunChanged(*r);
@@ -192,6 +200,25 @@ void RunService::OnRemoteChange(const RunNotice& n) {
     std::lock_guard listener(listener_mutex_);
     if (finish_listener_) finish_listener_(*r);
   }
+}
+
+// A relayed run that is not the execution its channel followed any more: back in the queue
+// after it had stored rows (its replica's lease ran out, run_claims.h), or already running
+// again with fewer rows than were relayed (the notices between were missed). Those rows are
+// gone; the channel ends here (`end` with the run's status) so that no viewer sees two
+// executions joined, and opening the run again watches the new one. A relay of a run still
+// waiting for its first start stays open. True if it ended.
+bool RunService::EndRelayIfRestarted(const RunRecord& r) {
+  std::lock_guard relay(relay_mutex_);
+  auto published = hub_->PublishedOf(r.id);
+  if (relays_.count(r.id) == 0 || !published) return false;
+  const bool handed_back =
+      r.status == RunStatus::kQueued && (published->frames > 0 || published->events > 0);
+  const bool rerun = r.num_samples < published->frames || r.num_events < published->events;
+  if (!handed_back && !rerun) return false;
+  relays_.erase(r.id);
+  hub_->CloseRun(r);  // and announces the change on /api/stream
+  return true;
 }
 
 bool RunService::IsRelayed(const std::string& id) {
@@ -263,6 +290,7 @@ void RunService::Resync() {
   for (const std::string& id : ids) {
     auto r = store_->Get(id);
     if (!r.ok()) continue;
+    if (EndRelayIfRestarted(*r) || r->status == RunStatus::kQueued) continue;
     RunNotice n = RunNotice::Of(RunNotice::Kind::kChanged, {}, id, r->status);
     RelayRows(id, r->num_samples, r->num_events);
     if (IsFinished(r->status)) OnRemoteChange(n);

@@ -213,3 +213,65 @@ TEST_CASE("replicas on PostgreSQL: a viewer on one replica of a live run on anot
   CHECK(stored.at("status") == "cancelled");
   CHECK(stored.at("samples").get<std::int64_t>() == rows);  // every stored row was relayed
 }
+
+TEST_CASE("replicas on PostgreSQL: a viewer of a run whose replica dies gets its end, never two "
+          "executions joined",
+          "[replicas][postgres][ws][crash]") {
+  rollout::test::TempDir dir;
+  rollout::test::TempDatabase db;
+  ServerBinary a(db.uri(), dir.file("web"), ReplicaArgs("a"));
+  ServerBinary b(db.uri(), dir.file("web"), ReplicaArgs("b"));
+  REQUIRE(a.started());
+  REQUIRE(b.started());
+  HttpClient ca(a.port()), cb(b.port());
+  // A batch run of 200 001 rows on b: it goes back to the queue when b dies (run_claims.h).
+  auto submitted = cb.Post("/api/runs", R"({"scenario":"unicycle.straight","duration":200,
+                                            "params":{"output_dt":0.001}})");
+  REQUIRE(submitted.status == 202);
+  const std::string id = submitted.json().at("id");
+
+  WsClient ws(a.port());
+  REQUIRE(ws.Connect("/api/runs/" + id + "/stream") == 101);
+  std::int64_t rows = 0;
+  json end;
+  // Reads a's relay: contiguous frames, until `end` or the deadline.
+  auto read_until = [&](auto done, std::chrono::seconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < deadline && end.is_null() && !done()) {
+      std::string text;
+      if (!ws.TryRead(std::chrono::milliseconds(20), text)) continue;
+      const json m = json::parse(text);
+      if (m.at("type") == "frames") {
+        CHECK(m.at("first_index").get<std::int64_t>() == rows);
+        rows += static_cast<std::int64_t>(m.at("rows").size());
+      }
+      if (m.at("type") == "end") end = m;
+    }
+  };
+  read_until([&] { return rows >= 1000; }, std::chrono::seconds(30));
+  REQUIRE(end.is_null());
+  REQUIRE(rows >= 1000);
+  REQUIRE(b.Signal(SIGKILL, std::chrono::seconds(10)));
+  const std::int64_t relayed_before_kill = rows;
+
+  // Within about a lease and a half, a hands the run back, and the relay ends.
+  read_until([] { return false; }, std::chrono::seconds(30));
+  REQUIRE(!end.is_null());
+  CHECK(end.at("status") == "queued");
+  CHECK(rows >= relayed_before_kill);
+
+  // a runs it again from the start, to its end: one execution's rows, two claims.
+  json stored;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline) {
+    stored = ca.Get("/api/runs/" + id).json();
+    if (stored.at("status") == "succeeded") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  REQUIRE(stored.at("status") == "succeeded");
+  CHECK(stored.at("samples").get<std::int64_t>() == 200001);
+  CHECK(Count(db.uri(), "SELECT COUNT(*) FROM run_claims c JOIN runs r ON r.seq = c.run_seq "
+                        "WHERE r.id = '" + id + "'") == 2);
+  CHECK(Count(db.uri(), "SELECT COALESCE(SUM(c.n_rows), 0) FROM sample_chunks c JOIN runs r ON "
+                        "r.seq = c.run_seq WHERE r.id = '" + id + "'") == 200001);
+}
