@@ -85,9 +85,11 @@ TEST_CASE("replicas on PostgreSQL: 500 runs on 3 replicas, one killed: each run 
     if (Count(db.uri(), "SELECT COUNT(*) FROM runs WHERE status = 'succeeded'") >= 160) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  REQUIRE(r3.Signal(SIGKILL, std::chrono::seconds(10)));
+  // Counted after the kill (before it, r3 could still finish one): what r3 died holding, or
+  // fewer if a sweep already handed some back.
   const std::int64_t r3_held = Count(
       db.uri(), "SELECT COUNT(*) FROM runs WHERE owner = 'r3' AND status IN ('queued', 'running')");
-  REQUIRE(r3.Signal(SIGKILL, std::chrono::seconds(10)));
   CHECK(r3_held > 0);
   WaitAllFinished(db.uri(), std::chrono::seconds(180));
 
