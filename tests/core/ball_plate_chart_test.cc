@@ -93,7 +93,7 @@ TEST_CASE("lemma 4: angle, branch and the changed chart", "[ball_plate]") {
   CHECK_THAT(a * 180 / std::numbers::pi, WithinAbs(63.38, 0.005));
   const Eigen::VectorXd x =
       BallPlatePlant::MakeState({0, 0}, {0, 0}, 0.0, RFromChart({0.05, 0.1, 0.0}));
-  const ControllerFrameCoordinates q = ToControllerFrame(x, a, 0.0, 0.0);
+  const ControllerFrameCoordinates q = ToControllerFrame(x, a, 0.0);
   CHECK_THAT(q.u, WithinAbs(0.1118, 5e-5));
   CHECK_THAT(q.v, WithinAbs(0.0, 1e-15));  // exactly 0 up to rounding
   CHECK_THAT(q.psi, WithinAbs(0.0025, 5e-5));
@@ -114,9 +114,9 @@ TEST_CASE("lemma 4: a coordinate change moves the controller frame, not the plan
   // through which it is viewed. Composed changes add up (section 7).
   const Eigen::VectorXd x = BallPlatePlant::MakeState({0.01, -0.02}, {0.03, 0.005}, 0.4,
                                                       RFromChart({0.2, -0.35, 0.1}));
-  const ControllerFrameCoordinates before = ToControllerFrame(x, 0.0, 0.0, 0.0);
+  const ControllerFrameCoordinates before = ToControllerFrame(x, 0.0, 0.0);
   const double a = Lemma4Angle(before.u, before.v);
-  const ControllerFrameCoordinates after = ToControllerFrame(x, a, 0.0, 0.0);
+  const ControllerFrameCoordinates after = ToControllerFrame(x, a, 0.0);
   CHECK_THAT(after.v, WithinAbs(0.0, 1e-15));
   CHECK(std::abs(after.u - before.u) > 0.1);
   CHECK(after.phi == x[kPhi]);

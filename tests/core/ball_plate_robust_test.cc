@@ -1,10 +1,14 @@
 // Robustness (ball-plate.md sections 9-10): radius +50 %, measurement noise of std 0.002 and the
-// negative "variance 0.002" reading, determinism of the seeded noise.
+// negative "variance 0.002" reading, determinism of the seeded noise, the section 10 sweeps of the
+// radius and of larger initial states.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "ball_plate_support.h"
@@ -106,4 +110,60 @@ TEST_CASE("determinism: the same seeded request gives bit-identical samples", "[
   const test::RecordingSink c =
       RunBallPlate("ball_plate.simultaneous_perturbed", {{"seed", 43.0}, {"output_dt", 0.0}});
   CHECK((c.rows[100].array() != a.rows[100].array()).any());
+}
+
+TEST_CASE("robustness: radius -50 % converges after a large excursion", "[ball_plate]") {
+  // Section 10: rho_true = 0.5 rho_n converges, with e_phys 5.5e-2 at the tau = 0 instants
+  // before the last change and extra changes (3 instead of 2).
+  const test::RecordingSink s =
+      RunBallPlate("ball_plate.simultaneous", {{"rho_true", 0.025}, {"output_dt", 0.01}});
+  const auto changes = s.of_type("coordinate_change");
+  REQUIRE(changes.size() == 3);
+  CHECK_THAT(changes[0]->t, WithinAbs(10.0, 1e-9));
+  CHECK_THAT(changes[1]->t, WithinAbs(20.0, 1e-9));
+  CHECK_THAT(changes[2]->t, WithinAbs(30.0, 1e-9));
+  CHECK(s.at("e_phys", 15.0) > 1.0);  // the excursion: 3.37
+  CHECK_THAT(s.at("e_phys", 25.0), WithinAbs(5.5e-2, 5e-4));  // 5.523e-2
+  CHECK_THAT(s.at("e_phys", 30.0), WithinAbs(5.5e-2, 5e-4));  // 5.501e-2
+  CHECK_THAT(s.status.t, WithinAbs(35.0, 1e-9));
+  CHECK(s.summary_value("stop_reason") == 1.0);
+  CHECK(s.summary_value("final_e_phys") < 9e-4);  // 4.04e-4
+}
+
+TEST_CASE("simultaneous control: larger initial states converge by 45 s", "[ball_plate]") {
+  // Section 10: states with |positions| <= 0.1 m and |u, v, psi| <= 0.7 rad stop by 15-45 s
+  // with 1-4 changes. Several of these pass near a pole of the chart during the first cycles,
+  // where psi swings through +-pi: it must be taken as the angle it is (section 2).
+  const std::vector<std::array<double, 7>> states = {{
+      {0.091, 0.09, -0.089, -0.083, 0.47, 0.33, 0.24},
+      {-0.038, 0.021, 0.021, 0.016, -0.48, -0.1, -0.15},
+      {0.045, 0.099, 0.09, 0.009, -0.08, -0.32, -0.65},
+      {-0.095, -0.007, -0.036, -0.024, 0.55, 0.04, 0.08},
+      {-0.053, -0.095, -0.035, -0.073, 0.01, 0.7, 0.24},
+      {-0.064, 0.079, 0.059, 0.047, 0.57, 0.37, 0.41},
+      {-0.029, 0.096, 0.092, -0.068, 0.36, 0.3, -0.05},
+      {0.006, -0.002, 0.085, 0, 0.46, -0.2, 0.54},
+      {0.08, -0.008, 0.014, 0.084, 0.31, -0.02, -0.39},
+      {-0.035, 0.04, -0.067, 0.082, -0.32, 0.58, -0.27},
+      {0.091, 0.041, 0.001, 0.004, 0.21, 0.12, -0.26},
+      {-0.058, 0.002, 0.087, 0.025, -0.59, 0.45, 0.32},
+      {0.082, -0.062, 0.049, -0.088, 0.21, -0.32, -0.38},
+      {0.075, -0.079, 0.004, 0.071, -0.36, -0.41, 0.53},
+      {-0.015, 0.043, -0.094, -0.028, -0.46, 0.24, -0.58},
+      {0.091, -0.095, 0.046, -0.096, -0.34, 0.44, -0.48},
+  }};
+  const std::array<const char*, 7> names = {"xb0", "yb0", "xp0", "yp0", "u0", "v0", "psi0"};
+  for (const auto& x0 : states) {
+    std::map<std::string, core::ParamValue> request{{"duration", 100.0}, {"output_dt", 0.01}};
+    for (size_t i = 0; i < names.size(); ++i) request[names[i]] = x0[i];
+    INFO("x0 = (" << x0[0] << ", " << x0[1] << ", " << x0[2] << ", " << x0[3] << ", " << x0[4]
+                  << ", " << x0[5] << ", " << x0[6] << ")");
+    const test::RecordingSink s = RunBallPlate("ball_plate.simultaneous", request);
+    CHECK(s.summary_value("stop_reason") == 1.0);
+    CHECK(s.status.t <= 45.0 + 1e-9);  // 15-35 s
+    const auto n_changes = s.of_type("coordinate_change").size();
+    CHECK(n_changes >= 1);
+    CHECK(n_changes <= 4);  // 1-3
+    CHECK(s.summary_value("final_e_phys") < 1e-3);  // at most 8.6e-4
+  }
 }

@@ -37,13 +37,12 @@ double Lemma4Angle(double u, double v) {
   return a;
 }
 
-ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref,
-                                             double psi_ref) {
-  return ToControllerFrame(x, std::cos(A), std::sin(A), v_ref, psi_ref, true);
+ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref) {
+  return ToControllerFrame(x, std::cos(A), std::sin(A), v_ref, true);
 }
 
 ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double c, double s,
-                                             double v_ref, double psi_ref, bool with_chart) {
+                                             double v_ref, bool with_chart) {
   // One (cos A, sin A) for the three rotations by A.
   Eigen::Matrix2d rot;
   rot << c, -s, s, c;
@@ -76,7 +75,11 @@ ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double c, dou
   const Chart chart = ChartFromR(R_c);
   q.u = chart.u;
   q.v = UnwrapNear(chart.v, v_ref);
-  q.psi = UnwrapNear(chart.psi, psi_ref);
+  // psi is an angle of the attitude, not a coordinate that runs with the time scale: psi and
+  // psi + 2 pi are the same R. Near a pole (|u| -> pi/2) psi swings fast; unwrapped by
+  // continuity it runs on past +-pi, and mu = -K xi then turns it back the long way, towards the
+  // far one of 0 and +-2 pi (the radius and large-state sweeps of section 10 then stall).
+  q.psi = chart.psi;
   return q;
 }
 

@@ -66,7 +66,6 @@ std::unique_ptr<ControllerMemory> TimeStateController::MakeMemory(const ConstVec
   auto m = std::make_unique<TimeStateMemory>();
   const Chart c = ChartFromR(AttitudeOf(x0));
   m->v_c_ref = c.v;  // A = 0 at the start: the controller frame is the original one
-  m->psi_c_ref = c.psi;
   m->values.xi = XiVector::Zero(xi_size());
   SetCoordinateAngle(0.0, *m);
   return m;
@@ -91,11 +90,8 @@ ControllerFrameCoordinates TimeStateController::Measure(const ConstVecRef& x, No
                                                         TimeStateMemory& m) const {
   const bool chart = uses_attitude();
   const ControllerFrameCoordinates truth =
-      ToControllerFrame(x, m.cos_A, m.sin_A, m.v_c_ref, m.psi_c_ref, chart);
-  if (chart) {
-    m.v_c_ref = truth.v;
-    m.psi_c_ref = truth.psi;
-  }
+      ToControllerFrame(x, m.cos_A, m.sin_A, m.v_c_ref, chart);
+  if (chart) m.v_c_ref = truth.v;
   // Section 9: independent zero-mean Gaussian noise on each of the 8 coordinates, in this order.
   const double s = config_.noise_std;
   ControllerFrameCoordinates& q = m.measured;
@@ -174,7 +170,7 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
 
   if (step.changed) {
     SetCoordinateAngle(m.A + step.change_angle, m);
-    m.v_c_ref = 0.0;  // v' = 0 after the change; psi moves by O(u v) and keeps its branch
+    m.v_c_ref = 0.0;  // v' = 0 after the change (section 7)
   }
   const ControllerFrameCoordinates truth = Measure(x, noise, m);
 

@@ -29,13 +29,13 @@ struct ControllerFrameCoordinates {
   double u = 0, v = 0, psi = 0;  // chart(R_c) [rad]
 };
 
-// The coordinates of plant state x in the controller frame of cumulative angle A. v and psi are
-// unwrapped to the branch nearest v_ref and psi_ref (continuity along a run).
-ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref,
-                                             double psi_ref);
+// The coordinates of plant state x in the controller frame of cumulative angle A. v is unwrapped
+// to the branch nearest v_ref (continuity along a run, section 5); psi is the chart inversion's
+// value in (-pi, pi] (sections 1.3 and 2: the attitude is integrated as R, no wrapping).
+ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double A, double v_ref);
 // The same with cos A and sin A given (the controller keeps them between coordinate changes).
 // with_chart = false leaves u, v, psi at 0 (for controllers that do not use the attitude).
 ControllerFrameCoordinates ToControllerFrame(const ConstVecRef& x, double cos_A, double sin_A,
-                                             double v_ref, double psi_ref, bool with_chart);
+                                             double v_ref, bool with_chart);
 
 }  // namespace rollout::core::ball_plate

@@ -89,9 +89,9 @@ struct TimeStateMemory final : ControllerMemory {
   ControllerFrameCoordinates measured;
   StateControlValues values;
   SupervisorErrors errors;    // instantaneous e_c, e_u of `values`
-  // Branch references for unwrapping the controller-frame v and psi by continuity (noise-free):
-  // along the nominal motion v_c follows the time scale (v = -yb_c / rho) beyond +-pi.
-  double v_c_ref = 0.0, psi_c_ref = 0.0;
+  // Branch reference for unwrapping the controller-frame v by continuity (noise-free): along the
+  // nominal motion v_c follows the time scale (v = -yb_c / rho) beyond +-pi.
+  double v_c_ref = 0.0;
 };
 
 // What the supervisor did at one control instant (section 8).
