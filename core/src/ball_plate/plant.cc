@@ -3,7 +3,6 @@
 
 #include <Eigen/SVD>
 
-#include "rollout/core/rk4.h"
 
 namespace rollout::core::ball_plate {
 namespace {
@@ -73,6 +72,90 @@ inline void ProjectAttitude(double* r) {
   R = polar;
 }
 
+// One RK4 step of BallPlateDerivatives with the input held over the step, on scalars. It is
+// Rk4Step's arithmetic with three changes that keep every result bit: the final sum x + dt/6 k1 +
+// dt/3 k2 + dt/3 k3 + dt/6 k4 is accumulated left to right as each stage is known (the same
+// additions in the same order, but no stage is stored); the plate's rates are the input in every
+// stage, so its stage values are p + dh u and p + dt u; phi (never read by the derivatives)
+// needs only the final sum.
+struct HeldStep {
+  double b[2], p[2], phi, R[9];  // the state (R row-major)
+  double pd[2], phid, rho;       // the held input, the true radius
+
+  void Load(const ConstVecRef& x, const ConstVecRef& u, double rho_true) {
+    b[0] = x[kXb];
+    b[1] = x[kYb];
+    p[0] = x[kXp];
+    p[1] = x[kYp];
+    phi = x[kPhi];
+    for (int i = 0; i < 9; ++i) R[i] = x[kR00 + i];
+    pd[0] = u[kXpDot];
+    pd[1] = u[kYpDot];
+    phid = u[kPhiDot];
+    rho = rho_true;
+  }
+  void Store(VecRef x) const {
+    x[kXb] = b[0];
+    x[kYb] = b[1];
+    x[kXp] = p[0];
+    x[kYp] = p[1];
+    x[kPhi] = phi;
+    for (int i = 0; i < 9; ++i) x[kR00 + i] = R[i];
+  }
+  // The ball's velocity kb and the attitude rate kR = skew(omega) Rs at the stage (bs, ps, Rs),
+  // as in BallPlateDerivatives.
+  void Rates(const double* bs, const double* ps, const double* Rs, double* kb,
+             double* kR) const {
+    const double w1 = 0.5 * (pd[0] - phid * (bs[1] - ps[1]));
+    const double w2 = 0.5 * (pd[1] + phid * (bs[0] - ps[0]));
+    kb[0] = w1;
+    kb[1] = w2;
+    const double ox = -w2 / rho, oy = w1 / rho;
+    for (int j = 0; j < 3; ++j) {
+      kR[j] = oy * Rs[6 + j];
+      kR[3 + j] = -ox * Rs[6 + j];
+      kR[6 + j] = ox * Rs[3 + j] - oy * Rs[j];
+    }
+  }
+  // acc += c k (the next term of the final sum) and the next stage value s = x + cs k.
+  void Next(double c, double cs, const double* kb, const double* kR, double* acc,
+            double* bs, double* Rs) const {
+    for (int i = 0; i < 2; ++i) {
+      acc[i] = acc[i] + c * kb[i];
+      bs[i] = b[i] + cs * kb[i];
+    }
+    for (int i = 0; i < 9; ++i) {
+      acc[2 + i] = acc[2 + i] + c * kR[i];
+      Rs[i] = R[i] + cs * kR[i];
+    }
+  }
+  void Rk4(double dt) {
+    const double dh = dt / 2.0;
+    const double dt6 = dt / 6.0;
+    const double dt3 = dt / 3.0;
+    const double p_half[2] = {p[0] + dh * pd[0], p[1] + dh * pd[1]};
+    const double p_full[2] = {p[0] + dt * pd[0], p[1] + dt * pd[1]};
+    double acc[11], kb[2], kR[9], bs[2], Rs[9];  // acc: the ball, then the attitude
+    acc[0] = b[0];
+    acc[1] = b[1];
+    for (int i = 0; i < 9; ++i) acc[2 + i] = R[i];
+    Rates(b, p, R, kb, kR);
+    Next(dt6, dh, kb, kR, acc, bs, Rs);
+    Rates(bs, p_half, Rs, kb, kR);
+    Next(dt3, dh, kb, kR, acc, bs, Rs);
+    Rates(bs, p_half, Rs, kb, kR);
+    Next(dt3, dt, kb, kR, acc, bs, Rs);
+    Rates(bs, p_full, Rs, kb, kR);
+    for (int i = 0; i < 2; ++i) {
+      b[i] = acc[i] + dt6 * kb[i];
+      const double a6 = dt6 * pd[i], a3 = dt3 * pd[i];
+      p[i] = p[i] + a6 + a3 + a3 + a6;
+    }
+    phi = phi + dt6 * phid + dt3 * phid + dt3 * phid + dt6 * phid;
+    for (int i = 0; i < 9; ++i) R[i] = acc[2 + i] + dt6 * kR[i];
+  }
+};
+
 }  // namespace
 
 void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
@@ -80,22 +163,16 @@ void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const C
   BallPlateDerivatives(rho_, x, u, xdot);
 }
 
-void BallPlatePlant::AdvanceRk4(double t, double h, int substeps, const ConstVecRef& u, VecRef x,
-                                Rk4Workspace& /*work*/) const {
-  using State = Eigen::Matrix<double, kNumBallPlateStates, 1>;
-  using Input = Eigen::Matrix<double, kNumBallPlateInputs, 1>;
-  State xs = x;
-  State k1, k2, k3, k4, tmp;
-  const Input uu = u;
-  // No virtual dispatch; the derivatives inlined on fixed-size vectors.
-  auto f = [&](const State& s, State& sdot, double /*ts*/) {
-    BallPlateDerivatives(rho_, s, uu, sdot);
-  };
+void BallPlatePlant::AdvanceRk4(double /*t*/, double h, int substeps, const ConstVecRef& u,
+                                VecRef x, Rk4Workspace& /*work*/) const {
+  // The derivatives do not depend on time, so the substeps need only h.
+  HeldStep s{};
+  s.Load(x, u, rho_);
   for (int i = 0; i < substeps; ++i) {
-    Rk4Step(f, t + i * h, h, xs, k1, k2, k3, k4, tmp);
-    ProjectAttitude(xs.data() + kR00);
+    s.Rk4(h);
+    ProjectAttitude(s.R);
   }
-  x = xs;
+  s.Store(x);
 }
 
 void BallPlatePlant::Project(VecRef x) const { ProjectAttitude(x.data() + kR00); }
