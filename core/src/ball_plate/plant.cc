@@ -3,7 +3,6 @@
 
 #include <Eigen/SVD>
 
-
 namespace rollout::core::ball_plate {
 namespace {
 
