@@ -16,6 +16,7 @@
 #include "rollout/core/ball_plate/chart_atan2.h"
 #include "rollout/core/ball_plate/coordinate_change.h"
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/simultaneous_control.h"
 
 using namespace rollout::core::ball_plate;
 using Catch::Matchers::WithinAbs;
@@ -181,4 +182,28 @@ TEST_CASE("chart: ChartAtan2 is within 2 ulp of std::atan2 over a dense sweep", 
   }
   CHECK(std::isnan(ChartAtan2(std::nan(""), 1.0)));
   CHECK(std::isnan(ChartAtan2(1.0, std::nan(""))));
+}
+
+TEST_CASE("simultaneous: RotationStepMinusIdentity matches the library over a dense sweep",
+          "[ball_plate]") {
+  // References: sin d from std::sin, cos d - 1 as -2 sin^2(d / 2) (no cancellation).
+  double max_cos_ulp = 0.0, max_sin_ulp = 0.0;
+  const int n = 200000;
+  for (int i = -n; i <= n; ++i) {
+    const double d = 0.04 * i / n;  // past the series' bound 1/32 into the library branch
+    if (d == 0.0) continue;
+    const Eigen::Vector2d s = RotationStepMinusIdentity(d);
+    const double h = std::sin(0.5 * d);
+    const double cos_ref = -2.0 * h * h, sin_ref = std::sin(d);
+    const double eps = std::numeric_limits<double>::epsilon();
+    if (std::abs(d) <= 0.03125) {
+      max_cos_ulp = std::max(max_cos_ulp, std::abs(s.x() - cos_ref) / (eps * std::abs(cos_ref)));
+    }
+    max_sin_ulp = std::max(max_sin_ulp, std::abs(s.y() - sin_ref) / (eps * std::abs(sin_ref)));
+  }
+  INFO("cos d - 1: " << max_cos_ulp << " ulp, sin d: " << max_sin_ulp << " ulp (relative)");
+  CHECK(max_cos_ulp <= 4.0);  // the reference's own rounding is ~2 ulp
+  CHECK(max_sin_ulp <= 2.0);
+  CHECK(RotationStepMinusIdentity(0.0) == Eigen::Vector2d(0.0, 0.0));
+  CHECK(RotationStepMinusIdentity(1.0).isApprox(Eigen::Vector2d(std::cos(1.0) - 1.0, std::sin(1.0))));
 }

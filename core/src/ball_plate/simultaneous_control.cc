@@ -8,6 +8,18 @@
 
 namespace rollout::core::ball_plate {
 
+Eigen::Vector2d RotationStepMinusIdentity(double d) {
+  // |d| <= 1/32 (every preset: d = (L / Th) Ts = 2e-3 rad): the Taylor series to d^9 and d^10,
+  // whose first omitted terms are below 2^-60 of the sums; beyond that the library's sincos.
+  if (std::abs(d) > 0.03125) return {std::cos(d) - 1.0, std::sin(d)};
+  const double z = d * d;
+  const double cos_minus_1 =
+      -z * (0.5 - z * (1.0 / 24 - z * (1.0 / 720 - z * (1.0 / 40320 - z * (1.0 / 3628800)))));
+  const double sin =
+      d * (1.0 - z * (1.0 / 6 - z * (1.0 / 120 - z * (1.0 / 5040 - z * (1.0 / 362880)))));
+  return {cos_minus_1, sin};
+}
+
 Result<std::shared_ptr<const SimultaneousController>> SimultaneousController::Create(
     const TimeStateConfig& config, double l, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
     double alpha) {
@@ -50,7 +62,7 @@ Chart SimultaneousController::EstimateContactPoint(const XiVector& xi, double et
   return {xi[4], (eta - xi[1]) / config().rho_n, xi[5]};
 }
 
-void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates& q,
+void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates& /*q*/,
                                                 const StateControlValues& s, double u0,
                                                 const MuVector& mu,
                                                 const Eigen::Matrix2d& rot_minus_A,
@@ -59,10 +71,12 @@ void SimultaneousController::CalcPhysicalInputs(const ControllerFrameCoordinates
   // offset's rotation over one period, [Rot(phi + u0 Ts) - Rot(phi)] (-l, 0) / Ts.
   const double Ts = config().Ts;
   const Eigen::Vector2d c_dot(u0 * mu[0], u0 * (l_ + mu[1]));
-  const double phi1 = q.phi + u0 * Ts;
-  // cos and sin of phi itself from FormStateControl (the same q).
-  const Eigen::Vector2d chord(-l_ * (std::cos(phi1) - s.cos_phi),
-                              -l_ * (std::sin(phi1) - s.sin_phi));
+  // Rot(phi + d) - Rot(phi) = Rot(phi) [Rot(d) - I] with d = u0 Ts, the angle of one period: the
+  // chord from cos d - 1 and sin d (no cancellation between two nearly equal cosines), cos phi and
+  // sin phi from FormStateControl (the same q).
+  const Eigen::Vector2d step = RotationStepMinusIdentity(u0 * Ts);  // (cos d - 1, sin d)
+  const Eigen::Vector2d chord(-l_ * (s.cos_phi * step.x() - s.sin_phi * step.y()),
+                              -l_ * (s.sin_phi * step.x() + s.cos_phi * step.y()));
   const Eigen::Vector2d p_c_dot = c_dot - chord / Ts;
   const Eigen::Vector2d p_dot = rot_minus_A * p_c_dot;
   u[kXpDot] = p_dot.x();

@@ -45,4 +45,8 @@ class SimultaneousController final : public TimeStateController {
   double l_;
 };
 
+// (cos d - 1, sin d) for the rotation Rot(d) - I of one control period (section 6.3's chord):
+// a Taylor series for |d| <= 1/32, without the cancellation of cos d - 1 computed from cos d.
+Eigen::Vector2d RotationStepMinusIdentity(double d);
+
 }  // namespace rollout::core::ball_plate
