@@ -105,11 +105,15 @@ struct HeldStep {
   // as in BallPlateDerivatives.
   void Rates(const double* bs, const double* ps, const double* Rs, double* kb,
              double* kR) const {
-    const double w1 = 0.5 * (pd[0] - phid * (bs[1] - ps[1]));
-    const double w2 = 0.5 * (pd[1] + phid * (bs[0] - ps[0]));
-    kb[0] = w1;
-    kb[1] = w2;
-    const double ox = -w2 / rho, oy = w1 / rho;
+    BallRate(bs, ps, kb);
+    AttitudeRate(-kb[1] / rho, kb[0] / rho, Rs, kR);
+  }
+  void BallRate(const double* bs, const double* ps, double* kb) const {
+    kb[0] = 0.5 * (pd[0] - phid * (bs[1] - ps[1]));
+    kb[1] = 0.5 * (pd[1] + phid * (bs[0] - ps[0]));
+  }
+  // skew(omega) Rs with omega = (ox, oy, 0).
+  static void AttitudeRate(double ox, double oy, const double* Rs, double* kR) {
     for (int j = 0; j < 3; ++j) {
       kR[j] = oy * Rs[6 + j];
       kR[3 + j] = -ox * Rs[6 + j];
@@ -129,6 +133,10 @@ struct HeldStep {
     }
   }
   void Rk4(double dt) {
+    if (phid == 0.0) {
+      Rk4WithoutTurn(dt);
+      return;
+    }
     const double dh = dt / 2.0;
     const double dt6 = dt / 6.0;
     const double dt3 = dt / 3.0;
@@ -152,6 +160,42 @@ struct HeldStep {
     }
     phi = phi + dt6 * phid + dt3 * phid + dt3 * phid + dt6 * phid;
     for (int i = 0; i < 9; ++i) R[i] = acc[2 + i] + dt6 * kR[i];
+  }
+  // The same step when the plate does not turn (phi_dot = 0, e.g. orientation control): then
+  // phid * (anything finite) is a zero, so every stage computes the same ball velocity w = p_dot / 2
+  // and the same omega as the first one (up to the sign of a zero velocity component), and they
+  // are computed once. This takes the ball's velocity off the stages' dependency chain.
+  void Rk4WithoutTurn(double dt) {
+    const double dh = dt / 2.0;
+    const double dt6 = dt / 6.0;
+    const double dt3 = dt / 3.0;
+    double kb[2], kR[9], Rs[9], accR[9];
+    BallRate(b, p, kb);
+    const double ox = -kb[1] / rho, oy = kb[0] / rho;
+    for (int i = 0; i < 9; ++i) accR[i] = R[i];
+    AttitudeRate(ox, oy, R, kR);
+    for (int i = 0; i < 9; ++i) {
+      accR[i] = accR[i] + dt6 * kR[i];
+      Rs[i] = R[i] + dh * kR[i];
+    }
+    AttitudeRate(ox, oy, Rs, kR);
+    for (int i = 0; i < 9; ++i) {
+      accR[i] = accR[i] + dt3 * kR[i];
+      Rs[i] = R[i] + dh * kR[i];
+    }
+    AttitudeRate(ox, oy, Rs, kR);
+    for (int i = 0; i < 9; ++i) {
+      accR[i] = accR[i] + dt3 * kR[i];
+      Rs[i] = R[i] + dt * kR[i];
+    }
+    AttitudeRate(ox, oy, Rs, kR);
+    for (int i = 0; i < 9; ++i) R[i] = accR[i] + dt6 * kR[i];
+    for (int i = 0; i < 2; ++i) {
+      b[i] = b[i] + dt6 * kb[i] + dt3 * kb[i] + dt3 * kb[i] + dt6 * kb[i];
+      const double a6 = dt6 * pd[i], a3 = dt3 * pd[i];
+      p[i] = p[i] + a6 + a3 + a3 + a6;
+    }
+    phi = phi + dt6 * phid + dt3 * phid + dt3 * phid + dt6 * phid;
   }
 };
 
