@@ -205,5 +205,6 @@ TEST_CASE("simultaneous: RotationStepMinusIdentity matches the library over a de
   CHECK(max_cos_ulp <= 4.0);  // the reference's own rounding is ~2 ulp
   CHECK(max_sin_ulp <= 2.0);
   CHECK(RotationStepMinusIdentity(0.0) == Eigen::Vector2d(0.0, 0.0));
-  CHECK(RotationStepMinusIdentity(1.0).isApprox(Eigen::Vector2d(std::cos(1.0) - 1.0, std::sin(1.0))));
+  const Eigen::Vector2d beyond(std::cos(1.0) - 1.0, std::sin(1.0));  // the library branch
+  CHECK(RotationStepMinusIdentity(1.0) == beyond);
 }

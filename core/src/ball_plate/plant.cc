@@ -162,9 +162,10 @@ struct HeldStep {
     for (int i = 0; i < 9; ++i) R[i] = acc[2 + i] + dt6 * kR[i];
   }
   // The same step when the plate does not turn (phi_dot = 0, e.g. orientation control): then
-  // phid * (anything finite) is a zero, so every stage computes the same ball velocity w = p_dot / 2
-  // and the same omega as the first one (up to the sign of a zero velocity component), and they
-  // are computed once. This takes the ball's velocity off the stages' dependency chain.
+  // phid * (anything finite) is a zero, so every stage computes the same ball velocity
+  // w = p_dot / 2 and the same omega as the first one (up to the sign of a zero velocity
+  // component), and they are computed once. This takes the ball's velocity off the stages'
+  // dependency chain.
   void Rk4WithoutTurn(double dt) {
     const double dh = dt / 2.0;
     const double dt6 = dt / 6.0;

@@ -37,8 +37,8 @@ class BallPlatePlant final : public Plant {
   // Newton-Schulz step R (3 I - R^T R) / 2 reaches it to rounding; far from it (a user set an
   // entry of R directly) the polar factor U V^T of the SVD is used.
   void Project(VecRef x) const override;
-  // Plant::AdvanceRk4 on a fixed-size state with the derivatives and the projection inlined
-  // (the same arithmetic, so the same bits as the generic version).
+  // Plant::AdvanceRk4 on scalars with the derivatives and the projection inlined (the same
+  // arithmetic on every number the derivatives read, so the same bits as the generic version).
   void AdvanceRk4(double t, double h, int substeps, const ConstVecRef& u, VecRef x,
                   Rk4Workspace& work) const override;
   // Accepts the state names and the chart angles "u", "v", "psi", which are converted through the
