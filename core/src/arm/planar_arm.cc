@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "rollout/core/arm/sincos.h"
 #include "rollout/core/format.h"
 
 namespace rollout::core::arm {
@@ -87,13 +88,14 @@ void PlanarArm::CalcKinematics(const double* q, const double* qdot, ArmKinematic
   kin.th_dot.resize(n);
   kin.tail.resize(2, n);
   kin.J.resize(2, n);
-  double th = 0.0, th_dot = 0.0;
+  std::array<double, kLinkCapacity<N>> th;
+  double th_sum = 0.0;
+  for (int i = 0; i < n; ++i) th[static_cast<size_t>(i)] = th_sum += q[i];
+  SinCosArray(th.data(), n, kin.sin_th.data(), kin.cos_th.data());
+  double th_dot = 0.0;
   kin.Jdot_qdot.setZero();
   for (int i = 0; i < n; ++i) {
-    th += q[i];
     th_dot += qdot[i];
-    kin.cos_th[i] = std::cos(th);
-    kin.sin_th[i] = std::sin(th);
     kin.th_dot[i] = th_dot;
     const double li = links_.l[static_cast<size_t>(i)];
     kin.Jdot_qdot -= li * th_dot * th_dot * Eigen::Vector2d(kin.cos_th[i], kin.sin_th[i]);
@@ -112,7 +114,9 @@ Eigen::Vector2d PlanarArm::EndEffector(const ConstVecRef& q) const {
   double th = 0.0;
   for (int i = 0; i < n_; ++i) {
     th += q[i];
-    p += links_.l[static_cast<size_t>(i)] * Eigen::Vector2d(std::cos(th), std::sin(th));
+    double s = 0.0, c = 0.0;
+    SinCos(th, s, c);
+    p += links_.l[static_cast<size_t>(i)] * Eigen::Vector2d(c, s);
   }
   return p;
 }
@@ -129,12 +133,10 @@ void PlanarArm::CalcTrig(const double* q, JointVectorN<N>& cos_th,
   const int n = link_count<N>();
   cos_th.resize(n);
   sin_th.resize(n);
-  double th = 0.0;
-  for (int i = 0; i < n; ++i) {
-    th += q[i];
-    cos_th[i] = std::cos(th);
-    sin_th[i] = std::sin(th);
-  }
+  std::array<double, kLinkCapacity<N>> th;
+  double th_sum = 0.0;
+  for (int i = 0; i < n; ++i) th[static_cast<size_t>(i)] = th_sum += q[i];
+  SinCosArray(th.data(), n, sin_th.data(), cos_th.data());
 }
 
 void PlanarArm::Rnea(const JointVector& cos_th, const JointVector& sin_th,
@@ -345,7 +347,12 @@ Eigen::Matrix2d Gram(const TaskJacobianN<N>& J) {
 }  // namespace
 
 double PlanarArm::Manipulability(const ArmKinematics& kin) {
-  const Eigen::Matrix2d JJt = Gram<Eigen::Dynamic>(kin.J);
+  return Manipulability<Eigen::Dynamic>(kin);
+}
+
+template <int N>
+double PlanarArm::Manipulability(const ArmKinematicsN<N>& kin) {
+  const Eigen::Matrix2d JJt = Gram<N>(kin.J);
   return std::sqrt(std::max(0.0, JJt.determinant()));
 }
 
@@ -398,7 +405,8 @@ double PlanarArm::CalcManipulabilityGradient(const ArmKinematicsN<N>& kin,
   template void PlanarArm::CalcTrig<N>(const double*, JointVectorN<N>&, JointVectorN<N>&)       \
       const;                                                                                   \
   template double PlanarArm::CalcManipulabilityGradient<N>(const ArmKinematicsN<N>&,            \
-                                                           JointVectorN<N>&) const;
+                                                           JointVectorN<N>&) const;          \
+  template double PlanarArm::Manipulability<N>(const ArmKinematicsN<N>&);
 ROLLOUT_ARM_INSTANTIATE(3)
 ROLLOUT_ARM_INSTANTIATE(4)
 ROLLOUT_ARM_INSTANTIATE(Eigen::Dynamic)

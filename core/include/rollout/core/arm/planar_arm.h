@@ -93,6 +93,8 @@ class PlanarArm {
 
   // Yoshikawa's manipulability w = sqrt(det(J_p J_p^T)) (the subtask potential Q3, eq. 52).
   static double Manipulability(const ArmKinematics& kin);
+  template <int N>
+  static double Manipulability(const ArmKinematicsN<N>& kin);
   // w and dw/dq_k = w trace(J_p^T (J_p J_p^T)^-1 dJ_p/dq_k) (section 4.3). The gradient is set
   // to zero where w < 1e-9 (near a singularity it is ill-defined). Returns w.
   double CalcManipulabilityGradient(const ArmKinematics& kin, VecRef grad) const;
