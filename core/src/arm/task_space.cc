@@ -56,8 +56,10 @@ void TaskSpace::Evaluate(const ArmKinematicsN<N>& kin, const double* qdot, doubl
   const Eigen::Vector2d& ce = kin.Jdot_qdot;  // Cartesian drift
   const double d2 = v.squaredNorm();
   const double d = std::sqrt(d2);
+  // 1/d and 1/d^2 once; every term of T and of the drift multiplies by them.
+  const double inv_d = 1.0 / d, inv_d2 = 1.0 / d2;
   Eigen::Matrix2d T;
-  T << -v.y() / d2, v.x() / d2, v.x() / d, v.y() / d;
+  T << -v.y() * inv_d2, v.x() * inv_d2, v.x() * inv_d, v.y() * inv_d;
   out.x = Eigen::Vector2d(PolarAngle(kin.p_ee, phi_prev), d);
   out.J.resize(2, n);
   for (Eigen::Index j = 0; j < n; ++j) {  // T J_p
@@ -69,8 +71,8 @@ void TaskSpace::Evaluate(const ArmKinematicsN<N>& kin, const double* qdot, doubl
   const double v_dot_ve = v.dot(ve);
   const double v_cross_ve = v.x() * ve.y() - v.y() * ve.x();
   const double v_cross_ce = v.x() * ce.y() - v.y() * ce.x();
-  out.drift.x() = v_cross_ce / d2 - 2.0 * v_cross_ve * v_dot_ve / (d2 * d2);
-  out.drift.y() = (ve.squaredNorm() + v.dot(ce)) / d - v_dot_ve * v_dot_ve / (d2 * d);
+  out.drift.x() = v_cross_ce * inv_d2 - 2.0 * v_cross_ve * v_dot_ve * (inv_d2 * inv_d2);
+  out.drift.y() = (ve.squaredNorm() + v.dot(ce)) * inv_d - v_dot_ve * v_dot_ve * (inv_d2 * inv_d);
 }
 
 template void TaskSpace::Evaluate<3>(const ArmKinematicsN<3>&, const double*, double,

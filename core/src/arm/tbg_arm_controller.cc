@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -80,6 +81,9 @@ TbgArmController::TbgArmController(PlanarArm arm, TaskSpace task, const TimeBase
     : arm_(std::move(arm)), task_(task), tbg_(tbg), settings_(std::move(settings)) {
   assert(static_cast<int>(settings_.K3.size()) == arm_.num_links());
   assert(settings_.p > 0);
+  k1_over_k2_ = settings_.K1.array() / settings_.K2.array();
+  inv_k2_ = settings_.K2.array().inverse();
+  for (size_t i = 0; i < settings_.K3.size(); ++i) inv_k3_[i] = 1.0 / settings_.K3[i];
 }
 
 TimeBaseGenerator::XiPair TbgArmController::XiOf(const ConstVecRef& x) const {
@@ -143,7 +147,7 @@ bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
   const double p = settings_.p;
-  ArmKinematicsN<N> kin;
+  ArmKinematicsN<N>& kin = terms.kin;
   arm_.CalcKinematics<N>(q, qdot, kin);
   task_.Evaluate<N>(kin, qdot, phi_prev, terms.task);
   const TaskJacobianN<N>& J = terms.task.J;
@@ -159,9 +163,8 @@ bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
 
   // F_c = -a^2 K2^-1 K1 e - (a K2^-1 - c I) x'  (eq. 40).
   terms.e = terms.task.x - settings_.x_target;
-  const Eigen::Array2d K1 = settings_.K1.array(), K2 = settings_.K2.array();
-  terms.F_c = (-a * a * (K1 / K2) * terms.e.array() -
-               (a / K2 - c) * terms.task.x_dot.array()).matrix();
+  terms.F_c = (-a * a * k1_over_k2_ * terms.e.array() -
+               (a * inv_k2_ - c) * terms.task.x_dot.array()).matrix();
 
   // Operational-space quantities (eq. 25 and below), by factorizations.
   JointMatrixN<N> M;
@@ -204,8 +207,8 @@ bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
   terms.zeta = sign * settings_.k_c * xi * xi;
   terms.r.resize(n);
   for (int i = 0; i < n; ++i) {
-    const double k3 = settings_.K3[static_cast<size_t>(i)];
-    terms.r[i] = -(a / k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] / k3;
+    const double inv_k3 = inv_k3_[static_cast<size_t>(i)];
+    terms.r[i] = -(a * inv_k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] * inv_k3;
   }
   // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
   // tau = tau* + J^T (F - Jbar^T tau*).
@@ -307,35 +310,65 @@ std::unique_ptr<ControllerMemory> TbgArmController::MakeMemory(const ConstVecRef
   return mem;
 }
 
+template <int N>
+void TbgArmController::FillSampleValues(const ArmKinematicsN<N>& kin, const double* qdot,
+                                        const Eigen::Vector2d& task,
+                                        TbgArmMemory::SampleMemo& values) {
+  double ve_x = 0.0, ve_y = 0.0;  // J_p q', the loop of TaskSpace::Evaluate
+  for (Eigen::Index j = 0; j < kin.J.cols(); ++j) {
+    ve_x += kin.J(0, j) * qdot[j];
+    ve_y += kin.J(1, j) * qdot[j];
+  }
+  values.p_ee = kin.p_ee;
+  values.task = task;
+  values.ee_velocity = Eigen::Vector2d(ve_x, ve_y);
+  values.manipulability = PlanarArm::Manipulability<N>(kin);
+}
+
+TbgArmMemory::SampleMemo TbgArmController::CalcSampleValues(const ConstVecRef& x,
+                                                            double phi_prev) const {
+  const int n = arm_.num_links();
+  TbgArmMemory::SampleMemo values;
+  // The kinematics on fixed-size N-link matrices for N = 3, 4 (arm_types.h), as in the law.
+  WithLinkCount(n, [&](auto links) {
+    constexpr int N = decltype(links)::value;
+    ArmKinematicsN<N> kin;
+    arm_.CalcKinematics<N>(x.data(), x.data() + n, kin);
+    FillSampleValues<N>(kin, x.data() + n, task_.Position(kin.p_ee, phi_prev), values);
+  });
+  return values;
+}
+
 void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                    const ControllerMemory& memory, VecRef out) const {
   const auto& mem = static_cast<const TbgArmMemory&>(memory);
   const int n = arm_.num_links();
   const double p = settings_.p;
   const bool hold = mem.phase == TbgArmMemory::Phase::kHold;
-  const JointVector q = x.head(n);
   const JointVector qdot = x.segment(n, n);
   const double xi = XiOf(x).xi;
-  ArmKinematics kin;
-  arm_.CalcKinematics(q, qdot, kin);
-  const Eigen::Vector2d task = task_.Position(kin.p_ee, mem.phi_prev);
   Eigen::Index k = 0;
   out[k++] = xi;
   out[k++] = tbg_.Rate(xi);
   out[k++] = hold ? 0.0 : tbg_.TimeScale(xi, p);
   out[k++] = TimeBaseGenerator::VirtualTime(hold ? settings_.xi_sw : xi, p);
-  for (int i = 0; i < n; ++i) out[k++] = q[i];
+  for (int i = 0; i < n; ++i) out[k++] = x[i];
   for (int i = 0; i < n; ++i) out[k++] = qdot[i];
   for (int i = 0; i < n; ++i) out[k++] = u[i];
-  out[k++] = kin.p_ee.x();
-  out[k++] = kin.p_ee.y();
-  out[k++] = task.x();
-  out[k++] = task.y();
-  out[k++] = (kin.J * qdot).norm();
+  const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
+  const bool memo_hit =
+      memo.valid && std::memcmp(&memo.phi_prev, &mem.phi_prev, sizeof(double)) == 0 &&
+      std::memcmp(x.data(), memo.state.data(), 2 * static_cast<size_t>(n) * sizeof(double)) == 0;
+  const TbgArmMemory::SampleMemo here = memo_hit ? memo : CalcSampleValues(x, mem.phi_prev);
+  out[k++] = here.p_ee.x();
+  out[k++] = here.p_ee.y();
+  out[k++] = here.task.x();
+  out[k++] = here.task.y();
+  out[k++] = here.ee_velocity.norm();
   out[k++] = qdot.squaredNorm();
-  const double dq1 = settings_.q1_target - q[0];
+  const double dq1 = settings_.q1_target - x[0];
   out[k++] = 0.5 * dq1 * dq1;
-  out[k++] = PlanarArm::Manipulability(kin);
+  out[k++] = here.manipulability;
   out[k++] = hold ? 1.0 : 0.0;
   assert(k == out.size());
 }
@@ -365,6 +398,11 @@ void TbgArmController::CalcInput(double /*t*/, const ConstVecRef& x,
       return;
     }
     u = terms.tau;
+    TbgArmMemory::SampleMemo& memo = mem.sample_memo;
+    std::copy(x.data(), x.data() + 2 * n, memo.state.begin());
+    memo.phi_prev = mem.phi_prev;
+    FillSampleValues<N>(terms.kin, qdot, terms.task.x, memo);
+    memo.valid = true;
   });
 }
 
@@ -430,6 +468,10 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       TbgArmTermsN<N> terms;
       const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
       if (law.CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
+        TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
+        std::copy(q, q + N, memo.q.begin());
+        memo.condition = terms.condition;
+        memo.valid = true;
         qddot = terms.tau - terms.hg;
         terms.M_chol.SolveInPlace(qddot);
         done = true;
@@ -507,7 +549,11 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
     mem.phi_prev = task_.PolarAngle(arm_.EndEffector(q), mem.phi_prev);
   }
   if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
-  const double condition = CalcCondition(q, mem.phi_prev);
+  const TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
+  // Bitwise: -0.0 and 0.0 are different keys.
+  const bool memo_hit = memo.valid && std::memcmp(q.data(), memo.q.data(),
+                                                  static_cast<size_t>(n) * sizeof(double)) == 0;
+  const double condition = memo_hit ? memo.condition : CalcCondition(q, mem.phi_prev);
   if (!(condition <= settings_.max_condition)) {
     return "cond(J M^-1 J^T) = " + FormatNumber(condition, 4) + " exceeds " +
            FormatNumber(settings_.max_condition, 4) + " at t = " + FormatNumber(t) +

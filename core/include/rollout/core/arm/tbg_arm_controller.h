@@ -9,6 +9,7 @@
 // state only. ControllerMemory holds the phase, the hold posture q_sw and the previous accepted
 // polar angle phi_prev (branch tracking, section 4.1).
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,6 +48,7 @@ struct TbgArmSettings {
 template <int N>
 struct TbgArmTermsN {
   double xi = 0.0, a = 0.0, c = 0.0, zeta = 0.0;  // c = a'/a
+  ArmKinematicsN<N> kin;                           // at (q, q')
   TaskValuesN<N> task;
   Eigen::Vector2d e = Eigen::Vector2d::Zero();     // x - x*
   Eigen::Vector2d F_c = Eigen::Vector2d::Zero();   // eq. 40
@@ -66,6 +68,35 @@ struct TbgArmMemory final : ControllerMemory {
   bool t_f_reached = false;
   double phi_prev = 0.0;  // last accepted polar angle [rad]
   JointVector q_sw;       // posture at the switch to the hold
+
+  // cond(J M^-1 J^T) as the law's last right-hand side in the specialised run found it, and the
+  // joint angles it was found at (J and M depend on q alone). Dormand-Prince's last stage (FSAL)
+  // is evaluated at the accepted step's end, which is the state AfterStep checks when no cut
+  // falls inside the step, so the check reads the value instead of recomputing the kinematics,
+  // M and its factor. The same operations give it, so the same bits. A cache of the run, written
+  // from the right-hand side, which sees the memory as const.
+  struct ConditionMemo {
+    std::array<double, kMaxLinks> q{};
+    double condition = 0.0;
+    bool valid = false;
+  };
+  mutable ConditionMemo condition_memo;
+
+  // What the outputs need of the kinematics (CalcOutputs), as CalcInput found it in the TBG
+  // phase, and the state (q, q') it belongs to: the loop asks for the input and then for the
+  // outputs at the same state at every sample, so the outputs reuse the law's kinematics (the
+  // same functions on the same state and phi_prev, so the same bits). Keyed bitwise on (q, q')
+  // and phi_prev.
+  struct SampleMemo {
+    std::array<double, 2 * kMaxLinks> state{};
+    double phi_prev = 0.0;                                  // the branch reference used
+    Eigen::Vector2d p_ee = Eigen::Vector2d::Zero();         // end effector [m]
+    Eigen::Vector2d task = Eigen::Vector2d::Zero();         // task coordinates x
+    Eigen::Vector2d ee_velocity = Eigen::Vector2d::Zero();  // J_p q' [m/s]
+    double manipulability = 0.0;                            // Q3
+    bool valid = false;
+  };
+  mutable SampleMemo sample_memo;
 };
 
 class TbgArmController final : public FeedbackLaw {
@@ -139,6 +170,11 @@ class TbgArmController final : public FeedbackLaw {
  private:
   template <int N>
   double CalcConditionOf(const double* q, double phi_prev) const;
+  // The outputs' kinematic values at x (q, q') from the kinematics there (`task`: x at phi_prev).
+  template <int N>
+  static void FillSampleValues(const ArmKinematicsN<N>& kin, const double* qdot,
+                               const Eigen::Vector2d& task, TbgArmMemory::SampleMemo& values);
+  TbgArmMemory::SampleMemo CalcSampleValues(const ConstVecRef& x, double phi_prev) const;
   // P: the TBG's powers (time_base_generator.h), QuarterPowers for the presets' exponents.
   template <int N, class P>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
@@ -150,6 +186,10 @@ class TbgArmController final : public FeedbackLaw {
   TaskSpace task_;
   TimeBaseGenerator tbg_;
   TbgArmSettings settings_;
+  // K1 / K2, 1 / K2 and 1 / K3 (eqs. 40, 48), formed once: the law multiplies by them at every
+  // right-hand side instead of dividing.
+  Eigen::Array2d k1_over_k2_, inv_k2_;
+  std::array<double, kMaxLinks> inv_k3_{};
 };
 
 }  // namespace rollout::core::arm
