@@ -110,13 +110,15 @@ void PlanarArm::CalcKinematics(const double* q, const double* qdot, ArmKinematic
 }
 
 Eigen::Vector2d PlanarArm::EndEffector(const ConstVecRef& q) const {
+  assert(q.size() == n_);
+  std::array<double, kMaxLinks> th, s, c;
+  double th_sum = 0.0;
+  for (int i = 0; i < n_; ++i) th[static_cast<size_t>(i)] = th_sum += q[i];
+  SinCosArray(th.data(), n_, s.data(), c.data());
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
-  double th = 0.0;
   for (int i = 0; i < n_; ++i) {
-    th += q[i];
-    double s = 0.0, c = 0.0;
-    SinCos(th, s, c);
-    p += links_.l[static_cast<size_t>(i)] * Eigen::Vector2d(c, s);
+    const auto k = static_cast<size_t>(i);
+    p += links_.l[k] * Eigen::Vector2d(c[k], s[k]);
   }
   return p;
 }
@@ -384,12 +386,20 @@ double PlanarArm::CalcManipulabilityGradient(const ArmKinematicsN<N>& kin,
     AJ(0, j) = A(0, 0) * kin.J(0, j) + A(0, 1) * kin.J(1, j);
     AJ(1, j) = A(1, 0) * kin.J(0, j) + A(1, 1) * kin.J(1, j);
   }
+  // Split at j = k: sum_{j <= k} AJ_j . tail_k + sum_{j > k} AJ_j . tail_j, a prefix sum of the
+  // columns of AJ and a suffix sum of the dot products: O(n) instead of O(n^2).
+  std::array<double, kLinkCapacity<N>> suffix;  // suffix[k] = sum_{j > k} AJ_j . tail_j
+  double tail_sum = 0.0;
+  for (int j = n - 1; j >= 0; --j) {
+    suffix[static_cast<size_t>(j)] = tail_sum;
+    tail_sum += AJ(0, j) * kin.tail(0, j) + AJ(1, j) * kin.tail(1, j);
+  }
+  double prefix0 = 0.0, prefix1 = 0.0;  // sum_{j <= k} AJ_j
   for (int k = 0; k < n; ++k) {
-    double trace = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const int m = j > k ? j : k;
-      trace -= AJ(0, j) * kin.tail(0, m) + AJ(1, j) * kin.tail(1, m);
-    }
+    prefix0 += AJ(0, k);
+    prefix1 += AJ(1, k);
+    const double trace = -((prefix0 * kin.tail(0, k) + prefix1 * kin.tail(1, k)) +
+                           suffix[static_cast<size_t>(k)]);
     grad[k] = w * trace;
   }
   return w;
