@@ -5,6 +5,8 @@
 
 #include <boost/math/constants/constants.hpp>
 
+#include "rollout/core/arm/atan2.h"
+
 namespace rollout::core::arm {
 
 double WrapAngle(double phi) {
@@ -14,13 +16,13 @@ double WrapAngle(double phi) {
 
 double TaskSpace::PolarAngle(const Eigen::Vector2d& p_ee, double phi_prev) const {
   const Eigen::Vector2d v = p_ee - pole_;
-  return phi_prev + WrapAngle(std::atan2(v.y(), v.x()) - phi_prev);
+  return phi_prev + WrapAngle(Atan2(v.y(), v.x()) - phi_prev);
 }
 
 double TaskSpace::InitialPhi(const Eigen::Vector2d& p_ee) const {
   if (kind_ == TaskKind::kCartesian) return 0.0;
   const Eigen::Vector2d v = p_ee - pole_;
-  return std::atan2(v.y(), v.x());
+  return Atan2(v.y(), v.x());
 }
 
 Eigen::Vector2d TaskSpace::Position(const Eigen::Vector2d& p_ee, double phi_prev) const {
