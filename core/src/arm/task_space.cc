@@ -5,6 +5,8 @@
 
 #include <boost/math/constants/constants.hpp>
 
+#include "rollout/core/arm/atan2.h"
+
 namespace rollout::core::arm {
 
 double WrapAngle(double phi) {
@@ -14,13 +16,13 @@ double WrapAngle(double phi) {
 
 double TaskSpace::PolarAngle(const Eigen::Vector2d& p_ee, double phi_prev) const {
   const Eigen::Vector2d v = p_ee - pole_;
-  return phi_prev + WrapAngle(std::atan2(v.y(), v.x()) - phi_prev);
+  return phi_prev + WrapAngle(Atan2(v.y(), v.x()) - phi_prev);
 }
 
 double TaskSpace::InitialPhi(const Eigen::Vector2d& p_ee) const {
   if (kind_ == TaskKind::kCartesian) return 0.0;
   const Eigen::Vector2d v = p_ee - pole_;
-  return std::atan2(v.y(), v.x());
+  return Atan2(v.y(), v.x());
 }
 
 Eigen::Vector2d TaskSpace::Position(const Eigen::Vector2d& p_ee, double phi_prev) const {
@@ -56,8 +58,10 @@ void TaskSpace::Evaluate(const ArmKinematicsN<N>& kin, const double* qdot, doubl
   const Eigen::Vector2d& ce = kin.Jdot_qdot;  // Cartesian drift
   const double d2 = v.squaredNorm();
   const double d = std::sqrt(d2);
+  // 1/d and 1/d^2 once; every term of T and of the drift multiplies by them.
+  const double inv_d = 1.0 / d, inv_d2 = 1.0 / d2;
   Eigen::Matrix2d T;
-  T << -v.y() / d2, v.x() / d2, v.x() / d, v.y() / d;
+  T << -v.y() * inv_d2, v.x() * inv_d2, v.x() * inv_d, v.y() * inv_d;
   out.x = Eigen::Vector2d(PolarAngle(kin.p_ee, phi_prev), d);
   out.J.resize(2, n);
   for (Eigen::Index j = 0; j < n; ++j) {  // T J_p
@@ -69,8 +73,8 @@ void TaskSpace::Evaluate(const ArmKinematicsN<N>& kin, const double* qdot, doubl
   const double v_dot_ve = v.dot(ve);
   const double v_cross_ve = v.x() * ve.y() - v.y() * ve.x();
   const double v_cross_ce = v.x() * ce.y() - v.y() * ce.x();
-  out.drift.x() = v_cross_ce / d2 - 2.0 * v_cross_ve * v_dot_ve / (d2 * d2);
-  out.drift.y() = (ve.squaredNorm() + v.dot(ce)) / d - v_dot_ve * v_dot_ve / (d2 * d);
+  out.drift.x() = v_cross_ce * inv_d2 - 2.0 * v_cross_ve * v_dot_ve * (inv_d2 * inv_d2);
+  out.drift.y() = (ve.squaredNorm() + v.dot(ce)) * inv_d - v_dot_ve * v_dot_ve * (inv_d2 * inv_d);
 }
 
 template void TaskSpace::Evaluate<3>(const ArmKinematicsN<3>&, const double*, double,
