@@ -204,6 +204,7 @@ std::shared_ptr<ActiveRun> RunService::Adopt(RunRecord r) {
   } else if (core::Status s = model->Validate(); !s.ok()) {
     refused = RunError{"invalid_params", s.field() + ": " + s.message()};
   }
+  if (claims_) EndRelayOf(r);  // it runs here now, from the start
   hub_->OpenRun(r);
   auto run = std::make_shared<ActiveRun>(r, refused ? core::SimulationModel{} : std::move(*model));
   if (refused) {

@@ -283,6 +283,7 @@ class RunService {
   // from the store), and closed by the run's end notice.
   ServiceResult<std::shared_ptr<Subscription>> SubscribeRelayed(const std::string& id);
   bool EndRelayIfRestarted(const RunRecord& r);
+  void EndRelayOf(const RunRecord& claimed);
   bool IsRelayed(const std::string& id);
   void RelayRows(const std::string& id, std::int64_t samples, std::int64_t events);
   void RelayRowsLocked(const std::string& id, std::int64_t samples, std::int64_t events);

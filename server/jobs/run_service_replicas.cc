@@ -78,13 +78,13 @@ void RunService::ApplySweep(const LeaseSweep& sweep) {
     run_json_.Invalidate(r.id);
     hub_->PublishRunChanged(r);
   }
+  // This replica's own notices are not delivered to it: its relays of the runs it just
+  // interrupted or handed back learn of them here.
+  if (sweep.requeued > 0 || !sweep.interrupted.empty()) Resync();
   if (sweep.requeued > 0) {
     queue_.Wake(static_cast<std::size_t>(options_.workers));
     live_queue_.Wake(static_cast<std::size_t>(options_.live_workers));
   }
-  // This replica's own notices are not delivered to it: its relays of the runs it just
-  // interrupted or handed back learn of them here.
-  if (sweep.requeued > 0 || !sweep.interrupted.empty()) Resync();
 }
 
 void RunService::ClaimingWorkerLoop(JobQueue<std::shared_ptr<ActiveRun>>& queue,
@@ -219,6 +219,16 @@ bool RunService::EndRelayIfRestarted(const RunRecord& r) {
   relays_.erase(r.id);
   hub_->CloseRun(r);  // and announces the change on /api/stream
   return true;
+}
+
+// A run this replica relayed and now executes itself (it claimed it after its replica died):
+// a channel that showed another execution's rows ends (EndRelayIfRestarted); one that showed
+// none becomes the local run's, its subscribers kept.
+void RunService::EndRelayOf(const RunRecord& claimed) {
+  std::lock_guard relay(relay_mutex_);
+  if (relays_.erase(claimed.id) == 0) return;
+  auto published = hub_->PublishedOf(claimed.id);
+  if (published && (published->frames > 0 || published->events > 0)) hub_->CloseRun(claimed);
 }
 
 bool RunService::IsRelayed(const std::string& id) {
