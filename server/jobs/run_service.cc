@@ -116,6 +116,9 @@ core::Status RunServiceOptions::Validate() const {
   if (batch_rows < 1 || batch_rows > 1'000'000) {
     return Status::Invalid("batch_rows", "must be in 1..1e6");
   }
+  if (stored_batch_rows < batch_rows || stored_batch_rows > 1'000'000) {
+    return Status::Invalid("stored_batch_rows", "must be in batch_rows..1e6");
+  }
   if (!(batch_wall_s > 0 && batch_wall_s <= 60)) {
     return Status::Invalid("batch_wall_s", "must be in (0, 60]");
   }

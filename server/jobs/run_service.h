@@ -109,6 +109,10 @@ struct RunServiceOptions {
   // also cuts a batch, so each batch's events precede its rows. The first row is a batch of its
   // own, written at once, so a viewer's first frame does not wait for a whole batch.
   std::size_t batch_rows = 500;
+  // Batch runs store batches of up to this many rows (still cut by batch_wall_s and events):
+  // each stored batch is a statement and a commit, the larger part of a long run's writes on
+  // PostgreSQL. Viewers get them in frames messages of batch_rows rows, as live runs'.
+  std::size_t stored_batch_rows = 4096;
   double batch_wall_s = 0.1;
   double live_publish_hz = 60.0;
   double status_period_s = 0.25;      // `status` messages (progress) at most this often

@@ -12,6 +12,7 @@ RunSink::RunSink(RunStore& store, StreamHub& hub, ActiveRun& run,
       run_(run),
       options_(options),
       live_(run.live()),
+      rows_per_batch_(live_ ? options.batch_rows : options.stored_batch_rows),
       flush_period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
           live_ ? 1.0 / options.live_publish_hz : options.batch_wall_s))) {
   batch_.run_id = run.id();
@@ -23,7 +24,7 @@ void RunSink::OnStart(const core::RunLayout& layout) {
   width_ = static_cast<int>(layout.channels.size());
   t_end_ = layout.t_end;
   batch_.width = width_;
-  batch_.values.reserve(options_.batch_rows * static_cast<size_t>(width_));
+  batch_.values.reserve(rows_per_batch_ * static_cast<size_t>(width_));
   if (keep_rows_ > 0 && layout.output_dt > 0 && layout.t_end >= 0) {
     const double planned = std::floor(layout.t_end / layout.output_dt + 1e-9) + 1;
     keep_every_ = std::max<std::int64_t>(
@@ -64,9 +65,17 @@ void RunSink::Flush() {
 void RunSink::BatchStored() {
   batch_.started_ms.reset();
   const std::int64_t rows = batch_.rows();
-  if (rows > 0 || !batch_.events.empty()) {  // (a batch of progress alone has nothing to show)
-    hub_.PublishBatch(batch_.run_id, next_index_, width_, batch_.values.data(), rows,
-                      next_event_, batch_.events);
+  // (A batch of progress alone has nothing to show.) Frames messages of at most batch_rows
+  // rows, whatever the stored batch's size; the events go with the first.
+  const auto piece = static_cast<std::int64_t>(options_.batch_rows);
+  for (std::int64_t first = 0; first < rows || (first == 0 && !batch_.events.empty());
+       first += piece) {
+    const std::int64_t n = std::min(piece, rows - first);
+    static const std::vector<core::Event> kNone;
+    hub_.PublishBatch(batch_.run_id, next_index_ + first, width_,
+                      batch_.values.data() + first * width_, n,
+                      first == 0 ? next_event_ : next_event_ + std::ssize(batch_.events),
+                      first == 0 ? batch_.events : kNone);
   }
   next_index_ += rows;
   next_event_ += static_cast<std::int64_t>(batch_.events.size());
@@ -124,7 +133,7 @@ void RunSink::OnSample(const Eigen::Ref<const Eigen::VectorXd>& row) {
   // The first row is written and published alone, at once: a viewer's first frame then waits
   // for one small commit instead of a whole batch (batch_rows rows or flush_period_ of wall
   // time, i.e. the whole of a short run). It costs one transaction per run.
-  const bool full = batch_.values.size() >= options_.batch_rows * static_cast<size_t>(width_);
+  const bool full = batch_.values.size() >= rows_per_batch_ * static_cast<size_t>(width_);
   if (next_index_ == 0 || full || Clock::now() >= next_flush_) {
     Flush();
   }

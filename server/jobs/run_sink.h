@@ -53,6 +53,7 @@ class RunSink final : public core::Sink {
   ActiveRun& run_;
   const RunServiceOptions& options_;
   const bool live_;
+  const std::size_t rows_per_batch_;  // batch_rows (live) or stored_batch_rows (batch runs)
   int width_ = 0;
   double t_end_ = 0.0;
   double t_ = 0.0;

@@ -374,6 +374,26 @@ ServiceResult<Done> PostgresRunStore::AppendBatchIn(pqxx::transaction_base& tx, 
 // replica's; the chunk, the counters and the notices are written only then (a data-modifying
 // WITH runs once whether or not it is read, manual 7.8.4). The final row gives the refusals
 // their numbers. The notices go in VALUES order: `changed` (the first batch) before `batch`.
+constexpr const char* kAppendSamplesAlone = "rollout_append_samples_alone";
+const std::string kAppendSamplesAloneSql =
+    "WITH run AS (SELECT seq, num_samples, num_events, owner FROM runs WHERE id = $1 "
+    "               FOR UPDATE), "
+    "writable AS (SELECT * FROM run WHERE num_samples = $2 AND ($9 = '' OR owner = $9)), "
+    "chunk AS (INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, t_first, t_last, "
+    "            data, crc) "
+    "          SELECT seq, $2, $3, $4, $5::float8, $6::float8, $7, $8 FROM writable), "
+    "counters AS (UPDATE runs SET t = $10::float8, progress = $11::float8, "
+    "               num_samples = $2::bigint + $3::bigint, "
+    "               status = CASE WHEN $12::bigint IS NULL THEN runs.status ELSE $13 END, "
+    "               started_ms = COALESCE($12::bigint, runs.started_ms) "
+    "             FROM writable WHERE runs.seq = writable.seq), "
+    "notices AS (SELECT pg_notify($14, n.payload) FROM writable, "
+    "              LATERAL (VALUES (1, $15::text), "
+    "                              (2, $16::text || writable.num_events || $17::text)) "
+    "                AS n(k, payload) "
+    "            WHERE $9 <> '' AND n.payload IS NOT NULL) "
+    "SELECT run.num_samples, run.owner, (SELECT count(*) FROM notices) FROM run";
+
 ServiceResult<Done> PostgresRunStore::AppendSamplesAlone(pqxx::connection& connection,
                                                          const SampleBatch& b) {
   const std::int64_t rows = b.rows();
@@ -387,25 +407,12 @@ ServiceResult<Done> PostgresRunStore::AppendSamplesAlone(pqxx::connection& conne
       RunNotice::Of(RunNotice::Kind::kBatch, options_.owner, b.run_id, RunStatus::kRunning);
   stored.samples = b.first_index + rows;
   const RunNoticeAroundEvents batch = FormatRunNoticeAroundEvents(stored);
+  // Prepared once per connection (libpqxx prepares on first use, again after a reconnect):
+  // the plan of this statement was a third of its time when made for every batch.
+  connection.prepare(kAppendSamplesAlone, kAppendSamplesAloneSql);
   pqxx::nontransaction q(connection);
-  const pqxx::result r = q.exec_params(
-      "WITH run AS (SELECT seq, num_samples, num_events, owner FROM runs WHERE id = $1 "
-      "               FOR UPDATE), "
-      "writable AS (SELECT * FROM run WHERE num_samples = $2 AND ($9 = '' OR owner = $9)), "
-      "chunk AS (INSERT INTO sample_chunks (run_seq, first_idx, n_rows, width, t_first, t_last, "
-      "            data, crc) "
-      "          SELECT seq, $2, $3, $4, $5::float8, $6::float8, $7, $8 FROM writable), "
-      "counters AS (UPDATE runs SET t = $10::float8, progress = $11::float8, "
-      "               num_samples = $2::bigint + $3::bigint, "
-      "               status = CASE WHEN $12::bigint IS NULL THEN runs.status ELSE $13 END, "
-      "               started_ms = COALESCE($12::bigint, runs.started_ms) "
-      "             FROM writable WHERE runs.seq = writable.seq), "
-      "notices AS (SELECT pg_notify($14, n.payload) FROM writable, "
-      "              LATERAL (VALUES (1, $15::text), "
-      "                              (2, $16::text || writable.num_events || $17::text)) "
-      "                AS n(k, payload) "
-      "            WHERE $9 <> '' AND n.payload IS NOT NULL) "
-      "SELECT run.num_samples, run.owner, (SELECT count(*) FROM notices) FROM run",
+  const pqxx::result r = q.exec_prepared(
+      kAppendSamplesAlone,
       b.run_id, b.first_index, rows, b.width, Num(b.values.front()),
       Num(b.values[static_cast<size_t>((rows - 1) * b.width)]),
       pqxx::binarystring(b.values.data(), bytes), ChunkCrc(b.values.data(), bytes),

@@ -159,6 +159,18 @@ void StreamHub::PublishBatch(const std::string& run_id, std::int64_t first_index
     if (it == runs_.end()) return;
     ch = it->second;
   }
+  const std::int64_t frames_after = first_index + rows;
+  const std::int64_t events_after = first_event + static_cast<std::int64_t>(events.size());
+  {
+    // Nobody watching (most batch runs and study members): no message is built. A subscriber
+    // that joins after this reads these rows from the store (SubscribeRun: under this lock).
+    std::lock_guard lock(ch->mutex);
+    if (ch->subscribers.empty()) {
+      ch->frames_published = frames_after;
+      ch->events_published = events_after;
+      return;
+    }
+  }
   // Built once, outside the channel lock, shared by every subscriber.
   std::vector<Message> event_messages;
   for (size_t i = 0; i < events.size(); ++i) {
@@ -169,8 +181,8 @@ void StreamHub::PublishBatch(const std::string& run_id, std::int64_t first_index
   // Events of a batch happened before its first row (the sink cuts batches at events).
   for (const Message& m : event_messages) ch->Broadcast(m);
   if (frames) ch->Broadcast(frames);
-  ch->frames_published = first_index + rows;
-  ch->events_published = first_event + static_cast<std::int64_t>(events.size());
+  ch->frames_published = frames_after;
+  ch->events_published = events_after;
 }
 
 void StreamHub::PublishStatus(const std::string& run_id, const LiveState& state) {

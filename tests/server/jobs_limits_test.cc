@@ -101,7 +101,9 @@ TEST_CASE("jobs: a run stops at the wall-clock limit and keeps its rows", "[jobs
     CHECK(done.error->code == "limit");
     CHECK(done.error->message == "wall-clock limit of 0.4 s reached");
     CHECK(done.finished_ms - done.started_ms >= 390);  // not before the limit (1 ms clock)
-    auto rows = store->ReadSamples(id, {});
+    SampleRange all;
+    all.max_values = std::int64_t{1} << 40;  // a long batch run keeps millions of rows
+    auto rows = store->ReadSamples(id, all);
     REQUIRE(rows.ok());
     CHECK(rows->rows() == done.num_samples);
     return done;
@@ -119,12 +121,13 @@ TEST_CASE("jobs: a run stops at the wall-clock limit and keeps its rows", "[jobs
     CHECK(done.t < 0.1);  // 0.4 s of wall time at 0.01x is 4 ms of simulated time
   }
   SECTION("a long batch run") {
-    // 10 000 s of simulated time, 1e6 rows: many seconds of work.
-    auto batch = service->Submit(UnicycleRequest(100, 0.01, 1e4));
+    // 10 000 s of simulated time at 2.5 ms, 4e6 rows (under the 5e6 cap): seconds of work
+    // (1e6 rows took 0.28 s on SQLite).
+    auto batch = service->Submit(UnicycleRequest(100, 0.0025, 1e4));
     REQUIRE(batch.ok());
     const RunRecord done = check_limited(batch->id);
     CHECK(done.num_samples > 0);
-    CHECK(done.num_samples < 1'000'001);
+    CHECK(done.num_samples < 4'000'001);
   }
 }
 

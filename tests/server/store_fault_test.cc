@@ -167,6 +167,7 @@ std::shared_ptr<SqliteRunStore> OpenFaultStore(const std::string& path,
 std::unique_ptr<RunService> MakeFaultService(const std::shared_ptr<RunStore>& store) {
   RunServiceOptions o;
   o.batch_rows = 100;  // a 2 s run at 1 kHz: 21 batches, so "mid-run" is well inside it
+  o.stored_batch_rows = 100;
   o.batch_wall_s = 60;  // batches cut by rows (and events), not by a slow machine's clock
   return rollout::test::MakeRunService(store, o);
 }
