@@ -200,6 +200,21 @@ double TimeBaseGenerator::SmoothClockRate(const XiPair& xi) const {
   return SmoothClockRateWith(RuntimePowers(*this), xi);
 }
 
+TimeBaseGenerator::SmoothClockReading TimeBaseGenerator::ReadSmoothClock(double w) const {
+  if (quarter_33_) return QuarterSmoothClock::Read(w);
+  return NewtonSmoothClock<RuntimePowers>(*this).Read(w);
+}
+
+double TimeBaseGenerator::SmoothClockTimeScale(const SmoothClockReading& r, double p) const {
+  if (quarter_33_) return QuarterSmoothClock(*this).TimeScale(r, p);
+  return NewtonSmoothClock<RuntimePowers>(*this).TimeScale(r, p);
+}
+
+double TimeBaseGenerator::SmoothClockRateAt(const SmoothClockReading& r) const {
+  if (quarter_33_) return QuarterSmoothClock(*this).Rate(r);
+  return NewtonSmoothClock<RuntimePowers>(*this).Rate(r);
+}
+
 double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }
 
 double TimeBaseGenerator::IncompleteBeta(double x) const {
@@ -224,4 +239,11 @@ double TimeBaseGenerator::TimeAt(double xi) const {
   return (i_xi0_ - IncompleteBeta(xi)) / gamma_;
 }
 
+namespace detail {
+
+const double kQuarterClockGap[kQuarterClockIntervals][kQuarterClockDegree + 1] = {
+#include "quarter_clock_table.inc"
+};
+
+}  // namespace detail
 }  // namespace rollout::core

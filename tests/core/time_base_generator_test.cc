@@ -447,3 +447,71 @@ TEST_CASE("core: compile-time quarter powers give the run-time Power's bits", "[
     CHECK(tbg.ClockRate(c).z2 == tbg.ClockRateWith(pw, c).z2);
   }
 }
+
+// The table reader of the smooth clock for beta1 = beta2 = 3/4 (QuarterSmoothClock) against
+// the closed-form relations it must satisfy and against the Newton inversion.
+TEST_CASE("core: quarter smooth clock reads the clock to the last bits without Newton", "[tbg]") {
+  const TimeBaseGenerator tbg(Params(1.3, 0.75, 0.75));
+  REQUIRE(tbg.HasQuarterExponents<3, 3>());
+  const TimeBaseGenerator::QuarterSmoothClock clock(tbg);
+  double worst_u = 0.0, worst_v = 0.0, worst_small = 0.0, worst_a = 0.0, worst_rate = 0.0;
+  double worst_identity = 0.0;
+  const int n = 200000;
+  for (int i = 0; i <= n; ++i) {
+    // w over (0, 2), log-spaced towards both ends (xi down to ~1e-40, 1 - xi down to ~1e-40).
+    const double s = (i + 0.5) / (n + 1.0);
+    const double w = s < 0.5 ? std::pow(10.0, -10.0 + 10.0 * 2.0 * s)
+                             : 2.0 - std::pow(10.0, -10.0 + 10.0 * 2.0 * (1.0 - s));
+    if (!(w > 0.0 && w < 2.0)) continue;
+    const TimeBaseGenerator::SmoothClockReading r = clock.Read(w);
+    const TimeBaseGenerator::XiPair newton = tbg.XiFromSmoothClock(w);
+    INFO("w = " << w);
+    // u = xi^(1/4), v = (1 - xi)^(1/4) (the powers of Newton's xi, a few ulp of the truth).
+    worst_u = std::max(worst_u, std::abs(r.u - std::pow(newton.xi, 0.25)) / r.u);
+    worst_v = std::max(worst_v, std::abs(r.v - std::pow(newton.one_minus_xi, 0.25)) / r.v);
+    // The one of xi, 1 - xi that the clock carries (the small one), relatively.
+    const bool end = w <= 1.0;
+    const double small = end ? r.xi.xi : r.xi.one_minus_xi;
+    const double small_newton = end ? newton.xi : newton.one_minus_xi;
+    worst_small = std::max(worst_small, std::abs(small - small_newton) / small_newton);
+    // Closed form: w = u + 1 - v and u^4 + v^4 = 1 (to the rounding of the sums).
+    worst_identity = std::max(worst_identity, std::abs(r.u + 1.0 - r.v - w) / std::max(w, 2.0 - w));
+    worst_identity = std::max(worst_identity,
+                              std::abs(std::pow(r.u, 4.0) + std::pow(r.v, 4.0) - 1.0));
+    const double a = clock.TimeScale(r, 3.0), a_newton = tbg.TimeScale(newton, 3.0);
+    worst_a = std::max(worst_a, std::abs(a - a_newton) / a_newton);
+    const double rate = clock.Rate(r), rate_newton = tbg.SmoothClockRate(newton);
+    worst_rate = std::max(worst_rate, std::abs(rate - rate_newton) / std::abs(rate_newton));
+    // The generator's own functions run this reader for these exponents.
+    const TimeBaseGenerator::SmoothClockReading g = tbg.ReadSmoothClock(w);
+    CHECK(g.u == r.u);
+    CHECK(g.v == r.v);
+    CHECK(g.xi.xi == r.xi.xi);
+    CHECK(tbg.SmoothClockTimeScale(g, 3.0) == a);
+    CHECK(tbg.SmoothClockRateAt(g) == rate);
+  }
+  // Bounds: the table's d is within 6e-17 of q relative (scripts/gen_quarter_clock_table.py),
+  // q and 1 - d are each one more rounding, and std::pow / Newton add a few ulp of their own;
+  // xi = u^4 multiplies a relative error by 4, a = p gamma v^3 / u by up to 4 (3 + 1).
+  CHECK(worst_u < 4e-16);
+  CHECK(worst_v < 4e-16);
+  CHECK(worst_small < 1.5e-15);
+  CHECK(worst_identity < 5e-16);
+  CHECK(worst_a < 1.5e-15);
+  CHECK(worst_rate < 1e-15);
+  // Outside (0, 2) the readings of the ends, as XiFromSmoothClock.
+  CHECK(clock.Read(0.0).xi.xi == 0.0);
+  CHECK(clock.Read(-1e-3).u == 0.0);
+  CHECK(std::isinf(clock.TimeScale(clock.Read(-1e-3), 3.0)));
+  CHECK(clock.Read(2.0).xi.xi == 1.0);
+  CHECK(clock.Read(2.5).v == 0.0);
+  // Other exponents keep Newton (the same bits as XiFromSmoothClock, TimeScale, SmoothClockRate).
+  const TimeBaseGenerator other(Params(1.0, 0.6, 0.75));
+  for (double w : {1e-6, 0.3, 1.0, 1.7, 1.999}) {
+    const TimeBaseGenerator::SmoothClockReading r = other.ReadSmoothClock(w);
+    const TimeBaseGenerator::XiPair xi = other.XiFromSmoothClock(w);
+    CHECK(r.xi.xi == xi.xi);
+    CHECK(other.SmoothClockTimeScale(r, 3.0) == other.TimeScale(xi, 3.0));
+    CHECK(other.SmoothClockRateAt(r) == other.SmoothClockRate(xi));
+  }
+}

@@ -153,9 +153,12 @@ void CanudasDeWitLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory&
 std::string CanudasDeWitLaw::AfterStep(double /*t_prev*/, double t, const ConstVecRef& x,
                                        ControllerMemory& /*memory*/,
                                        std::vector<Event>& /*events*/) const {
-  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
-  if (c.r > 0.0 && std::abs(c.theta_d) > 2.0 * std::numbers::pi - kAxisMargin) {
-    return "a_arc is singular on the negative x axis (theta_d = " + FormatNumber(c.theta_d) +
+  // CalcCoordinates' r and theta_d (the same operations; the check needs no heading).
+  const double px = x[UnicyclePlant::kX], py = x[UnicyclePlant::kY];
+  const double r = std::sqrt(px * px + py * py);
+  const double theta_d = 2.0 * std::atan2(py, px);
+  if (r > 0.0 && std::abs(theta_d) > 2.0 * std::numbers::pi - kAxisMargin) {
+    return "a_arc is singular on the negative x axis (theta_d = " + FormatNumber(theta_d) +
            " at t = " + FormatNumber(t) + " s, section 5.4)";
   }
   return {};

@@ -30,6 +30,13 @@ Coordinates CalcCoordinates(double x, double y, double theta) {
   return c;
 }
 
+double CalcB1(double x, double y, double theta) {
+  const double ct = std::cos(theta), st = std::sin(theta);
+  const double r2 = x * x + y * y;
+  if (!(r2 > 0.0)) return 0.0;
+  return (x * ct + y * st) / std::sqrt(r2);
+}
+
 Status CheckStart(double x, double y, double theta, const std::string& field) {
   const Coordinates c = CalcCoordinates(x, y, theta);
   if (!(c.r > 0.0)) return Status::Invalid(field, "the start is at the target (r = 0)");

@@ -29,7 +29,7 @@ void UnicyclePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const Co
   xdot[kY] = v * std::sin(x[kTheta]);
   xdot[kTheta] = w;
   if (tbg_) {
-    xdot[kClock] = tbg_->SmoothClockRate(tbg_->XiFromSmoothClock(x[kClock]));
+    xdot[kClock] = tbg_->SmoothClockRateAt(tbg_->ReadSmoothClock(x[kClock]));
   }
 }
 

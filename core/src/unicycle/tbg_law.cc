@@ -70,7 +70,8 @@ void UnicycleTbgLaw::CalcInput(double /*t*/, const ConstVecRef& x, const Control
   }
   // Only trial stages of the step that crosses the terminal-hold surface get beyond it; keep
   // them away from xi = 0, where a is infinite (section 2.4, pitfall 4).
-  const double a = tbg_.TimeScale(tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
+  const double a =
+      tbg_.SmoothClockTimeScale(tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
   Law(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], a, u[0], u[1]);
 }
 
@@ -85,41 +86,47 @@ SpecializedRun UnicycleTbgLaw::specialized_run(const Plant& plant) const {
       !SameTbgParams(unicycle->tbg()->params(), tbg_.params())) {
     return nullptr;
   }
-  // beta1 = beta2 = 0.75 (every preset): the clock's powers with their exponents known at
-  // compile time (the same operations as the generator's own functions, so the same bits).
+  // beta1 = beta2 = 0.75 (every preset): the clock read from the generator's constant table
+  // (ReadSmoothClock and friends use the same reader, so the same bits as the generic loop).
   if (tbg_.HasQuarterExponents<3, 3>()) {
-    return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::QuarterPowers<3, 3>>;
+    return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::QuarterSmoothClock>;
   }
-  return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::RuntimePowers>;
+  return &UnicycleTbgLaw::RunSpecialized<
+      TimeBaseGenerator::NewtonSmoothClock<TimeBaseGenerator::RuntimePowers>>;
 }
 
-template <class P>
+template <class C>
 SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sink,
                                          RunControl* control) {
   const auto& law = static_cast<const UnicycleTbgLaw&>(*model.law);
   const TimeBaseGenerator& tbg = law.tbg_;
-  const P pw(tbg);
+  const C clock(tbg);
   const double w_floor = 0.5 * law.w_sw_;
   using State = std::array<double, 4>;
-  // CalcInput and UnicyclePlant::CalcDerivatives, with XiFromSmoothClock evaluated once when both
+  // CalcInput and UnicyclePlant::CalcDerivatives, with ReadSmoothClock evaluated once when both
   // read the same clock value (the law's floor only acts on trial stages past the hold).
   auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory& memory) {
     const double w = s[kClock];
-    const TimeBaseGenerator::XiPair xi = tbg.XiFromSmoothClockWith(pw, w);
-    double v = 0.0, omega = 0.0;
+    const TimeBaseGenerator::SmoothClockReading reading = clock.Read(w);
+    ds[kClock] = clock.Rate(reading);
+    if (Mem(memory).stage != Stage::kLaw) {
+      // The hold: v = w = 0, so the pose stands still. The plant's v cos(theta) is a zero too
+      // (only its sign may differ, and x + (-0) = x + 0 for every x but -0), so no trig here.
+      ds[UnicyclePlant::kX] = 0.0;
+      ds[UnicyclePlant::kY] = 0.0;
+      ds[UnicyclePlant::kTheta] = 0.0;
+      return;
+    }
     // One cos and sin of theta for the law and the plant (the same values as their own calls).
     const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
-    if (Mem(memory).stage == Stage::kLaw) {
-      const double w_law = std::max(w, w_floor);
-      const double a =
-          tbg.TimeScaleWith(pw, w_law == w ? xi : tbg.XiFromSmoothClockWith(pw, w_law), law.p_);
-      LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
-                  v, omega);
-    }
+    const double w_law = std::max(w, w_floor);
+    const double a = clock.TimeScale(w_law == w ? reading : clock.Read(w_law), law.p_);
+    double v = 0.0, omega = 0.0;
+    LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a, v,
+                omega);
     ds[UnicyclePlant::kX] = v * ct;
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
-    ds[kClock] = tbg.SmoothClockRateWith(pw, xi);
   };
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
 }
@@ -129,11 +136,12 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
   const TbgLawMemory& m = Mem(memory);
   const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   if (m.stage == Stage::kLaw) {
-    const TimeBaseGenerator::XiPair xi = tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
-    out[0] = xi.xi;
-    out[1] = tbg_.Rate(xi.xi);
-    out[2] = tbg_.TimeScale(xi, p_);
-    out[3] = TimeBaseGenerator::VirtualTime(xi.xi, p_);
+    const TimeBaseGenerator::SmoothClockReading r =
+        tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
+    out[0] = r.xi.xi;
+    out[1] = tbg_.Rate(r.xi.xi);
+    out[2] = tbg_.SmoothClockTimeScale(r, p_);  // the a of CalcInput
+    out[3] = TimeBaseGenerator::VirtualTime(r.xi.xi, p_);
   } else {
     out[0] = m.xi_hold;
     out[1] = 0.0;
@@ -169,7 +177,7 @@ void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& 
   // possible with an exact run) enters it too.
   if (m.stage == Stage::kLaw && (x[kClock] <= w_sw_ || t >= t_f)) {
     m.stage = Stage::kHold;
-    m.xi_hold = tbg_.XiFromSmoothClock(x[kClock]).xi;
+    m.xi_hold = tbg_.ReadSmoothClock(x[kClock]).xi.xi;
     m.s_hold = TimeBaseGenerator::VirtualTime(m.xi_hold, p_);
     events.push_back({t, "terminal_hold", "xi reached xi_sw: v = w = 0 from now on (section 2.5)",
                       {{"xi", m.xi_hold}, {"r", c.r}}});
@@ -189,9 +197,9 @@ std::string UnicycleTbgLaw::AfterStep(double /*t_prev*/, double t, const ConstVe
                                       ControllerMemory& memory,
                                       std::vector<Event>& /*events*/) const {
   if (Mem(memory).stage != Stage::kLaw) return {};
-  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
-  if (!(std::abs(c.b1) >= kFailureB1)) {
-    return "b1 = " + FormatNumber(c.b1) + " at t = " + FormatNumber(t) +
+  const double b1 = CalcB1(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
+  if (!(std::abs(b1) >= kFailureB1)) {
+    return "b1 = " + FormatNumber(b1) + " at t = " + FormatNumber(t) +
            " s: heading perpendicular to the line of sight (section 5.2)";
   }
   return {};

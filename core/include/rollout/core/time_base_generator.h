@@ -131,6 +131,28 @@ class TimeBaseGenerator {
   template <class P>
   double SmoothClockRateWith(const P& pw, const XiPair& xi) const;
 
+  // The smooth clock as the unicycle's law and plant read it: xi and the two small variables
+  // u = xi^(1 - beta1), v = (1 - xi)^(1 - beta2) (so w = u + 1 - v), from which the time scale
+  // and the clock's rate follow without further powers when beta1 = beta2 = 3/4:
+  //   a = p gamma v^3 / u (eq. 12),   w' = -gamma (u^3 + v^3) / 4.
+  // Two readers with the same three functions (Read, TimeScale, Rate), as policies for a
+  // specialised run: NewtonSmoothClock<P> (any exponents: XiFromSmoothClockWith and the powers P,
+  // the same bits as those functions; u and v are not filled) and QuarterSmoothClock
+  // (beta1 = beta2 = 3/4: a constant table, no Newton step and no root; last bits differ from
+  // Newton's). ReadSmoothClock, SmoothClockTimeScale and SmoothClockRateAt use the second for
+  // beta1 = beta2 = 3/4 and NewtonSmoothClock<RuntimePowers> otherwise.
+  struct SmoothClockReading {
+    XiPair xi;
+    double u = 0.0;
+    double v = 1.0;
+  };
+  template <class P>
+  class NewtonSmoothClock;
+  class QuarterSmoothClock;
+  SmoothClockReading ReadSmoothClock(double w) const;
+  double SmoothClockTimeScale(const SmoothClockReading& r, double p) const;
+  double SmoothClockRateAt(const SmoothClockReading& r) const;
+
   // Virtual time s = -p ln xi (eq. 13; not shifted, so s(0) = -p ln(1 - eps)).
   static double VirtualTime(double xi, double p);
 
@@ -291,5 +313,73 @@ double TimeBaseGenerator::SmoothClockRateWith(const P& pw, const XiPair& xi) con
   const double x = std::clamp(xi.xi, 0.0, 1.0), c = std::clamp(xi.one_minus_xi, 0.0, 1.0);
   return -gamma_ * ((1.0 - params_.beta1) * pw.beta2(c) + (1.0 - params_.beta2) * pw.beta1(x));
 }
+
+template <class P>
+class TimeBaseGenerator::NewtonSmoothClock {
+ public:
+  explicit NewtonSmoothClock(const TimeBaseGenerator& g) : g_(g), pw_(g) {}
+  SmoothClockReading Read(double w) const { return {g_.XiFromSmoothClockWith(pw_, w)}; }
+  double TimeScale(const SmoothClockReading& r, double p) const {
+    return g_.TimeScaleWith(pw_, r.xi, p);
+  }
+  double Rate(const SmoothClockReading& r) const { return g_.SmoothClockRateWith(pw_, r.xi); }
+
+ private:
+  const TimeBaseGenerator& g_;
+  P pw_;
+};
+
+namespace detail {
+// e(ww) = (ww - q(ww)) / ww^4 on 32 intervals of [0, 1], degree 7 in t = 32 ww - j - 1/2, where
+// q solves q + 1 - (1 - q^4)^(1/4) = ww (time_base_generator.cc; scripts/gen_quarter_clock_table.py).
+inline constexpr int kQuarterClockIntervals = 32;
+inline constexpr int kQuarterClockDegree = 7;
+extern const double kQuarterClockGap[kQuarterClockIntervals][kQuarterClockDegree + 1];
+}  // namespace detail
+
+class TimeBaseGenerator::QuarterSmoothClock {
+ public:
+  // Precondition: g.HasQuarterExponents<3, 3>().
+  explicit QuarterSmoothClock(const TimeBaseGenerator& g) : gamma_(g.gamma_) {}
+
+  // For m = 1/4 both halves of the clock are one function of their variable ww (w on the end
+  // half, 2 - w on the start half): the small variable is ww - d(ww) and the other one 1 - d(ww)
+  // (w = u + 1 - v), d = ww^4 e(ww) from the table (within 6e-17 of q, relative, over [0, 1]).
+  static SmoothClockReading Read(double w) {
+    if (!(w > 0.0)) return {{0.0, 1.0}, 0.0, 1.0};
+    if (!(w < 2.0)) return {{1.0, 0.0}, 1.0, 0.0};
+    const bool end_half = w <= 1.0;
+    const double ww = end_half ? w : 2.0 - w;
+    const double d = Gap(ww);
+    const double small = ww - d, large = 1.0 - d;
+    const double s2 = small * small;
+    const double s4 = s2 * s2;  // xi (end half) or 1 - xi
+    if (end_half) return {{s4, 1.0 - s4}, small, large};
+    return {{1.0 - s4, s4}, large, small};
+  }
+  // a = p gamma xi^(-1/4) (1 - xi)^(3/4) = p gamma v^3 / u (eq. 12); infinite at xi = 0.
+  double TimeScale(const SmoothClockReading& r, double p) const {
+    return p * gamma_ * (r.v * r.v * r.v) / r.u;
+  }
+  // w' = -gamma [(1/4) (1 - xi)^(3/4) + (1/4) xi^(3/4)] (the smooth clock's rate).
+  double Rate(const SmoothClockReading& r) const {
+    return -gamma_ * (0.25 * (r.v * r.v * r.v) + 0.25 * (r.u * r.u * r.u));
+  }
+
+ private:
+  static double Gap(double ww) {
+    constexpr int n = detail::kQuarterClockIntervals;
+    const double pos = ww * n;
+    const int i = std::min(static_cast<int>(pos), n - 1);
+    const double t = pos - i - 0.5;
+    const double* c = detail::kQuarterClockGap[i];
+    double e = c[detail::kQuarterClockDegree];
+    for (int k = detail::kQuarterClockDegree - 1; k >= 0; --k) e = e * t + c[k];
+    const double w2 = ww * ww;
+    return (w2 * w2) * e;
+  }
+
+  double gamma_;
+};
 
 }  // namespace rollout::core

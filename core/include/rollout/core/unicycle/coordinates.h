@@ -27,6 +27,9 @@ struct Coordinates {
 };
 
 Coordinates CalcCoordinates(double x, double y, double theta);
+// CalcCoordinates(x, y, theta).b1 by the same operations, without theta_d and alpha (no atan2):
+// the laws' check after every step (kFailureB1) reads b1 only.
+double CalcB1(double x, double y, double theta);
 
 // Input validation of section 5.2: rejects a start at the target (r = 0) and a start with
 // |b1| < 1e-9 (heading perpendicular to the line of sight). `field` names the parameter.

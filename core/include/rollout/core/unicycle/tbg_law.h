@@ -57,8 +57,9 @@ class UnicycleTbgLaw final : public FeedbackLaw {
                           double& v, double& w);
 
  private:
-  // P: the TBG's powers (time_base_generator.h), QuarterPowers for the presets' exponents.
-  template <class P>
+  // C: the smooth clock's reader (time_base_generator.h), QuarterSmoothClock for the presets'
+  // exponents.
+  template <class C>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
 
   TimeBaseGenerator tbg_;
