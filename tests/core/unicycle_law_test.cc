@@ -37,6 +37,15 @@ TEST_CASE("unicycle wrap maps angles into -pi .. pi (half-open)", "[unicycle]") 
   }
 }
 
+// CalcB1 (the check after every step) must give CalcCoordinates' b1 bit for bit.
+TEST_CASE("unicycle b1 alone gives CalcCoordinates' bits", "[unicycle]") {
+  for (int i = 0; i < 2000; ++i) {
+    const double x = std::sin(0.37 * i) * 5.0, y = std::cos(1.3 * i) * 3.0 - 0.5, th = 0.011 * i - 9;
+    CHECK(core::unicycle::CalcB1(x, y, th) == CalcCoordinates(x, y, th).b1);
+  }
+  CHECK(core::unicycle::CalcB1(0.0, 0.0, 1.0) == 0.0);
+}
+
 TEST_CASE("unicycle coordinates and both laws at the reference state of section 5.4",
           "[unicycle]") {
   const double x = 3, y = -2, th = 0.4;
