@@ -2,11 +2,13 @@
 // scenarios (tbg-arm-unicycle.md sections 5.1-5.4, 7).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "rollout/core/scenarios/builtin_list.h"
 #include "rollout/core/time_base_generator.h"
+#include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/canudas_de_wit_law.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
@@ -44,6 +46,55 @@ TEST_CASE("unicycle b1 alone gives CalcCoordinates' bits", "[unicycle]") {
     CHECK(core::unicycle::CalcB1(x, y, th) == CalcCoordinates(x, y, th).b1);
   }
   CHECK(core::unicycle::CalcB1(0.0, 0.0, 1.0) == 0.0);
+}
+
+namespace {
+// Distance in units in the last place of the larger magnitude (0 for equal values).
+double UlpDistance(double a, double b) {
+  if (a == b) return 0.0;
+  const double m = std::max(std::abs(a), std::abs(b));
+  return std::abs(a - b) / (std::nextafter(m, INFINITY) - m);
+}
+}  // namespace
+
+// The written-out atan2 of the laws' right-hand sides (atan2.h) against std::atan2: a dense
+// sweep of bearings at radii from 1e-8 to 1e8, the reduction's interval ends, and the special
+// cases it hands to the library (which must then be the library's bits).
+TEST_CASE("unicycle Atan2 is within 2 ulp of std::atan2", "[unicycle]") {
+  using core::unicycle::Atan2;
+  double worst = 0.0;
+  const int n = 400000;
+  for (double r : {1e-8, 0.37, 1.0, 12.5, 1e8}) {
+    for (int i = 0; i < n; ++i) {
+      const double phi = -kPi + 2.0 * kPi * (i + 0.5) / n;
+      const double y = r * std::sin(phi), x = r * std::cos(phi);
+      worst = std::max(worst, UlpDistance(Atan2(y, x), std::atan2(y, x)));
+    }
+  }
+  // Either side of the interval ends a/b = 7/16, 11/16, 19/16, 39/16, in all four quadrants.
+  for (double t : {7.0 / 16, 11.0 / 16, 19.0 / 16, 39.0 / 16}) {
+    for (double f : {1.0 - 1e-15, 1.0, 1.0 + 1e-15, 1.0 - 1e-6, 1.0 + 1e-6}) {
+      for (double sx : {1.0, -1.0}) {
+        for (double sy : {1.0, -1.0}) {
+          const double y = sy * t * f * 3.0, x = sx * 3.0;
+          worst = std::max(worst, UlpDistance(Atan2(y, x), std::atan2(y, x)));
+        }
+      }
+    }
+  }
+  CHECK(worst <= 2.0);
+  // Special cases: the library's bits (signed zeros, +-pi, +-pi/2, NaN, extreme magnitudes).
+  const double inf = INFINITY;
+  for (double y : {0.0, -0.0, 1.0, -1.0, inf, -inf, 1e-310, 1e305}) {
+    for (double x : {0.0, -0.0, 1.0, -1.0, inf, -inf, 1e-310, -1e305}) {
+      INFO("y = " << y << ", x = " << x);
+      const double a = Atan2(y, x), b = std::atan2(y, x);
+      CHECK(std::signbit(a) == std::signbit(b));
+      CHECK(a == b);
+    }
+  }
+  CHECK(std::isnan(Atan2(NAN, 1.0)));
+  CHECK(std::isnan(Atan2(1.0, NAN)));
 }
 
 TEST_CASE("unicycle coordinates and both laws at the reference state of section 5.4",

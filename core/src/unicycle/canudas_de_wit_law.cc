@@ -5,6 +5,7 @@
 
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
+#include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
 #include "rollout/core/unicycle/summarizer.h"
@@ -55,12 +56,13 @@ void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w
 
 void CanudasDeWitLaw::LawWithTrig(double x, double y, double theta, double ct, double st,
                                   double& v, double& w) const {
-  // CalcCoordinates' d, n and alpha, and g = h / sin h, g' = (sin h - h cos h) / (2 sin^2 h) of
+  // CalcCoordinates' d, n and alpha (the bearing from Atan2, atan2.h, within 2 ulp of
+  // std::atan2), and g = h / sin h, g' = (sin h - h cos h) / (2 sin^2 h) of
   // ArcFactor(Derivative) at h = theta_d / 2 = atan2(y, x), where sin h = y / r and
   // cos h = x / r need no trigonometric call (the series below 1e-4 as there).
   const double d = x * ct + y * st;
   const double n = y * ct - x * st;
-  const double h = std::atan2(y, x);
+  const double h = Atan2(y, x);
   const double alpha = WrapAngle(theta - 2.0 * h);
   const double r2 = x * x + y * y;
   double g = 0.0, gp = 0.0;

@@ -5,6 +5,7 @@
 
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
+#include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
 #include "rollout/core/unicycle/summarizer.h"
@@ -38,10 +39,11 @@ void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, 
 
 void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
                                  double& v, double& w) {
-  // The d, n and alpha of CalcCoordinates (the same operations), without r, b1 and b2.
+  // The d, n and alpha of CalcCoordinates (the same operations, but the bearing from Atan2,
+  // atan2.h, within 2 ulp of std::atan2), without r, b1 and b2.
   const double d = x * ct + y * st;
   const double n = y * ct - x * st;
-  const double alpha = WrapAngle(theta - 2.0 * std::atan2(y, x));
+  const double alpha = WrapAngle(theta - 2.0 * Atan2(y, x));
   // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72).
   v = -0.5 * a * (x * x + y * y) / d;
   w = a * n / d - 0.5 * a * alpha;
