@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "rollout/core/scenarios/builtin_list.h"
@@ -12,6 +13,7 @@
 #include "rollout/core/unicycle/canudas_de_wit_law.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
+#include "rollout/core/unicycle/sincos.h"
 #include "rollout/core/unicycle/tbg_law.h"
 #include "unicycle_test_support.h"
 
@@ -95,6 +97,61 @@ TEST_CASE("unicycle Atan2 is within 2 ulp of std::atan2", "[unicycle]") {
   }
   CHECK(std::isnan(Atan2(NAN, 1.0)));
   CHECK(std::isnan(Atan2(1.0, NAN)));
+}
+
+// The written-out sin and cos of the heading (sincos.h) against std::sin / std::cos: a dense
+// sweep of |theta| < 100, random angles up to the reduction's limit 1e5, the 30 doubles either
+// side of every multiple of pi/2 up to 4 10^4 pi (where the reduction's second and third parts
+// act), tiny angles, and the special cases it hands to the library (then the library's bits).
+TEST_CASE("unicycle SinCos is within 1 ulp of std::sin and std::cos", "[unicycle]") {
+  using core::unicycle::SinCos;
+  double worst_s = 0.0, worst_c = 0.0;
+  auto check = [&](double t) {
+    double s = 0.0, c = 0.0;
+    SinCos(t, s, c);
+    worst_s = std::max(worst_s, UlpDistance(s, std::sin(t)));
+    worst_c = std::max(worst_c, UlpDistance(c, std::cos(t)));
+  };
+  for (int i = -1'000'000; i <= 1'000'000; ++i) check(1e-4 * i + 0.3e-4);
+  uint64_t state = 88172645463325252ULL;  // xorshift64: a fixed set of angles in (-1e5, 1e5)
+  for (int i = 0; i < 300'000; ++i) {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    check(2e5 * (static_cast<double>(state >> 11) * 0x1p-53 - 0.5));
+  }
+  for (int k = -80'000; k <= 80'000; k += 7) {
+    const double b = k * (kPi / 2);
+    double up = b, down = b;
+    for (int j = 0; j < 30; ++j) {
+      check(up);
+      check(down);
+      up = std::nextafter(up, INFINITY);
+      down = std::nextafter(down, -INFINITY);
+    }
+  }
+  for (double t = 1e-300; t < 2.0; t *= 1.001) {
+    check(t);
+    check(-t);
+  }
+  CHECK(worst_s <= 1.0);
+  CHECK(worst_c <= 1.0);
+  // Special cases: the library's bits (signed zeros, subnormals, the limit 1e5, huge, infinite).
+  for (double t : {0.0, -0.0, 5e-324, -1e-310, 0x1p-27, 1e5, -1e5, 1e300, -1e300, double{INFINITY}}) {
+    INFO("theta = " << t);
+    double s = 0.0, c = 0.0;
+    SinCos(t, s, c);
+    CHECK(std::signbit(s) == std::signbit(std::sin(t)));
+    CHECK((s == std::sin(t) || std::isnan(s)));
+    CHECK((c == std::cos(t) || std::isnan(c)));
+  }
+  double s = 0.0, c = 0.0;
+  SinCos(NAN, s, c);
+  CHECK(std::isnan(s));
+  CHECK(std::isnan(c));
+  SinCos(-INFINITY, s, c);
+  CHECK(std::isnan(s));
+  CHECK(std::isnan(c));
 }
 
 TEST_CASE("unicycle coordinates and both laws at the reference state of section 5.4",

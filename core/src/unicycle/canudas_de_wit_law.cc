@@ -8,6 +8,7 @@
 #include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
+#include "rollout/core/unicycle/sincos.h"
 #include "rollout/core/unicycle/summarizer.h"
 
 namespace rollout::core::unicycle {
@@ -26,14 +27,17 @@ constexpr double kAxisMargin = 1e-6;
 double ArcFactor(double phi) {
   const double h = 0.5 * phi;
   if (std::abs(h) < kSeriesBelow) return 1.0 + h * h / 6.0;
-  return h / std::sin(h);
+  double s = 0.0, c = 0.0;
+  SinCos(h, s, c);
+  return h / s;
 }
 
 double ArcFactorDerivative(double phi) {
   const double h = 0.5 * phi;
   if (std::abs(h) < kSeriesBelow) return phi / 12.0;
-  const double s = std::sin(h);
-  return 0.5 * (s - h * std::cos(h)) / (s * s);
+  double s = 0.0, c = 0.0;
+  SinCos(h, s, c);
+  return 0.5 * (s - h * c) / (s * s);
 }
 
 ArcLength CalcArcLength(double x, double y, double theta) {
@@ -51,15 +55,17 @@ CanudasDeWitLaw::CanudasDeWitLaw(double k1, double k2, double t_f) : k1_(k1), k2
 }
 
 void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w) const {
-  LawWithTrig(x, y, theta, std::cos(theta), std::sin(theta), v, w);
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
+  LawWithTrig(x, y, theta, ct, st, v, w);
 }
 
 void CanudasDeWitLaw::LawWithTrig(double x, double y, double theta, double ct, double st,
                                   double& v, double& w) const {
-  // CalcCoordinates' d, n and alpha (the bearing from Atan2, atan2.h, within 2 ulp of
-  // std::atan2), and g = h / sin h, g' = (sin h - h cos h) / (2 sin^2 h) of
-  // ArcFactor(Derivative) at h = theta_d / 2 = atan2(y, x), where sin h = y / r and
-  // cos h = x / r need no trigonometric call (the series below 1e-4 as there).
+  // CalcCoordinates' d, n and alpha (the same operations), and g = h / sin h,
+  // g' = (sin h - h cos h) / (2 sin^2 h) of ArcFactor(Derivative) at h = theta_d / 2 =
+  // atan2(y, x), where sin h = y / r and cos h = x / r need no trigonometric call (the series
+  // below 1e-4 as there).
   const double d = x * ct + y * st;
   const double n = y * ct - x * st;
   const double h = Atan2(y, x);
@@ -95,7 +101,8 @@ SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& si
   auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory&) {
     double v = 0.0, omega = 0.0;
     // One cos and sin of theta for the law and the plant (the same values as their own calls).
-    const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
+    double ct = 0.0, st = 0.0;
+    SinCos(s[UnicyclePlant::kTheta], st, ct);
     law.LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st,
                     v, omega);
     ds[UnicyclePlant::kX] = v * ct;
@@ -158,7 +165,7 @@ std::string CanudasDeWitLaw::AfterStep(double /*t_prev*/, double t, const ConstV
   // CalcCoordinates' r and theta_d (the same operations; the check needs no heading).
   const double px = x[UnicyclePlant::kX], py = x[UnicyclePlant::kY];
   const double r = std::sqrt(px * px + py * py);
-  const double theta_d = 2.0 * std::atan2(py, px);
+  const double theta_d = 2.0 * Atan2(py, px);
   if (r > 0.0 && std::abs(theta_d) > 2.0 * std::numbers::pi - kAxisMargin) {
     return "a_arc is singular on the negative x axis (theta_d = " + FormatNumber(theta_d) +
            " at t = " + FormatNumber(t) + " s, section 5.4)";

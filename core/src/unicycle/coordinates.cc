@@ -4,6 +4,8 @@
 #include <numbers>
 
 #include "rollout/core/format.h"
+#include "rollout/core/unicycle/atan2.h"
+#include "rollout/core/unicycle/sincos.h"
 
 namespace rollout::core::unicycle {
 
@@ -16,10 +18,11 @@ double WrapAngle(double phi) {
 
 Coordinates CalcCoordinates(double x, double y, double theta) {
   Coordinates c;
-  const double ct = std::cos(theta), st = std::sin(theta);
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
   const double r2 = x * x + y * y;
   c.r = std::sqrt(r2);
-  c.theta_d = 2.0 * std::atan2(y, x);
+  c.theta_d = 2.0 * Atan2(y, x);
   c.alpha = WrapAngle(theta - c.theta_d);
   c.d = x * ct + y * st;
   c.n = y * ct - x * st;
@@ -31,7 +34,8 @@ Coordinates CalcCoordinates(double x, double y, double theta) {
 }
 
 double CalcB1(double x, double y, double theta) {
-  const double ct = std::cos(theta), st = std::sin(theta);
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
   const double r2 = x * x + y * y;
   if (!(r2 > 0.0)) return 0.0;
   return (x * ct + y * st) / std::sqrt(r2);

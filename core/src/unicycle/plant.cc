@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "rollout/core/unicycle/sincos.h"
+
 namespace rollout::core::unicycle {
 
 UnicyclePlant::UnicyclePlant(std::optional<TimeBaseGenerator> tbg) : tbg_(std::move(tbg)) {}
@@ -25,8 +27,10 @@ std::vector<std::string> UnicyclePlant::state_names() const {
 void UnicyclePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                     VecRef xdot) const {
   const double v = u[0], w = u[1];
-  xdot[kX] = v * std::cos(x[kTheta]);
-  xdot[kY] = v * std::sin(x[kTheta]);
+  double ct = 0.0, st = 0.0;
+  SinCos(x[kTheta], st, ct);  // sincos.h: the values the specialised runs use
+  xdot[kX] = v * ct;
+  xdot[kY] = v * st;
   xdot[kTheta] = w;
   if (tbg_) {
     xdot[kClock] = tbg_->SmoothClockRateAt(tbg_->ReadSmoothClock(x[kClock]));

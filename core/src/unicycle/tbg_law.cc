@@ -8,6 +8,7 @@
 #include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
+#include "rollout/core/unicycle/sincos.h"
 #include "rollout/core/unicycle/summarizer.h"
 
 namespace rollout::core::unicycle {
@@ -34,13 +35,15 @@ UnicycleTbgLaw::UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi
 }
 
 void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, double& w) {
-  LawWithTrig(x, y, theta, std::cos(theta), std::sin(theta), a, v, w);
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
+  LawWithTrig(x, y, theta, ct, st, a, v, w);
 }
 
 void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
                                  double& v, double& w) {
-  // The d, n and alpha of CalcCoordinates (the same operations, but the bearing from Atan2,
-  // atan2.h, within 2 ulp of std::atan2), without r, b1 and b2.
+  // The d, n and alpha of CalcCoordinates (the same operations, so the samples' alpha is the
+  // law's), without r, b1 and b2.
   const double d = x * ct + y * st;
   const double n = y * ct - x * st;
   const double alpha = WrapAngle(theta - 2.0 * Atan2(y, x));
@@ -120,7 +123,8 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
       return;
     }
     // One cos and sin of theta for the law and the plant (the same values as their own calls).
-    const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
+    double ct = 0.0, st = 0.0;
+    SinCos(s[UnicyclePlant::kTheta], st, ct);
     const double w_law = std::max(w, w_floor);
     const double a = clock.TimeScale(w_law == w ? reading : clock.Read(w_law), law.p_);
     double v = 0.0, omega = 0.0;
