@@ -215,6 +215,11 @@ double TimeBaseGenerator::SmoothClockRateAt(const SmoothClockReading& r) const {
   return NewtonSmoothClock<RuntimePowers>(*this).Rate(r);
 }
 
+double TimeBaseGenerator::SmoothClockXiRate(const SmoothClockReading& r) const {
+  if (quarter_33_) return QuarterSmoothClock(*this).XiRate(r);
+  return NewtonSmoothClock<RuntimePowers>(*this).XiRate(r);
+}
+
 double TimeBaseGenerator::VirtualTime(double xi, double p) { return -p * std::log(xi); }
 
 double TimeBaseGenerator::IncompleteBeta(double x) const {

@@ -455,7 +455,7 @@ TEST_CASE("core: quarter smooth clock reads the clock to the last bits without N
   REQUIRE(tbg.HasQuarterExponents<3, 3>());
   const TimeBaseGenerator::QuarterSmoothClock clock(tbg);
   double worst_u = 0.0, worst_v = 0.0, worst_small = 0.0, worst_a = 0.0, worst_rate = 0.0;
-  double worst_identity = 0.0;
+  double worst_identity = 0.0, worst_xi_rate = 0.0;
   const int n = 200000;
   for (int i = 0; i <= n; ++i) {
     // w over (0, 2), log-spaced towards both ends (xi down to ~1e-40, 1 - xi down to ~1e-40).
@@ -482,6 +482,11 @@ TEST_CASE("core: quarter smooth clock reads the clock to the last bits without N
     worst_a = std::max(worst_a, std::abs(a - a_newton) / a_newton);
     const double rate = clock.Rate(r), rate_newton = tbg.SmoothClockRate(newton);
     worst_rate = std::max(worst_rate, std::abs(rate - rate_newton) / std::abs(rate_newton));
+    // xi' = -gamma xi^(3/4) (1 - xi)^(3/4) from u and v, against the powers of Newton's pair.
+    const double xi_rate_newton = -tbg.gamma() * std::pow(newton.xi, 0.75) *
+                                  std::pow(newton.one_minus_xi, 0.75);
+    worst_xi_rate = std::max(worst_xi_rate, std::abs(clock.XiRate(r) - xi_rate_newton) /
+                                                std::abs(xi_rate_newton));
     // The generator's own functions run this reader for these exponents.
     const TimeBaseGenerator::SmoothClockReading g = tbg.ReadSmoothClock(w);
     CHECK(g.u == r.u);
@@ -489,6 +494,7 @@ TEST_CASE("core: quarter smooth clock reads the clock to the last bits without N
     CHECK(g.xi.xi == r.xi.xi);
     CHECK(tbg.SmoothClockTimeScale(g, 3.0) == a);
     CHECK(tbg.SmoothClockRateAt(g) == rate);
+    CHECK(tbg.SmoothClockXiRate(g) == clock.XiRate(r));
   }
   // Bounds: the table's d is within 6e-17 of q relative (scripts/gen_quarter_clock_table.py),
   // q and 1 - d are each one more rounding, and std::pow / Newton add a few ulp of their own;
@@ -499,6 +505,7 @@ TEST_CASE("core: quarter smooth clock reads the clock to the last bits without N
   CHECK(worst_identity < 5e-16);
   CHECK(worst_a < 1.5e-15);
   CHECK(worst_rate < 1e-15);
+  CHECK(worst_xi_rate < 3e-15);  // u^3 v^3: six roundings of u, v within 4e-16 each, times 3
   // Outside (0, 2) the readings of the ends, as XiFromSmoothClock.
   CHECK(clock.Read(0.0).xi.xi == 0.0);
   CHECK(clock.Read(-1e-3).u == 0.0);
@@ -513,5 +520,6 @@ TEST_CASE("core: quarter smooth clock reads the clock to the last bits without N
     CHECK(r.xi.xi == xi.xi);
     CHECK(other.SmoothClockTimeScale(r, 3.0) == other.TimeScale(xi, 3.0));
     CHECK(other.SmoothClockRateAt(r) == other.SmoothClockRate(xi));
+    CHECK(other.SmoothClockXiRate(r) == other.Rate(xi.xi));
   }
 }

@@ -41,6 +41,27 @@ TEST_CASE("unicycle wrap maps angles into -pi .. pi (half-open)", "[unicycle]") 
   }
 }
 
+// WrapAngle's inline common case must give the formula's bits: a sweep across [-2 pi, 2 pi] and
+// the doubles either side of the inline interval's ends -pi and 3.
+TEST_CASE("unicycle wrap's inline case gives the formula's bits", "[unicycle]") {
+  using core::unicycle::WrapAngleFormula;
+  for (int i = -200000; i <= 200000; ++i) {
+    const double phi = 2 * kPi * i / 200000.0;
+    CHECK(WrapAngle(phi) == WrapAngleFormula(phi));
+  }
+  for (double end : {-kPi, 3.0}) {
+    double up = end, down = end;
+    for (int j = 0; j < 100; ++j) {
+      CHECK(WrapAngle(up) == WrapAngleFormula(up));
+      CHECK(WrapAngle(down) == WrapAngleFormula(down));
+      up = std::nextafter(up, INFINITY);
+      down = std::nextafter(down, -INFINITY);
+    }
+  }
+  CHECK(std::signbit(WrapAngle(-0.0)) == std::signbit(WrapAngleFormula(-0.0)));
+  CHECK(std::isnan(WrapAngle(NAN)));
+}
+
 // CalcB1 (the check after every step) must give CalcCoordinates' b1 bit for bit.
 TEST_CASE("unicycle b1 alone gives CalcCoordinates' bits", "[unicycle]") {
   for (int i = 0; i < 2000; ++i) {

@@ -112,11 +112,19 @@ SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& si
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
 }
 
-std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
+namespace {
+std::vector<ChannelInfo> BuildCanudasChannels() {
   std::vector<ChannelInfo> channels = PoseAndInputChannels();
   channels.push_back({"a_arc", "m", "arc length to the target along the circle (section 5.4)"});
   channels.push_back({"phase", "1", "always 0 (no terminal hold)"});
   return channels;
+}
+}  // namespace
+
+std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
+  // A constant list, built once (every run asks for it three times).
+  static const std::vector<ChannelInfo> kChannels = BuildCanudasChannels();
+  return kChannels;
 }
 
 std::unique_ptr<ControllerMemory> CanudasDeWitLaw::MakeMemory(const ConstVecRef& /*x0*/) const {

@@ -9,7 +9,7 @@
 
 namespace rollout::core::unicycle {
 
-double WrapAngle(double phi) {
+double WrapAngleFormula(double phi) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const double w = phi - kTwoPi * std::floor((phi + std::numbers::pi) / kTwoPi);
   // Rounding can land exactly on +pi; the interval is half-open.

@@ -52,7 +52,8 @@ void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, do
   w = a * n / d - 0.5 * a * alpha;
 }
 
-std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
+namespace {
+std::vector<ChannelInfo> BuildTbgChannels() {
   std::vector<ChannelInfo> channels = {{"xi", "1", "TBG variable xi (eq. 83)"},
                                        {"xi_dot", "1/s", "TBG rate xi'"},
                                        {"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"},
@@ -60,6 +61,14 @@ std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
   for (auto& c : PoseAndInputChannels()) channels.push_back(std::move(c));
   channels.push_back({"phase", "1", "0 TBG law, 1 terminal hold"});
   return channels;
+}
+}  // namespace
+
+std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
+  // A constant list, built once: every run asks for it three times (the layout, the output row,
+  // the summarizer), and a copy costs a fraction of building it from the literals.
+  static const std::vector<ChannelInfo> kChannels = BuildTbgChannels();
+  return kChannels;
 }
 
 std::unique_ptr<ControllerMemory> UnicycleTbgLaw::MakeMemory(const ConstVecRef& /*x0*/) const {
@@ -145,7 +154,7 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
     const TimeBaseGenerator::SmoothClockReading r =
         tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
     out[0] = r.xi.xi;
-    out[1] = tbg_.Rate(r.xi.xi);
+    out[1] = tbg_.SmoothClockXiRate(r);
     out[2] = tbg_.SmoothClockTimeScale(r, p_);  // the a of CalcInput
     out[3] = TimeBaseGenerator::VirtualTime(r.xi.xi, p_);
   } else {

@@ -152,6 +152,9 @@ class TimeBaseGenerator {
   SmoothClockReading ReadSmoothClock(double w) const;
   double SmoothClockTimeScale(const SmoothClockReading& r, double p) const;
   double SmoothClockRateAt(const SmoothClockReading& r) const;
+  // xi' at a reading: Rate(r.xi.xi), for beta1 = beta2 = 3/4 from u and v (no powers; last bits
+  // differ from Rate's).
+  double SmoothClockXiRate(const SmoothClockReading& r) const;
 
   // Virtual time s = -p ln xi (eq. 13; not shifted, so s(0) = -p ln(1 - eps)).
   static double VirtualTime(double xi, double p);
@@ -323,6 +326,7 @@ class TimeBaseGenerator::NewtonSmoothClock {
     return g_.TimeScaleWith(pw_, r.xi, p);
   }
   double Rate(const SmoothClockReading& r) const { return g_.SmoothClockRateWith(pw_, r.xi); }
+  double XiRate(const SmoothClockReading& r) const { return g_.Rate(r.xi.xi); }
 
  private:
   const TimeBaseGenerator& g_;
@@ -364,6 +368,10 @@ class TimeBaseGenerator::QuarterSmoothClock {
   // w' = -gamma [(1/4) (1 - xi)^(3/4) + (1/4) xi^(3/4)] (the smooth clock's rate).
   double Rate(const SmoothClockReading& r) const {
     return -gamma_ * (0.25 * (r.v * r.v * r.v) + 0.25 * (r.u * r.u * r.u));
+  }
+  // xi' = f(xi) = -gamma xi^(3/4) (1 - xi)^(3/4) = -gamma u^3 v^3 (eq. 3), without Rate's powers.
+  double XiRate(const SmoothClockReading& r) const {
+    return -gamma_ * ((r.u * r.u * r.u) * (r.v * r.v * r.v));
   }
 
  private:

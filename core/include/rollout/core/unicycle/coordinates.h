@@ -4,6 +4,7 @@
 //   r = sqrt(x^2 + y^2),  theta_d = 2 atan2(y, x),  alpha = wrap(theta - theta_d),
 //   b1 = (x cos theta + y sin theta) / r,  b2 = 2 (y cos theta - x sin theta) / r^2,
 //   r' = b1 v,  alpha' = b2 v + w.
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -12,8 +13,18 @@
 
 namespace rollout::core::unicycle {
 
-// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1).
-double WrapAngle(double phi);
+// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1), evaluated as
+// written.
+double WrapAngleFormula(double phi);
+
+// WrapAngleFormula with the common case inline: for phi in [-pi, 3] the formula gives phi itself
+// ((phi + pi) / (2 pi) <= 0.98, so the floor is +0 and phi - 2 pi * 0 = phi, below pi), so the
+// same bits without the division and the floor (the laws wrap theta - theta_d on every
+// right-hand side).
+inline double WrapAngle(double phi) {
+  if (phi >= -std::numbers::pi && phi <= 3.0) return phi;
+  return WrapAngleFormula(phi);
+}
 
 struct Coordinates {
   double r = 0.0;        // distance to the target [m]
