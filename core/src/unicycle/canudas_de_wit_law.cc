@@ -71,6 +71,11 @@ void CanudasDeWitLaw::LawWithTrig(double x, double y, double theta, double ct, d
   const double h = Atan2(y, x);
   const double alpha = WrapAngle(theta - 2.0 * h);
   const double r2 = x * x + y * y;
+  LawFromCoordinates(x, y, h, r2, d, n, alpha, v, w);
+}
+
+void CanudasDeWitLaw::LawFromCoordinates(double x, double y, double h, double r2, double d,
+                                         double n, double alpha, double& v, double& w) const {
   double g = 0.0, gp = 0.0;
   if (std::abs(h) < kSeriesBelow) {
     g = 1.0 + h * h / 6.0;
@@ -109,7 +114,9 @@ SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& si
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
   };
-  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
+  auto sample = [&law](double /*t*/, const ConstVecRef& x, const ControllerMemory& /*memory*/,
+                       VecRef u, VecRef channels) { law.Sample(x, u, channels); };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
 namespace {
@@ -139,8 +146,26 @@ void CanudasDeWitLaw::CalcInput(double /*t*/, const ConstVecRef& x,
 void CanudasDeWitLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                   const ControllerMemory& /*memory*/, VecRef out) const {
   const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
-  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], u[0],
-                     u[1], c, &out[0]);
+  WriteChannels(x, u[0], u[1], c, out);
+}
+
+void CanudasDeWitLaw::Sample(const ConstVecRef& x, VecRef u, VecRef out) const {
+  // CalcInput then CalcOutputs from one set of coordinates: the law's d, n and alpha are
+  // CalcCoordinates' (the same operations as LawWithTrig's), h = theta_d / 2 exactly (halving
+  // 2 Atan2(y, x) gives it back), r^2 the same sum.
+  const double px = x[UnicyclePlant::kX], py = x[UnicyclePlant::kY];
+  const Coordinates c = CalcCoordinates(px, py, x[UnicyclePlant::kTheta]);
+  double v = 0.0, w = 0.0;
+  LawFromCoordinates(px, py, 0.5 * c.theta_d, px * px + py * py, c.d, c.n, c.alpha, v, w);
+  u[0] = v;
+  u[1] = w;
+  WriteChannels(x, v, w, c, out);
+}
+
+void CanudasDeWitLaw::WriteChannels(const ConstVecRef& x, double v, double w,
+                                    const Coordinates& c, VecRef out) {
+  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], v, w,
+                     c, &out[0]);
   out[kPoseAndInputCount] = c.r * ArcFactor(c.theta_d);  // a_arc
   out[kPoseAndInputCount + 1] = 0.0;                     // phase
 }

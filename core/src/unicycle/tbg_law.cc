@@ -47,8 +47,13 @@ void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, do
   const double d = x * ct + y * st;
   const double n = y * ct - x * st;
   const double alpha = WrapAngle(theta - 2.0 * Atan2(y, x));
+  LawFromCoordinates(a, x * x + y * y, d, n, alpha, v, w);
+}
+
+void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n, double alpha,
+                                        double& v, double& w) {
   // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72).
-  v = -0.5 * a * (x * x + y * y) / d;
+  v = -0.5 * a * r2 / d;
   w = a * n / d - 0.5 * a * alpha;
 }
 
@@ -143,7 +148,9 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
   };
-  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
+  auto sample = [&law](double /*t*/, const ConstVecRef& x, const ControllerMemory& memory,
+                       VecRef u, VecRef channels) { law.Sample(x, memory, u, channels); };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
 void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
@@ -153,18 +160,52 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
   if (m.stage == Stage::kLaw) {
     const TimeBaseGenerator::SmoothClockReading r =
         tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
-    out[0] = r.xi.xi;
-    out[1] = tbg_.SmoothClockXiRate(r);
-    out[2] = tbg_.SmoothClockTimeScale(r, p_);  // the a of CalcInput
-    out[3] = TimeBaseGenerator::VirtualTime(r.xi.xi, p_);
+    WriteChannels(x, u[0], u[1], c, &r, tbg_.SmoothClockTimeScale(r, p_), m, out);
+  } else {
+    WriteChannels(x, u[0], u[1], c, nullptr, 0.0, m, out);
+  }
+}
+
+void UnicycleTbgLaw::Sample(const ConstVecRef& x, const ControllerMemory& memory, VecRef u,
+                            VecRef out) const {
+  // CalcInput then CalcOutputs from one set of coordinates and one clock reading: the law's d, n
+  // and alpha are CalcCoordinates' (the same operations as LawWithTrig's), its r^2 the same sum.
+  const TbgLawMemory& m = Mem(memory);
+  const double px = x[UnicyclePlant::kX], py = x[UnicyclePlant::kY];
+  const Coordinates c = CalcCoordinates(px, py, x[UnicyclePlant::kTheta]);
+  if (m.stage != Stage::kLaw) {
+    u[0] = 0.0;
+    u[1] = 0.0;
+    WriteChannels(x, 0.0, 0.0, c, nullptr, 0.0, m, out);
+    return;
+  }
+  const TimeBaseGenerator::SmoothClockReading r =
+      tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
+  const double a = tbg_.SmoothClockTimeScale(r, p_);
+  double v = 0.0, w = 0.0;
+  LawFromCoordinates(a, px * px + py * py, c.d, c.n, c.alpha, v, w);
+  u[0] = v;
+  u[1] = w;
+  WriteChannels(x, v, w, c, &r, a, m, out);
+}
+
+void UnicycleTbgLaw::WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
+                                   const TimeBaseGenerator::SmoothClockReading* reading, double a,
+                                   const ControllerMemory& memory, VecRef out) const {
+  const TbgLawMemory& m = Mem(memory);
+  if (reading != nullptr) {
+    out[0] = reading->xi.xi;
+    out[1] = tbg_.SmoothClockXiRate(*reading);
+    out[2] = a;  // the a of CalcInput
+    out[3] = TimeBaseGenerator::VirtualTime(reading->xi.xi, p_);
   } else {
     out[0] = m.xi_hold;
     out[1] = 0.0;
     out[2] = 0.0;
     out[3] = m.s_hold;
   }
-  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], u[0],
-                     u[1], c, &out[4]);
+  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], v, w,
+                     c, &out[4]);
   out[4 + kPoseAndInputCount] = m.stage == Stage::kLaw ? 0.0 : 1.0;  // phase
 }
 

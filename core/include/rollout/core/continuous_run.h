@@ -67,8 +67,17 @@ class RunOutput {
   // Computes and emits one row; returns false (and fills `status`) if it is not finite.
   bool Emit(double t, const ConstVecRef& x, const ConstVecRef& u, const ControllerMemory& mem,
             SimStatus& status) {
+    return EmitWith(
+        t, [&](VecRef channels) { model_.controller().CalcOutputs(t, x, u, mem, channels); },
+        status);
+  }
+
+  // Emit with the channels written by fill(channels) (a specialised run's sample, which computes
+  // the input and the channels together).
+  template <class Fill>
+  bool EmitWith(double t, Fill&& fill, SimStatus& status) {
     row_[0] = t;
-    model_.controller().CalcOutputs(t, x, u, mem, row_.tail(row_.size() - 1));
+    fill(row_.tail(row_.size() - 1));
     for (Eigen::Index i = 1; i < row_.size(); ++i) {
       if (!std::isfinite(row_[i])) {
         status.reason = EndReason::kDiverged;
@@ -194,15 +203,29 @@ class ResetSchedule {
   std::size_t next_ = 0;
 };
 
+// A sample of the continuous loop: the law's input at the sample, then its channels
+// (Controller::CalcOutputs). A specialised run may pass its own sampler that computes both from
+// one evaluation of the law; it must give these bits.
+struct LawSampler {
+  const FeedbackLaw& law;
+  void operator()(double t, const ConstVecRef& x, const ControllerMemory& mem, VecRef u,
+                  VecRef channels) const {
+    law.CalcInput(t, x, mem, u);
+    law.CalcOutputs(t, x, u, mem, channels);
+  }
+};
+
 // The continuous loop of one run (SimulateContinuousWith below): adaptive Dormand-Prince 5(4)
 // with dense output; samples at exactly k * output_dt; switching surfaces and scheduled resets
 // cut the integration exactly (tbg-arm-unicycle.md 6). Each step is one method; every method that
 // can end the run returns its final (finished) status, nullopt while it goes on.
-template <class State, class Rhs>
+template <class State, class Rhs, class Sampler = LawSampler>
 class ContinuousLoop {
  public:
-  ContinuousLoop(const SimulationModel& model, Sink& sink, RunControl* control, Rhs& closed_loop)
+  ContinuousLoop(const SimulationModel& model, Sink& sink, RunControl* control, Rhs& closed_loop,
+                 Sampler sampler)
       : law_(*model.law),
+        sampler_(std::move(sampler)),
         opt_(model.integration),
         t_end_(model.t_end),
         control_(control),
@@ -366,8 +389,8 @@ class ContinuousLoop {
   }
 
   bool EmitState(double t, const ConstVecRef& x) {
-    law_.CalcInput(t, x, *mem_, u_out_);
-    return out_.Emit(t, x, u_out_, *mem_, status_);
+    return out_.EmitWith(
+        t, [&](VecRef channels) { sampler_(t, x, *mem_, u_out_, channels); }, status_);
   }
   double OutputTime(long k) const { return k >= n_out_ + 1 ? t_end_ : k * opt_.output_dt; }
 
@@ -375,6 +398,7 @@ class ContinuousLoop {
       1.0, 1.0, 1.0, boost::numeric::odeint::runge_kutta_dopri5<State>()));
 
   const FeedbackLaw& law_;
+  Sampler sampler_;  // sampler(t, x, memory, u, channels): the input and the channels at a sample
   const IntegrationOptions& opt_;
   const double t_end_;
   RunControl* control_;
@@ -403,7 +427,18 @@ class ContinuousLoop {
 template <class State, class Rhs>
 SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunControl* control,
                                  Rhs&& closed_loop) {
-  ContinuousLoop<State, std::remove_reference_t<Rhs>> loop(model, sink, control, closed_loop);
+  ContinuousLoop<State, std::remove_reference_t<Rhs>> loop(model, sink, control, closed_loop,
+                                                          LawSampler{*model.law});
+  return loop.Run();
+}
+
+// The same with the samples' input and channels from sampler(t, x, memory, u, channels), which
+// must give the bits of the law's CalcInput then CalcOutputs (LawSampler).
+template <class State, class Rhs, class Sampler>
+SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunControl* control,
+                                 Rhs&& closed_loop, Sampler sampler) {
+  ContinuousLoop<State, std::remove_reference_t<Rhs>, Sampler> loop(model, sink, control,
+                                                                   closed_loop, std::move(sampler));
   return loop.Run();
 }
 

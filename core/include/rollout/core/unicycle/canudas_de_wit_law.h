@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "rollout/core/controller.h"
+#include "rollout/core/unicycle/coordinates.h"
 
 namespace rollout::core::unicycle {
 
@@ -60,9 +61,17 @@ class CanudasDeWitLaw final : public FeedbackLaw {
   // The same with ct = cos theta and st = sin theta given (the plant needs them too).
   void LawWithTrig(double x, double y, double theta, double ct, double st, double& v,
                    double& w) const;
+  // The same from h = atan2(y, x), r^2 = x^2 + y^2 and the coordinates d, n, alpha.
+  void LawFromCoordinates(double x, double y, double h, double r2, double d, double n,
+                          double alpha, double& v, double& w) const;
 
  private:
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
+  // A sample of the specialised run: CalcInput's u and CalcOutputs' channels (the same bits) from
+  // one evaluation of the coordinates.
+  void Sample(const ConstVecRef& x, VecRef u, VecRef out) const;
+  static void WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
+                            VecRef out);
 
   double k1_, k2_, t_f_;
 };

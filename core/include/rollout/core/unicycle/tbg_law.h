@@ -20,6 +20,7 @@
 
 #include "rollout/core/controller.h"
 #include "rollout/core/time_base_generator.h"
+#include "rollout/core/unicycle/coordinates.h"
 
 namespace rollout::core::unicycle {
 
@@ -55,12 +56,23 @@ class UnicycleTbgLaw final : public FeedbackLaw {
   // The same with ct = cos theta and st = sin theta given (the plant needs them too).
   static void LawWithTrig(double x, double y, double theta, double ct, double st, double a,
                           double& v, double& w);
+  // The same from r^2 = x^2 + y^2 and the coordinates d, n, alpha (coordinates.h).
+  static void LawFromCoordinates(double a, double r2, double d, double n, double alpha, double& v,
+                                 double& w);
 
  private:
   // C: the smooth clock's reader (time_base_generator.h), QuarterSmoothClock for the presets'
   // exponents.
   template <class C>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
+  // A sample of the specialised run: CalcInput's u and CalcOutputs' channels (the same bits) from
+  // one evaluation of the coordinates and the clock.
+  void Sample(const ConstVecRef& x, const ControllerMemory& memory, VecRef u, VecRef out) const;
+  // The channels from the inputs, the coordinates and, under the law, the clock reading and a
+  // (nullptr in the hold: the values kept at the switch).
+  void WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
+                     const TimeBaseGenerator::SmoothClockReading* reading, double a,
+                     const ControllerMemory& memory, VecRef out) const;
 
   TimeBaseGenerator tbg_;
   double p_;
