@@ -119,19 +119,14 @@ SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& si
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
-namespace {
-std::vector<ChannelInfo> BuildCanudasChannels() {
-  std::vector<ChannelInfo> channels = PoseAndInputChannels();
+std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
+  // Built in place with the final size reserved (a run asks for the list three times).
+  std::vector<ChannelInfo> channels;
+  channels.reserve(kPoseAndInputCount + 2);
+  AppendPoseAndInputChannels(channels);
   channels.push_back({"a_arc", "m", "arc length to the target along the circle (section 5.4)"});
   channels.push_back({"phase", "1", "always 0 (no terminal hold)"});
   return channels;
-}
-}  // namespace
-
-std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
-  // A constant list, built once (every run asks for it three times).
-  static const std::vector<ChannelInfo> kChannels = BuildCanudasChannels();
-  return kChannels;
 }
 
 std::unique_ptr<ControllerMemory> CanudasDeWitLaw::MakeMemory(const ConstVecRef& /*x0*/) const {

@@ -51,15 +51,18 @@ Status CheckStart(double x, double y, double theta, const std::string& field) {
   return Status::Ok();
 }
 
-std::vector<ChannelInfo> PoseAndInputChannels() {
-  return {{"x", "m", "position x"},
-          {"y", "m", "position y"},
-          {"theta", "rad", "heading"},
-          {"v", "m/s", "forward speed input"},
-          {"w", "rad/s", "turn rate input"},
-          {"r", "m", "distance to the target (eq. 57)"},
-          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
-          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"}};
+void AppendPoseAndInputChannels(std::vector<ChannelInfo>& channels) {
+  // Each entry built in place from the literals (one block for each description longer than the
+  // strings' inline buffer, no temporaries).
+  channels.push_back({"x", "m", "position x"});
+  channels.push_back({"y", "m", "position y"});
+  channels.push_back({"theta", "rad", "heading"});
+  channels.push_back({"v", "m/s", "forward speed input"});
+  channels.push_back({"w", "rad/s", "turn rate input"});
+  channels.push_back({"r", "m", "distance to the target (eq. 57)"});
+  channels.push_back(
+      {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"});
+  channels.push_back({"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"});
 }
 
 void WritePoseAndInputs(double x, double y, double theta, double v, double w,

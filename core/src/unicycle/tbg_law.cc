@@ -57,23 +57,18 @@ void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n,
   w = a * n / d - 0.5 * a * alpha;
 }
 
-namespace {
-std::vector<ChannelInfo> BuildTbgChannels() {
-  std::vector<ChannelInfo> channels = {{"xi", "1", "TBG variable xi (eq. 83)"},
-                                       {"xi_dot", "1/s", "TBG rate xi'"},
-                                       {"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"},
-                                       {"s", "1", "virtual time s = -p ln xi (eq. 13)"}};
-  for (auto& c : PoseAndInputChannels()) channels.push_back(std::move(c));
+std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
+  // Built in place with the final size reserved: a run asks for the list three times (the
+  // layout, the output row, the summarizer).
+  std::vector<ChannelInfo> channels;
+  channels.reserve(5 + kPoseAndInputCount);
+  channels.push_back({"xi", "1", "TBG variable xi (eq. 83)"});
+  channels.push_back({"xi_dot", "1/s", "TBG rate xi'"});
+  channels.push_back({"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"});
+  channels.push_back({"s", "1", "virtual time s = -p ln xi (eq. 13)"});
+  AppendPoseAndInputChannels(channels);
   channels.push_back({"phase", "1", "0 TBG law, 1 terminal hold"});
   return channels;
-}
-}  // namespace
-
-std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
-  // A constant list, built once: every run asks for it three times (the layout, the output row,
-  // the summarizer), and a copy costs a fraction of building it from the literals.
-  static const std::vector<ChannelInfo> kChannels = BuildTbgChannels();
-  return kChannels;
 }
 
 std::unique_ptr<ControllerMemory> UnicycleTbgLaw::MakeMemory(const ConstVecRef& /*x0*/) const {

@@ -56,8 +56,8 @@ inline constexpr double kFailureB1 = 1e-12;   // "numerical_failure" during a ru
 // (tbg-arm-unicycle.md section 7), and their writer: the one place that knows the order, so a
 // law's row cannot disagree with its channel list for this block.
 inline constexpr int kPoseAndInputCount = 8;
-std::vector<ChannelInfo> PoseAndInputChannels();
-// Writes the kPoseAndInputCount values of PoseAndInputChannels to out[0..7].
+void AppendPoseAndInputChannels(std::vector<ChannelInfo>& channels);
+// Writes the kPoseAndInputCount values of AppendPoseAndInputChannels to out[0..7].
 void WritePoseAndInputs(double x, double y, double theta, double v, double w,
                         const Coordinates& c, double* out);
 
