@@ -41,15 +41,16 @@ TEST_CASE("unicycle wrap maps angles into -pi .. pi (half-open)", "[unicycle]") 
   }
 }
 
-// WrapAngle's inline common case must give the formula's bits: a sweep across [-2 pi, 2 pi] and
-// the doubles either side of the inline interval's ends -pi and 3.
+// WrapAngle's inline common cases must give the formula's bits: a sweep across [-4 pi, 4 pi]
+// (with -2 pi itself) and the doubles either side of the inline intervals' ends -pi, 3, -9, -3.5.
 TEST_CASE("unicycle wrap's inline case gives the formula's bits", "[unicycle]") {
   using core::unicycle::WrapAngleFormula;
-  for (int i = -200000; i <= 200000; ++i) {
-    const double phi = 2 * kPi * i / 200000.0;
+  for (int i = -400000; i <= 400000; ++i) {
+    const double phi = 4 * kPi * i / 400000.0;
     CHECK(WrapAngle(phi) == WrapAngleFormula(phi));
   }
-  for (double end : {-kPi, 3.0}) {
+  CHECK(WrapAngle(-2 * kPi) == WrapAngleFormula(-2 * kPi));
+  for (double end : {-kPi, 3.0, -9.0, -3.5}) {
     double up = end, down = end;
     for (int j = 0; j < 100; ++j) {
       CHECK(WrapAngle(up) == WrapAngleFormula(up));

@@ -17,12 +17,14 @@ namespace rollout::core::unicycle {
 // written.
 double WrapAngleFormula(double phi);
 
-// WrapAngleFormula with the common case inline: for phi in [-pi, 3] the formula gives phi itself
-// ((phi + pi) / (2 pi) <= 0.98, so the floor is +0 and phi - 2 pi * 0 = phi, below pi), so the
-// same bits without the division and the floor (the laws wrap theta - theta_d on every
-// right-hand side).
+// WrapAngleFormula with the common cases inline, the same bits without the division and the
+// floor (the laws wrap theta - theta_d on every right-hand side): for phi in [-pi, 3],
+// (phi + pi) / (2 pi) is in [0, 0.98], the floor +0 and the result phi - 2 pi * 0 = phi; for phi
+// in [-9, -3.5] (theta - theta_d near -2 pi: a start behind the target) it is in [-0.94, -0.05],
+// the floor -1 and the result phi + 2 pi, in [-2.8, 2.8]; both below pi.
 inline double WrapAngle(double phi) {
   if (phi >= -std::numbers::pi && phi <= 3.0) return phi;
+  if (phi >= -9.0 && phi <= -3.5) return phi + 2.0 * std::numbers::pi;
   return WrapAngleFormula(phi);
 }
 
