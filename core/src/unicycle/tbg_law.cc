@@ -40,14 +40,23 @@ void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, 
   LawWithTrig(x, y, theta, ct, st, a, v, w);
 }
 
-void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
-                                 double& v, double& w) {
+namespace {
+// LawWithTrig's body, inlined into the specialised right-hand side (a call there costs a tenth of
+// the law).
+[[gnu::always_inline]] inline void TbgLawWithTrig(double x, double y, double theta, double ct,
+                                                  double st, double a, double& v, double& w) {
   // The d, n and alpha of CalcCoordinates (the same operations, so the samples' alpha is the
   // law's), without r, b1 and b2.
   const double d = x * ct + y * st;
   const double n = y * ct - x * st;
   const double alpha = WrapAngle(theta - 2.0 * Atan2(y, x));
-  LawFromCoordinates(a, x * x + y * y, d, n, alpha, v, w);
+  UnicycleTbgLaw::LawFromCoordinates(a, x * x + y * y, d, n, alpha, v, w);
+}
+}  // namespace
+
+void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
+                                 double& v, double& w) {
+  TbgLawWithTrig(x, y, theta, ct, st, a, v, w);
 }
 
 void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n, double alpha,
@@ -137,8 +146,8 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
     const double w_law = std::max(w, w_floor);
     const double a = clock.TimeScale(w_law == w ? reading : clock.Read(w_law), law.p_);
     double v = 0.0, omega = 0.0;
-    LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a, v,
-                omega);
+    TbgLawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
+                   v, omega);
     ds[UnicyclePlant::kX] = v * ct;
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
