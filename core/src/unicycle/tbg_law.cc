@@ -61,9 +61,11 @@ void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, do
 
 void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n, double alpha,
                                         double& v, double& w) {
-  // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72).
-  v = -0.5 * a * r2 / d;
-  w = a * n / d - 0.5 * a * alpha;
+  // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72). The quotients by d first:
+  // they need only the pose, so they run while the clock gives a (the longer chain).
+  const double r2_d = r2 / d, n_d = n / d;
+  v = -0.5 * a * r2_d;
+  w = a * n_d - 0.5 * a * alpha;
 }
 
 std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
