@@ -81,15 +81,18 @@ void CanudasDeWitLaw::LawFromCoordinates(double x, double y, double h, double r2
     g = 1.0 + h * h / 6.0;
     gp = h / 6.0;
   } else {
+    // The quotients need only the pose: they run beside Atan2, so h reaches g and g' through
+    // multiplications only.
     const double r = std::sqrt(r2);
-    const double sh = y / r, ch = x / r;
-    g = h / sh;
-    gp = 0.5 * (sh - h * ch) / (sh * sh);
+    const double sh = y / r, ch = x / r, inv_sh = r / y;
+    g = h * inv_sh;
+    gp = 0.5 * (sh - h * ch) * (inv_sh * inv_sh);
   }
-  // v = -k1 b1c a_arc = -k1 (g d - 2 g' n) / r * r g.
+  // v = -k1 b1c a_arc = -k1 (g d - 2 g' n) / r * r g;  b2 v = (2 n / r^2) v, the quotient again
+  // beside the chain.
   v = -k1_ * g * (g * d - 2.0 * gp * n);
-  const double b2v = r2 > 0.0 ? 2.0 * n * v / r2 : 0.0;
-  w = -b2v - k2_ * alpha;
+  const double b2 = r2 > 0.0 ? 2.0 * n / r2 : 0.0;
+  w = -(b2 * v) - k2_ * alpha;
 }
 
 SpecializedRun CanudasDeWitLaw::specialized_run(const Plant& plant) const {
