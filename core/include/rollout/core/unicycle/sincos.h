@@ -102,7 +102,7 @@ inline long ReducePio2(double theta, double& y, double& yy) {
 }  // namespace sincos_detail
 
 // s = sin(theta), c = cos(theta), each within 1 ulp of std::sin / std::cos.
-inline void SinCos(double theta, double& s, double& c) {
+[[gnu::always_inline]] inline void SinCos(double theta, double& s, double& c) {
   using namespace sincos_detail;
   const double a = std::abs(theta);
   if (a <= 0x1.921fb54442d18p-1) {  // |theta| <= pi/4: no reduction
