@@ -144,7 +144,7 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
     }
     // One cos and sin of theta for the law and the plant (the same values as their own calls).
     double ct = 0.0, st = 0.0;
-    SinCos(s[UnicyclePlant::kTheta], st, ct);
+    SinCosInline(s[UnicyclePlant::kTheta], st, ct);
     const double w_law = std::max(w, w_floor);
     const double a = clock.TimeScale(w_law == w ? reading : clock.Read(w_law), law.p_);
     double v = 0.0, omega = 0.0;

@@ -101,8 +101,10 @@ inline long ReducePio2(double theta, double& y, double& yy) {
 }
 }  // namespace sincos_detail
 
-// s = sin(theta), c = cos(theta), each within 1 ulp of std::sin / std::cos.
-[[gnu::always_inline]] inline void SinCos(double theta, double& s, double& c) {
+// s = sin(theta), c = cos(theta), each within 1 ulp of std::sin / std::cos; always inlined (the
+// TBG law's right-hand side, where the call showed: SinCos below leaves the choice to the
+// compiler, which is better for Canudas de Wit's larger right-hand side).
+[[gnu::always_inline]] inline void SinCosInline(double theta, double& s, double& c) {
   using namespace sincos_detail;
   const double a = std::abs(theta);
   if (a <= 0x1.921fb54442d18p-1) {  // |theta| <= pi/4: no reduction
@@ -130,5 +132,8 @@ inline long ReducePio2(double theta, double& y, double& yy) {
     default: s = -kc; c = ks; break;
   }
 }
+
+// SinCosInline's operations (the same values), inlined where the compiler chooses.
+inline void SinCos(double theta, double& s, double& c) { SinCosInline(theta, s, c); }
 
 }  // namespace rollout::core::unicycle
