@@ -4,10 +4,12 @@
 #include <numbers>
 
 #include "rollout/core/format.h"
+#include "rollout/core/unicycle/atan2.h"
+#include "rollout/core/unicycle/sincos.h"
 
 namespace rollout::core::unicycle {
 
-double WrapAngle(double phi) {
+double WrapAngleFormula(double phi) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const double w = phi - kTwoPi * std::floor((phi + std::numbers::pi) / kTwoPi);
   // Rounding can land exactly on +pi; the interval is half-open.
@@ -16,10 +18,11 @@ double WrapAngle(double phi) {
 
 Coordinates CalcCoordinates(double x, double y, double theta) {
   Coordinates c;
-  const double ct = std::cos(theta), st = std::sin(theta);
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
   const double r2 = x * x + y * y;
   c.r = std::sqrt(r2);
-  c.theta_d = 2.0 * std::atan2(y, x);
+  c.theta_d = 2.0 * Atan2(y, x);
   c.alpha = WrapAngle(theta - c.theta_d);
   c.d = x * ct + y * st;
   c.n = y * ct - x * st;
@@ -28,6 +31,14 @@ Coordinates CalcCoordinates(double x, double y, double theta) {
     c.b2 = 2.0 * c.n / r2;
   }
   return c;
+}
+
+double CalcB1(double x, double y, double theta) {
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
+  const double r2 = x * x + y * y;
+  if (!(r2 > 0.0)) return 0.0;
+  return (x * ct + y * st) / std::sqrt(r2);
 }
 
 Status CheckStart(double x, double y, double theta, const std::string& field) {
@@ -40,15 +51,18 @@ Status CheckStart(double x, double y, double theta, const std::string& field) {
   return Status::Ok();
 }
 
-std::vector<ChannelInfo> PoseAndInputChannels() {
-  return {{"x", "m", "position x"},
-          {"y", "m", "position y"},
-          {"theta", "rad", "heading"},
-          {"v", "m/s", "forward speed input"},
-          {"w", "rad/s", "turn rate input"},
-          {"r", "m", "distance to the target (eq. 57)"},
-          {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"},
-          {"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"}};
+void AppendPoseAndInputChannels(std::vector<ChannelInfo>& channels) {
+  // Each entry built in place from the literals (one block for each description longer than the
+  // strings' inline buffer, no temporaries).
+  channels.push_back({"x", "m", "position x"});
+  channels.push_back({"y", "m", "position y"});
+  channels.push_back({"theta", "rad", "heading"});
+  channels.push_back({"v", "m/s", "forward speed input"});
+  channels.push_back({"w", "rad/s", "turn rate input"});
+  channels.push_back({"r", "m", "distance to the target (eq. 57)"});
+  channels.push_back(
+      {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"});
+  channels.push_back({"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"});
 }
 
 void WritePoseAndInputs(double x, double y, double theta, double v, double w,

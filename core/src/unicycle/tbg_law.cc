@@ -5,8 +5,10 @@
 
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
+#include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
+#include "rollout/core/unicycle/sincos.h"
 #include "rollout/core/unicycle/summarizer.h"
 
 namespace rollout::core::unicycle {
@@ -33,26 +35,49 @@ UnicycleTbgLaw::UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi
 }
 
 void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, double& w) {
-  LawWithTrig(x, y, theta, std::cos(theta), std::sin(theta), a, v, w);
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
+  LawWithTrig(x, y, theta, ct, st, a, v, w);
 }
+
+namespace {
+// LawWithTrig's body, inlined into the specialised right-hand side (a call there costs a tenth of
+// the law).
+[[gnu::always_inline]] inline void TbgLawWithTrig(double x, double y, double theta, double ct,
+                                                  double st, double a, double& v, double& w) {
+  // The d, n and alpha of CalcCoordinates (the same operations, so the samples' alpha is the
+  // law's), without r, b1 and b2.
+  const double d = x * ct + y * st;
+  const double n = y * ct - x * st;
+  const double alpha = WrapAngle(theta - 2.0 * Atan2(y, x));
+  UnicycleTbgLaw::LawFromCoordinates(a, x * x + y * y, d, n, alpha, v, w);
+}
+}  // namespace
 
 void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
                                  double& v, double& w) {
-  // The d, n and alpha of CalcCoordinates (the same operations), without r, b1 and b2.
-  const double d = x * ct + y * st;
-  const double n = y * ct - x * st;
-  const double alpha = WrapAngle(theta - 2.0 * std::atan2(y, x));
-  // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72).
-  v = -0.5 * a * (x * x + y * y) / d;
-  w = a * n / d - 0.5 * a * alpha;
+  TbgLawWithTrig(x, y, theta, ct, st, a, v, w);
+}
+
+void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n, double alpha,
+                                        double& v, double& w) {
+  // v = -(a/2) r / b1 = -(a/2) r^2 / d;  -b2 v = a n / d  (eq. 72). The quotients by d first:
+  // they need only the pose, so they run while the clock gives a (the longer chain).
+  const double r2_d = r2 / d, n_d = n / d;
+  v = -0.5 * a * r2_d;
+  w = a * n_d - 0.5 * a * alpha;
 }
 
 std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
-  std::vector<ChannelInfo> channels = {{"xi", "1", "TBG variable xi (eq. 83)"},
-                                       {"xi_dot", "1/s", "TBG rate xi'"},
-                                       {"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"},
-                                       {"s", "1", "virtual time s = -p ln xi (eq. 13)"}};
-  for (auto& c : PoseAndInputChannels()) channels.push_back(std::move(c));
+  // Built in place with the final size reserved: a run asks for the list three times (the
+  // layout, the output row, the summarizer).
+  std::vector<ChannelInfo> channels;
+  channels.reserve(5 + kPoseAndInputCount);
+  channels.push_back({"xi", "1", "TBG variable xi (eq. 83)"});
+  channels.push_back({"xi_dot", "1/s", "TBG rate xi'"});
+  channels.push_back({"a", "1/s", "time-scale function a = -p xi'/xi (eq. 12)"});
+  channels.push_back({"s", "1", "virtual time s = -p ln xi (eq. 13)"});
+  AppendPoseAndInputChannels(channels);
   channels.push_back({"phase", "1", "0 TBG law, 1 terminal hold"});
   return channels;
 }
@@ -70,7 +95,8 @@ void UnicycleTbgLaw::CalcInput(double /*t*/, const ConstVecRef& x, const Control
   }
   // Only trial stages of the step that crosses the terminal-hold surface get beyond it; keep
   // them away from xi = 0, where a is infinite (section 2.4, pitfall 4).
-  const double a = tbg_.TimeScale(tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
+  const double a =
+      tbg_.SmoothClockTimeScale(tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_)), p_);
   Law(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], a, u[0], u[1]);
 }
 
@@ -85,43 +111,52 @@ SpecializedRun UnicycleTbgLaw::specialized_run(const Plant& plant) const {
       !SameTbgParams(unicycle->tbg()->params(), tbg_.params())) {
     return nullptr;
   }
-  // beta1 = beta2 = 0.75 (every preset): the clock's powers with their exponents known at
-  // compile time (the same operations as the generator's own functions, so the same bits).
+  // beta1 = beta2 = 0.75 (every preset): the clock read from the generator's constant table
+  // (ReadSmoothClock and friends use the same reader, so the same bits as the generic loop).
   if (tbg_.HasQuarterExponents<3, 3>()) {
-    return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::QuarterPowers<3, 3>>;
+    return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::QuarterSmoothClock>;
   }
-  return &UnicycleTbgLaw::RunSpecialized<TimeBaseGenerator::RuntimePowers>;
+  return &UnicycleTbgLaw::RunSpecialized<
+      TimeBaseGenerator::NewtonSmoothClock<TimeBaseGenerator::RuntimePowers>>;
 }
 
-template <class P>
+template <class C>
 SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sink,
                                          RunControl* control) {
   const auto& law = static_cast<const UnicycleTbgLaw&>(*model.law);
   const TimeBaseGenerator& tbg = law.tbg_;
-  const P pw(tbg);
+  const C clock(tbg);
   const double w_floor = 0.5 * law.w_sw_;
   using State = std::array<double, 4>;
-  // CalcInput and UnicyclePlant::CalcDerivatives, with XiFromSmoothClock evaluated once when both
+  // CalcInput and UnicyclePlant::CalcDerivatives, with ReadSmoothClock evaluated once when both
   // read the same clock value (the law's floor only acts on trial stages past the hold).
   auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory& memory) {
     const double w = s[kClock];
-    const TimeBaseGenerator::XiPair xi = tbg.XiFromSmoothClockWith(pw, w);
-    double v = 0.0, omega = 0.0;
-    // One cos and sin of theta for the law and the plant (the same values as their own calls).
-    const double ct = std::cos(s[UnicyclePlant::kTheta]), st = std::sin(s[UnicyclePlant::kTheta]);
-    if (Mem(memory).stage == Stage::kLaw) {
-      const double w_law = std::max(w, w_floor);
-      const double a =
-          tbg.TimeScaleWith(pw, w_law == w ? xi : tbg.XiFromSmoothClockWith(pw, w_law), law.p_);
-      LawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
-                  v, omega);
+    const TimeBaseGenerator::SmoothClockReading reading = clock.Read(w);
+    ds[kClock] = clock.Rate(reading);
+    if (Mem(memory).stage != Stage::kLaw) {
+      // The hold: v = w = 0, so the pose stands still. The plant's v cos(theta) is a zero too
+      // (only its sign may differ, and x + (-0) = x + 0 for every x but -0), so no trig here.
+      ds[UnicyclePlant::kX] = 0.0;
+      ds[UnicyclePlant::kY] = 0.0;
+      ds[UnicyclePlant::kTheta] = 0.0;
+      return;
     }
+    // One cos and sin of theta for the law and the plant (the same values as their own calls).
+    double ct = 0.0, st = 0.0;
+    SinCosInline(s[UnicyclePlant::kTheta], st, ct);
+    const double w_law = std::max(w, w_floor);
+    const double a = clock.TimeScale(w_law == w ? reading : clock.Read(w_law), law.p_);
+    double v = 0.0, omega = 0.0;
+    TbgLawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
+                   v, omega);
     ds[UnicyclePlant::kX] = v * ct;
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
-    ds[kClock] = tbg.SmoothClockRateWith(pw, xi);
   };
-  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
+  auto sample = [&law](double /*t*/, const ConstVecRef& x, const ControllerMemory& memory,
+                       VecRef u, VecRef channels) { law.Sample(x, memory, u, channels); };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
 void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
@@ -129,19 +164,54 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
   const TbgLawMemory& m = Mem(memory);
   const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
   if (m.stage == Stage::kLaw) {
-    const TimeBaseGenerator::XiPair xi = tbg_.XiFromSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
-    out[0] = xi.xi;
-    out[1] = tbg_.Rate(xi.xi);
-    out[2] = tbg_.TimeScale(xi, p_);
-    out[3] = TimeBaseGenerator::VirtualTime(xi.xi, p_);
+    const TimeBaseGenerator::SmoothClockReading r =
+        tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
+    WriteChannels(x, u[0], u[1], c, &r, tbg_.SmoothClockTimeScale(r, p_), m, out);
+  } else {
+    WriteChannels(x, u[0], u[1], c, nullptr, 0.0, m, out);
+  }
+}
+
+void UnicycleTbgLaw::Sample(const ConstVecRef& x, const ControllerMemory& memory, VecRef u,
+                            VecRef out) const {
+  // CalcInput then CalcOutputs from one set of coordinates and one clock reading: the law's d, n
+  // and alpha are CalcCoordinates' (the same operations as LawWithTrig's), its r^2 the same sum.
+  const TbgLawMemory& m = Mem(memory);
+  const double px = x[UnicyclePlant::kX], py = x[UnicyclePlant::kY];
+  const Coordinates c = CalcCoordinates(px, py, x[UnicyclePlant::kTheta]);
+  if (m.stage != Stage::kLaw) {
+    u[0] = 0.0;
+    u[1] = 0.0;
+    WriteChannels(x, 0.0, 0.0, c, nullptr, 0.0, m, out);
+    return;
+  }
+  const TimeBaseGenerator::SmoothClockReading r =
+      tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
+  const double a = tbg_.SmoothClockTimeScale(r, p_);
+  double v = 0.0, w = 0.0;
+  LawFromCoordinates(a, px * px + py * py, c.d, c.n, c.alpha, v, w);
+  u[0] = v;
+  u[1] = w;
+  WriteChannels(x, v, w, c, &r, a, m, out);
+}
+
+void UnicycleTbgLaw::WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
+                                   const TimeBaseGenerator::SmoothClockReading* reading, double a,
+                                   const ControllerMemory& memory, VecRef out) const {
+  const TbgLawMemory& m = Mem(memory);
+  if (reading != nullptr) {
+    out[0] = reading->xi.xi;
+    out[1] = tbg_.SmoothClockXiRate(*reading);
+    out[2] = a;  // the a of CalcInput
+    out[3] = TimeBaseGenerator::VirtualTime(reading->xi.xi, p_);
   } else {
     out[0] = m.xi_hold;
     out[1] = 0.0;
     out[2] = 0.0;
     out[3] = m.s_hold;
   }
-  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], u[0],
-                     u[1], c, &out[4]);
+  WritePoseAndInputs(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta], v, w,
+                     c, &out[4]);
   out[4 + kPoseAndInputCount] = m.stage == Stage::kLaw ? 0.0 : 1.0;  // phase
 }
 
@@ -169,7 +239,7 @@ void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& 
   // possible with an exact run) enters it too.
   if (m.stage == Stage::kLaw && (x[kClock] <= w_sw_ || t >= t_f)) {
     m.stage = Stage::kHold;
-    m.xi_hold = tbg_.XiFromSmoothClock(x[kClock]).xi;
+    m.xi_hold = tbg_.ReadSmoothClock(x[kClock]).xi.xi;
     m.s_hold = TimeBaseGenerator::VirtualTime(m.xi_hold, p_);
     events.push_back({t, "terminal_hold", "xi reached xi_sw: v = w = 0 from now on (section 2.5)",
                       {{"xi", m.xi_hold}, {"r", c.r}}});
@@ -189,9 +259,9 @@ std::string UnicycleTbgLaw::AfterStep(double /*t_prev*/, double t, const ConstVe
                                       ControllerMemory& memory,
                                       std::vector<Event>& /*events*/) const {
   if (Mem(memory).stage != Stage::kLaw) return {};
-  const Coordinates c = CalcCoordinates(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
-  if (!(std::abs(c.b1) >= kFailureB1)) {
-    return "b1 = " + FormatNumber(c.b1) + " at t = " + FormatNumber(t) +
+  const double b1 = CalcB1(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
+  if (!(std::abs(b1) >= kFailureB1)) {
+    return "b1 = " + FormatNumber(b1) + " at t = " + FormatNumber(t) +
            " s: heading perpendicular to the line of sight (section 5.2)";
   }
   return {};

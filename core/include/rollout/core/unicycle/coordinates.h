@@ -4,6 +4,7 @@
 //   r = sqrt(x^2 + y^2),  theta_d = 2 atan2(y, x),  alpha = wrap(theta - theta_d),
 //   b1 = (x cos theta + y sin theta) / r,  b2 = 2 (y cos theta - x sin theta) / r^2,
 //   r' = b1 v,  alpha' = b2 v + w.
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -12,8 +13,20 @@
 
 namespace rollout::core::unicycle {
 
-// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1).
-double WrapAngle(double phi);
+// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1), evaluated as
+// written.
+double WrapAngleFormula(double phi);
+
+// WrapAngleFormula with the common cases inline, the same bits without the division and the
+// floor (the laws wrap theta - theta_d on every right-hand side): for phi in [-pi, 3],
+// (phi + pi) / (2 pi) is in [0, 0.98], the floor +0 and the result phi - 2 pi * 0 = phi; for phi
+// in [-9, -3.5] (theta - theta_d near -2 pi: a start behind the target) it is in [-0.94, -0.05],
+// the floor -1 and the result phi + 2 pi, in [-2.8, 2.8]; both below pi.
+inline double WrapAngle(double phi) {
+  if (phi >= -std::numbers::pi && phi <= 3.0) return phi;
+  if (phi >= -9.0 && phi <= -3.5) return phi + 2.0 * std::numbers::pi;
+  return WrapAngleFormula(phi);
+}
 
 struct Coordinates {
   double r = 0.0;        // distance to the target [m]
@@ -26,7 +39,12 @@ struct Coordinates {
   double n = 0.0;        // y cos theta - x sin theta = r^2 b2 / 2 [m]
 };
 
+// The trigonometry is the unicycle's own (SinCos, sincos.h; Atan2, atan2.h), the values the laws'
+// right-hand sides use.
 Coordinates CalcCoordinates(double x, double y, double theta);
+// CalcCoordinates(x, y, theta).b1 by the same operations, without theta_d and alpha (no atan2):
+// the laws' check after every step (kFailureB1) reads b1 only.
+double CalcB1(double x, double y, double theta);
 
 // Input validation of section 5.2: rejects a start at the target (r = 0) and a start with
 // |b1| < 1e-9 (heading perpendicular to the line of sight). `field` names the parameter.
@@ -40,8 +58,8 @@ inline constexpr double kFailureB1 = 1e-12;   // "numerical_failure" during a ru
 // (tbg-arm-unicycle.md section 7), and their writer: the one place that knows the order, so a
 // law's row cannot disagree with its channel list for this block.
 inline constexpr int kPoseAndInputCount = 8;
-std::vector<ChannelInfo> PoseAndInputChannels();
-// Writes the kPoseAndInputCount values of PoseAndInputChannels to out[0..7].
+void AppendPoseAndInputChannels(std::vector<ChannelInfo>& channels);
+// Writes the kPoseAndInputCount values of AppendPoseAndInputChannels to out[0..7].
 void WritePoseAndInputs(double x, double y, double theta, double v, double w,
                         const Coordinates& c, double* out);
 
