@@ -47,6 +47,18 @@ void WaitAllFinished(const std::string& uri, std::chrono::seconds limit) {
        << Count(uri, "SELECT COUNT(*) FROM runs WHERE status IN ('queued', 'running')"));
 }
 
+// Replicas a and b on a database of their own, both started.
+struct TwoReplicas {
+  rollout::test::TempDir dir;
+  rollout::test::TempDatabase db;
+  ServerBinary a{db.uri(), dir.file("web"), ReplicaArgs("a")};
+  ServerBinary b{db.uri(), dir.file("web"), ReplicaArgs("b")};
+  TwoReplicas() {
+    REQUIRE(a.started());
+    REQUIRE(b.started());
+  }
+};
+
 double MetricOf(HttpClient& client, const std::string& name) {
   const std::string text = client.Get("/metrics").body;
   const std::size_t at = text.find("\n" + name + " ");
@@ -131,12 +143,9 @@ TEST_CASE("replicas on PostgreSQL: 500 runs on 3 replicas, one killed: each run 
 
 TEST_CASE("replicas on PostgreSQL: a viewer on one replica of a live run on another",
           "[replicas][postgres][ws]") {
-  rollout::test::TempDir dir;
-  rollout::test::TempDatabase db;
-  ServerBinary a(db.uri(), dir.file("web"), ReplicaArgs("a"));
-  ServerBinary b(db.uri(), dir.file("web"), ReplicaArgs("b"));
-  REQUIRE(a.started());
-  REQUIRE(b.started());
+  TwoReplicas replicas;
+  ServerBinary& a = replicas.a;
+  ServerBinary& b = replicas.b;
   HttpClient ca(a.port()), cb(b.port());
   WsClient lifecycle(a.port());
   REQUIRE(lifecycle.Connect("/api/stream") == 101);
@@ -219,12 +228,10 @@ TEST_CASE("replicas on PostgreSQL: a viewer on one replica of a live run on anot
 TEST_CASE("replicas on PostgreSQL: a viewer of a run whose replica dies gets its end, never two "
           "executions joined",
           "[replicas][postgres][ws][crash]") {
-  rollout::test::TempDir dir;
-  rollout::test::TempDatabase db;
-  ServerBinary a(db.uri(), dir.file("web"), ReplicaArgs("a"));
-  ServerBinary b(db.uri(), dir.file("web"), ReplicaArgs("b"));
-  REQUIRE(a.started());
-  REQUIRE(b.started());
+  TwoReplicas replicas;
+  ServerBinary& a = replicas.a;
+  ServerBinary& b = replicas.b;
+  const rollout::test::TempDatabase& db = replicas.db;
   HttpClient ca(a.port()), cb(b.port());
   // A batch run of 200 001 rows on b: it goes back to the queue when b dies (run_claims.h).
   auto submitted = cb.Post("/api/runs", R"({"scenario":"unicycle.straight","duration":200,
