@@ -13,7 +13,6 @@
 #include <random>
 
 #include "rollout/core/ball_plate/chart.h"
-#include "rollout/core/ball_plate/chart_atan2.h"
 #include "rollout/core/ball_plate/coordinate_change.h"
 #include "rollout/core/ball_plate/plant.h"
 #include "rollout/core/ball_plate/simultaneous_control.h"
@@ -134,54 +133,6 @@ TEST_CASE("lemma 4: a coordinate change moves the controller frame, not the plan
   const Eigen::Matrix3d R = AttitudeOf(x);
   const Eigen::Matrix3d twice = Rz(a2) * (Rz(a) * R * Rx(a)) * Rx(a2);
   CHECK((twice - Rz(a + a2) * R * Rx(a + a2)).norm() < 1e-15);
-}
-
-TEST_CASE("chart: ChartAtan2 is within 2 ulp of std::atan2 over a dense sweep", "[ball_plate]") {
-  // Distance in ulp through the ordered integer images of the two doubles.
-  auto ordered = [](double d) {
-    std::int64_t i;
-    std::memcpy(&i, &d, sizeof i);
-    return i < 0 ? std::numeric_limits<std::int64_t>::min() - i : i;
-  };
-  double max_ulp = 0.0;
-  long n = 0, exact = 0;
-  auto check = [&](double y, double x) {
-    const double a = ChartAtan2(y, x), b = std::atan2(y, x);
-    const double ulp = std::abs(static_cast<double>(ordered(a) - ordered(b)));
-    max_ulp = std::max(max_ulp, ulp);
-    ++n;
-    exact += ulp == 0.0;
-  };
-  // Every direction (a dense sweep of the circle) at scales from tiny to huge.
-  const int kDirections = 40000;
-  for (int i = 0; i <= kDirections; ++i) {
-    const double th = -std::numbers::pi + 2.0 * std::numbers::pi * i / kDirections;
-    for (double r : {1e-300, 1e-5, 0.3, 1.0, 7.0, 1e200}) check(r * std::sin(th), r * std::cos(th));
-  }
-  // Random points of the square and the near-axis ratios (|y / x| down to 1e-12 and up to 1e12).
-  std::mt19937_64 gen(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (int i = 0; i < 400000; ++i) {
-    const double x = unit(gen), y = unit(gen);
-    check(y, x);
-    check(1e-12 * y, x);
-    check(y, 1e-12 * x);
-  }
-  INFO(n << " pairs, " << exact << " equal to std::atan2, at most " << max_ulp << " ulp apart");
-  CHECK(max_ulp <= 2.0);
-  CHECK(exact > n / 2);
-  // Zeros, infinities and NaN follow std::atan2 exactly (signed zeros, +-pi for x = -0).
-  const double inf = std::numeric_limits<double>::infinity();
-  for (double y : {0.0, -0.0, 1.0, -1.0, inf, -inf}) {
-    for (double x : {0.0, -0.0, 1.0, -1.0, inf, -inf}) {
-      INFO("y = " << y << ", x = " << x);
-      const double a = ChartAtan2(y, x), b = std::atan2(y, x);
-      CHECK(a == b);
-      CHECK(std::signbit(a) == std::signbit(b));
-    }
-  }
-  CHECK(std::isnan(ChartAtan2(std::nan(""), 1.0)));
-  CHECK(std::isnan(ChartAtan2(1.0, std::nan(""))));
 }
 
 TEST_CASE("simultaneous: RotationStepMinusIdentity matches the library over a dense sweep",

@@ -9,11 +9,9 @@
 
 #include "rollout/core/scenarios/builtin_list.h"
 #include "rollout/core/time_base_generator.h"
-#include "rollout/core/unicycle/atan2.h"
 #include "rollout/core/unicycle/canudas_de_wit_law.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
-#include "rollout/core/unicycle/sincos.h"
 #include "rollout/core/unicycle/tbg_law.h"
 #include "unicycle_test_support.h"
 
@@ -70,110 +68,6 @@ TEST_CASE("unicycle b1 alone gives CalcCoordinates' bits", "[unicycle]") {
     CHECK(core::unicycle::CalcB1(x, y, th) == CalcCoordinates(x, y, th).b1);
   }
   CHECK(core::unicycle::CalcB1(0.0, 0.0, 1.0) == 0.0);
-}
-
-namespace {
-// Distance in units in the last place of the larger magnitude (0 for equal values).
-double UlpDistance(double a, double b) {
-  if (a == b) return 0.0;
-  const double m = std::max(std::abs(a), std::abs(b));
-  return std::abs(a - b) / (std::nextafter(m, INFINITY) - m);
-}
-}  // namespace
-
-// The written-out atan2 of the laws' right-hand sides (atan2.h) against std::atan2: a dense
-// sweep of bearings at radii from 1e-8 to 1e8, the reduction's interval ends, and the special
-// cases it hands to the library (which must then be the library's bits).
-TEST_CASE("unicycle Atan2 is within 2 ulp of std::atan2", "[unicycle]") {
-  using core::unicycle::Atan2;
-  double worst = 0.0;
-  const int n = 400000;
-  for (double r : {1e-8, 0.37, 1.0, 12.5, 1e8}) {
-    for (int i = 0; i < n; ++i) {
-      const double phi = -kPi + 2.0 * kPi * (i + 0.5) / n;
-      const double y = r * std::sin(phi), x = r * std::cos(phi);
-      worst = std::max(worst, UlpDistance(Atan2(y, x), std::atan2(y, x)));
-    }
-  }
-  // Either side of the interval ends a/b = 7/16, 11/16, 19/16, 39/16, in all four quadrants.
-  for (double t : {7.0 / 16, 11.0 / 16, 19.0 / 16, 39.0 / 16}) {
-    for (double f : {1.0 - 1e-15, 1.0, 1.0 + 1e-15, 1.0 - 1e-6, 1.0 + 1e-6}) {
-      for (double sx : {1.0, -1.0}) {
-        for (double sy : {1.0, -1.0}) {
-          const double y = sy * t * f * 3.0, x = sx * 3.0;
-          worst = std::max(worst, UlpDistance(Atan2(y, x), std::atan2(y, x)));
-        }
-      }
-    }
-  }
-  CHECK(worst <= 2.0);
-  // Special cases: the library's bits (signed zeros, +-pi, +-pi/2, NaN, extreme magnitudes).
-  const double inf = INFINITY;
-  for (double y : {0.0, -0.0, 1.0, -1.0, inf, -inf, 1e-310, 1e305}) {
-    for (double x : {0.0, -0.0, 1.0, -1.0, inf, -inf, 1e-310, -1e305}) {
-      INFO("y = " << y << ", x = " << x);
-      const double a = Atan2(y, x), b = std::atan2(y, x);
-      CHECK(std::signbit(a) == std::signbit(b));
-      CHECK(a == b);
-    }
-  }
-  CHECK(std::isnan(Atan2(NAN, 1.0)));
-  CHECK(std::isnan(Atan2(1.0, NAN)));
-}
-
-// The written-out sin and cos of the heading (sincos.h) against std::sin / std::cos: a dense
-// sweep of |theta| < 100, random angles up to the reduction's limit 1e5, the 30 doubles either
-// side of every multiple of pi/2 up to 4 10^4 pi (where the reduction's second and third parts
-// act), tiny angles, and the special cases it hands to the library (then the library's bits).
-TEST_CASE("unicycle SinCos is within 1 ulp of std::sin and std::cos", "[unicycle]") {
-  using core::unicycle::SinCos;
-  double worst_s = 0.0, worst_c = 0.0;
-  auto check = [&](double t) {
-    double s = 0.0, c = 0.0;
-    SinCos(t, s, c);
-    worst_s = std::max(worst_s, UlpDistance(s, std::sin(t)));
-    worst_c = std::max(worst_c, UlpDistance(c, std::cos(t)));
-  };
-  for (int i = -1'000'000; i <= 1'000'000; ++i) check(1e-4 * i + 0.3e-4);
-  uint64_t state = 88172645463325252ULL;  // xorshift64: a fixed set of angles in (-1e5, 1e5)
-  for (int i = 0; i < 300'000; ++i) {
-    state ^= state << 13;
-    state ^= state >> 7;
-    state ^= state << 17;
-    check(2e5 * (static_cast<double>(state >> 11) * 0x1p-53 - 0.5));
-  }
-  for (int k = -80'000; k <= 80'000; k += 7) {
-    const double b = k * (kPi / 2);
-    double up = b, down = b;
-    for (int j = 0; j < 30; ++j) {
-      check(up);
-      check(down);
-      up = std::nextafter(up, INFINITY);
-      down = std::nextafter(down, -INFINITY);
-    }
-  }
-  for (double t = 1e-300; t < 2.0; t *= 1.001) {
-    check(t);
-    check(-t);
-  }
-  CHECK(worst_s <= 1.0);
-  CHECK(worst_c <= 1.0);
-  // Special cases: the library's bits (signed zeros, subnormals, the limit 1e5, huge, infinite).
-  for (double t : {0.0, -0.0, 5e-324, -1e-310, 0x1p-27, 1e5, -1e5, 1e300, -1e300, double{INFINITY}}) {
-    INFO("theta = " << t);
-    double s = 0.0, c = 0.0;
-    SinCos(t, s, c);
-    CHECK(std::signbit(s) == std::signbit(std::sin(t)));
-    CHECK((s == std::sin(t) || std::isnan(s)));
-    CHECK((c == std::cos(t) || std::isnan(c)));
-  }
-  double s = 0.0, c = 0.0;
-  SinCos(NAN, s, c);
-  CHECK(std::isnan(s));
-  CHECK(std::isnan(c));
-  SinCos(-INFINITY, s, c);
-  CHECK(std::isnan(s));
-  CHECK(std::isnan(c));
 }
 
 TEST_CASE("unicycle coordinates and both laws at the reference state of section 5.4",

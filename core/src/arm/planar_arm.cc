@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "rollout/core/arm/sincos.h"
+#include "rollout/core/elementary/sincos.h"
 #include "rollout/core/format.h"
 
 namespace rollout::core::arm {

@@ -5,7 +5,7 @@
 
 #include <boost/math/constants/constants.hpp>
 
-#include "rollout/core/arm/atan2.h"
+#include "rollout/core/elementary/atan2.h"
 
 namespace rollout::core::arm {
 

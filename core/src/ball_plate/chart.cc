@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "rollout/core/ball_plate/chart_atan2.h"
+#include "rollout/core/elementary/atan2.h"
 
 namespace rollout::core::ball_plate {
 
@@ -36,7 +36,7 @@ Chart ChartFromR(const Eigen::Matrix3d& R) {
   const Eigen::Vector3d n = -R.row(2).transpose();
   Chart c;
   c.u = std::asin(std::clamp(n.z(), -1.0, 1.0));
-  c.v = ChartAtan2(-n.y(), n.x());
+  c.v = Atan2(-n.y(), n.x());
   // e_u(u, v) from n itself (cos u = |n_xy|, cos v = n_x / cos u, sin v = -n_y / cos u), which
   // saves two sincos; at the poles (cos u = 0) fall back to the angles. n is a row of a rotation
   // (|n_x|, |n_y| <= 1 up to rounding), so the plain square root cannot overflow or lose digits
@@ -46,7 +46,7 @@ Chart ChartFromR(const Eigen::Matrix3d& R) {
                                                              -n.z() * n.y() / cos_u, cos_u)
                                            : ChartNorth(c.u, c.v);
   const Eigen::Vector3d a = R * e_u;
-  c.psi = ChartAtan2(-a.y(), a.x());
+  c.psi = Atan2(-a.y(), a.x());
   return c;
 }
 
@@ -69,7 +69,7 @@ double AttitudeError(const Eigen::Matrix3d& R) {
   const Eigen::Matrix3d M = R * TargetAttitude().transpose();
   const double cos_theta = 0.5 * (M.trace() - 1.0);
   const Eigen::Vector3d axial(M(2, 1) - M(1, 2), M(0, 2) - M(2, 0), M(1, 0) - M(0, 1));
-  return ChartAtan2(0.5 * axial.norm(), cos_theta);
+  return Atan2(0.5 * axial.norm(), cos_theta);
 }
 
 double UnwrapNear(double angle, double reference) {

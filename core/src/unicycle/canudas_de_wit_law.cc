@@ -5,10 +5,10 @@
 
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
-#include "rollout/core/unicycle/atan2.h"
+#include "rollout/core/elementary/atan2.h"
 #include "rollout/core/unicycle/coordinates.h"
 #include "rollout/core/unicycle/plant.h"
-#include "rollout/core/unicycle/sincos.h"
+#include "rollout/core/elementary/sincos.h"
 #include "rollout/core/unicycle/summarizer.h"
 
 namespace rollout::core::unicycle {

@@ -4,8 +4,8 @@
 #include <numbers>
 
 #include "rollout/core/format.h"
-#include "rollout/core/unicycle/atan2.h"
-#include "rollout/core/unicycle/sincos.h"
+#include "rollout/core/elementary/atan2.h"
+#include "rollout/core/elementary/sincos.h"
 
 namespace rollout::core::unicycle {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "rollout/core/unicycle/sincos.h"
+#include "rollout/core/elementary/sincos.h"
 
 namespace rollout::core::unicycle {
 

@@ -39,8 +39,8 @@ struct Coordinates {
   double n = 0.0;        // y cos theta - x sin theta = r^2 b2 / 2 [m]
 };
 
-// The trigonometry is the unicycle's own (SinCos, sincos.h; Atan2, atan2.h), the values the laws'
-// right-hand sides use.
+// The trigonometry is the core's (SinCos, elementary/sincos.h; Atan2, elementary/atan2.h):
+// the values the laws' right-hand sides use.
 Coordinates CalcCoordinates(double x, double y, double theta);
 // CalcCoordinates(x, y, theta).b1 by the same operations, without theta_d and alpha (no atan2):
 // the laws' check after every step (kFailureB1) reads b1 only.

@@ -1,17 +1,21 @@
-// The arm's SinCos (core/include/rollout/core/arm/sincos.h) against std::sin and std::cos: the
-// largest error in ulp over dense sweeps, next to the multiples of pi/2 (where the reduction
-// cancels), beyond the reduced range and at infinities and NaN.
+// The core's SinCos (core/include/rollout/core/elementary/sincos.h) against std::sin and std::cos:
+// the largest error in ulp over dense sweeps, next to the multiples of pi/2 (where the reduction
+// cancels), random angles up to the reduced range's limit, tiny angles, beyond the reduced range
+// and at infinities and NaN (then the library's bits); SinCosPair / SinCosArray against SinCos
+// bit for bit.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
+#include <numbers>
 
-#include "rollout/core/arm/sincos.h"
+#include "rollout/core/elementary/sincos.h"
 
-using rollout::core::arm::kSinCosReducedLimit;
-using rollout::core::arm::SinCos;
+using rollout::core::kSinCosReducedLimit;
+using rollout::core::SinCos;
 
 namespace {
 
@@ -21,6 +25,13 @@ double SinCosUlpError(double value, double reference) {
   const double a = std::abs(reference);
   const double ulp = std::nextafter(a, std::numeric_limits<double>::infinity()) - a;
   return std::abs(value - reference) / ulp;
+}
+
+// Distance in units in the last place of the larger magnitude (0 for equal values).
+double LargerUlpDistance(double a, double b) {
+  if (a == b) return 0.0;
+  const double m = std::max(std::abs(a), std::abs(b));
+  return std::abs(a - b) / (std::nextafter(m, INFINITY) - m);
 }
 
 struct SinCosWorst {
@@ -111,8 +122,9 @@ TEST_CASE("SinCosArray gives the bits of SinCos on every element") {
     double x[5] = {-20.0 + 2e-4 * static_cast<double>(i), 7.3 - 1.1e-4 * static_cast<double>(i),
                    0.01 * static_cast<double>(i % 977), specials[i % 4],
                    -3.0 + 3e-5 * static_cast<double>(i)};
+    x[2] = (i % 2 == 0) ? x[2] : 0.785 * std::sin(1e-3 * static_cast<double>(i));
     double s[5], c[5];
-    rollout::core::arm::SinCosArray(x, 5, s, c);
+    rollout::core::SinCosArray(x, 5, s, c);
     for (int j = 0; j < 5; ++j) {
       double sj = 0.0, cj = 0.0;
       SinCos(x[j], sj, cj);
@@ -123,4 +135,59 @@ TEST_CASE("SinCosArray gives the bits of SinCos on every element") {
   }
   INFO("points " << points);
   CHECK(mismatches == 0);
+}
+
+// Against std::sin / std::cos, ulp of the larger magnitude: a dense
+// sweep of |theta| < 100, random angles up to the reduction's limit 1e5, the 30 doubles either
+// side of every multiple of pi/2 up to 4 10^4 pi (where the reduction's second and third parts
+// act), tiny angles, and the special cases it hands to the library (then the library's bits).
+TEST_CASE("SinCos is within 1 ulp on headings, random angles and next to k pi/2") {
+  double worst_s = 0.0, worst_c = 0.0;
+  auto check = [&](double t) {
+    double s = 0.0, c = 0.0;
+    SinCos(t, s, c);
+    worst_s = std::max(worst_s, LargerUlpDistance(s, std::sin(t)));
+    worst_c = std::max(worst_c, LargerUlpDistance(c, std::cos(t)));
+  };
+  for (int i = -1'000'000; i <= 1'000'000; ++i) check(1e-4 * i + 0.3e-4);
+  uint64_t state = 88172645463325252ULL;  // xorshift64: a fixed set of angles in (-1e5, 1e5)
+  for (int i = 0; i < 300'000; ++i) {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    check(2e5 * (static_cast<double>(state >> 11) * 0x1p-53 - 0.5));
+  }
+  for (int k = -80'000; k <= 80'000; k += 7) {
+    const double b = k * (std::numbers::pi / 2);
+    double up = b, down = b;
+    for (int j = 0; j < 30; ++j) {
+      check(up);
+      check(down);
+      up = std::nextafter(up, INFINITY);
+      down = std::nextafter(down, -INFINITY);
+    }
+  }
+  for (double t = 1e-300; t < 2.0; t *= 1.001) {
+    check(t);
+    check(-t);
+  }
+  CHECK(worst_s <= 1.0);
+  CHECK(worst_c <= 1.0);
+  // Special cases: the library's bits (signed zeros, subnormals, the limit 1e5, huge, infinite).
+  for (double t :
+       {0.0, -0.0, 5e-324, -1e-310, 0x1p-27, 1e5, -1e5, 1e300, -1e300, double{INFINITY}}) {
+    INFO("theta = " << t);
+    double s = 0.0, c = 0.0;
+    SinCos(t, s, c);
+    CHECK(std::signbit(s) == std::signbit(std::sin(t)));
+    CHECK((s == std::sin(t) || std::isnan(s)));
+    CHECK((c == std::cos(t) || std::isnan(c)));
+  }
+  double s = 0.0, c = 0.0;
+  SinCos(NAN, s, c);
+  CHECK(std::isnan(s));
+  CHECK(std::isnan(c));
+  SinCos(-INFINITY, s, c);
+  CHECK(std::isnan(s));
+  CHECK(std::isnan(c));
 }

@@ -1,25 +1,29 @@
 #pragma once
-// sin x and cos x together for the arm's link angles (tbg-arm-unicycle.md section 4.1).
-//
-// Why not std::sin / std::cos: the arm needs n of them at every right-hand side, sample and
-// check, and libm's sincos (its general entry with a range test for every magnitude) costs ~125
-// instructions a call: about a quarter of an arm run. The link angles are moderate, so this
-// version keeps only the medium-size argument path:
-//  * reduction r = x - k pi/2 (k = nearest integer to 2x/pi) in up to three Cody-Waite stages,
+// sin x and cos x together for the core's angles: the arm's link angles (tbg-arm-unicycle.md
+// section 4.1; n of them at every right-hand side, sample and check) and the unicycle's heading
+// (eqs. 57-66 and the plant x' = v cos theta, y' = v sin theta). glibc's sincos (its general
+// entry with a range test for every magnitude and a rounding-mode save and restore, ~110-125
+// instructions a call) was about a quarter of an arm run and the head of the dependent chain of
+// every unicycle right-hand side. The angles are moderate, so this version keeps only the
+// medium-size argument path (fdlibm's):
+//  * |x| <= pi/4 needs no reduction (k = 0 below, so r = x exactly: the same bits);
+//  * otherwise r = x - k pi/2 (k = nearest integer to 2x/pi) in up to three Cody-Waite stages,
 //    with pi/2 split as fdlibm's __ieee754_rem_pio2 does (33 + 33 + 33 bits and tails), the later
-//    stages only when the first one cancels; r is kept as a double-double (hi + lo), so it is
-//    accurate to far below an ulp for |x| <= kSinCosReducedLimit;
+//    stages only when the first one cancels (more than 16, then 49 bits of exponent lost); r is
+//    kept as a double-double (hi + lo), so it is accurate to far below an ulp for
+//    |x| <= kSinCosReducedLimit;
 //  * fdlibm's minimax kernels __kernel_sin and __kernel_cos on [-pi/4, pi/4] (coefficients of
 //    k_sin.c and k_cos.c, error below 2^-58 relative), then the quadrant k mod 4.
-// The result is within 1 ulp of the correctly rounded value (tests/core/arm_sincos_test.cc
-// checks it against std::sin and std::cos over a dense sweep); larger arguments, infinities and
-// NaN take std::sin and std::cos.
+// The result is within 1 ulp of the correctly rounded value (tests/core/sincos_test.cc checks it
+// against std::sin and std::cos over dense sweeps); larger arguments, infinities and NaN take
+// std::sin and std::cos, so those special cases are the library's. SinCosPair runs the same
+// operations on two lanes of an SSE2 register and gives the same bits as two SinCos calls.
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
 
-namespace rollout::core::arm {
+namespace rollout::core {
 
 inline constexpr double kSinCosReducedLimit = 1e5;  // |x| beyond it: std::sin, std::cos
 
@@ -33,6 +37,8 @@ inline constexpr double pio2_2 = 6.07710050630396597660e-11, pio2_2t = 2.0222662
 inline constexpr double pio2_3 = 2.02226624871116645580e-21, pio2_3t = 8.47842766036889956997e-32;
 // Round to nearest by the 1.5 * 2^52 shift (|x| 2/pi < 2^51; the default rounding mode).
 inline constexpr double kShift = 6755399441055744.0;
+// pi/4 rounded down (2x/pi rounds to k = 0 on |x| <= kPio4).
+inline constexpr double kPio4 = 0x1.921fb54442d18p-1;
 
 // Two doubles in one SSE2 register (every x86-64 has it; GCC's and Clang's vector extension):
 // SinCosPair runs the same operations as SinCos on two arguments at once.
@@ -95,10 +101,22 @@ inline void FromQuadrant(double k, double sr, double cr, double& s, double& c) {
 
 }  // namespace sincos_detail
 
-// s = sin x, c = cos x.
-inline void SinCos(double x, double& s, double& c) {
+// s = sin x, c = cos x, always inlined (the unicycle TBG law's right-hand side, where the call
+// showed; SinCos below leaves the choice to the compiler).
+[[gnu::always_inline]] inline void SinCosInline(double x, double& s, double& c) {
   using namespace sincos_detail;
-  if (!(std::abs(x) <= kSinCosReducedLimit)) {
+  const double a = std::abs(x);
+  if (a <= kPio4) {  // k = 0: r = x, no reduction (the same operations as below with k = 0)
+    if (a < 0x1p-27) {  // the kernels round to x and 1 here (x^3 / 6 < ulp(x) / 2)
+      s = x;
+      c = 1.0;
+      return;
+    }
+    s = KernelSin(x, 0.0);
+    c = KernelCos(x, 0.0);
+    return;
+  }
+  if (!(a <= kSinCosReducedLimit)) {
     s = std::sin(x);
     c = std::cos(x);
     return;
@@ -125,6 +143,9 @@ inline void SinCos(double x, double& s, double& c) {
   const double lo = (r - hi) - w;
   FromQuadrant(k, KernelSin(hi, lo), KernelCos(hi, lo), s, c);
 }
+
+// SinCosInline's operations (the same values), inlined where the compiler chooses.
+inline void SinCos(double x, double& s, double& c) { SinCosInline(x, s, c); }
 
 // SinCos of x[0] and x[1] at once, the same bits as two SinCos calls: the same operations on
 // each lane of a Pair. Either argument outside the first reduction stage (a cancellation or a
@@ -158,4 +179,4 @@ inline void SinCosArray(const double* x, int n, double* s, double* c) {
   if (i < n) SinCos(x[i], s[i], c[i]);
 }
 
-}  // namespace rollout::core::arm
+}  // namespace rollout::core
