@@ -10,10 +10,10 @@
 // Cephes library's rational approximation (P of degree 4 over a monic Q of degree 5, relative
 // error below 2.4e-16 there), otherwise atan(t) = pi/4 + atan((num - den) / (num + den)) with
 // the argument in (-0.21, 0]; then pi/2 - a above the diagonal and pi - a in the left
-// half-plane, the constants in two parts with the low part added last. Of the three reductions
-// tried (this one, fdlibm's s_atan.c with breakpoints 1/2 and 1 and two divisions, and a
-// five-interval reduction with one division and a degree-10 polynomial) this one takes the
-// fewest instructions per call (~72 against ~82 and ~89 over a circle sweep).
+// half-plane, the constants in two parts with the low part added last. Why this reduction: it
+// takes fewer instructions per call (~71 over a sweep of the circle) than fdlibm's s_atan.c
+// (breakpoints 1/2 and 1, ~82) or a five-interval reduction to |u| < 7/16 with one division and
+// a degree-10 polynomial (~89); the arm and unicycle presets take fewer instructions with it.
 // Accuracy (tests/core/atan2_test.cc, dense sweeps against std::atan2): within 2 ulp.
 // Special cases: zeros, infinities, NaN and magnitudes outside [1e-300, 1e300] (where num + den
 // could overflow or the quotient lose its bits to subnormals) leave the main path by one test;

@@ -62,7 +62,7 @@ inline int BiasedExponent(double x) {
 // sin(x + y) on |x + y| <= pi/4, |y| << ulp(x) (fdlibm __kernel_sin). T: double or Pair, the
 // same operations on each lane.
 template <class T>
-T KernelSin(T x, T y) {
+[[gnu::always_inline]] inline T KernelSin(T x, T y) {
   constexpr T S1 = Splat<T>(-1.66666666666666324348e-01), S2 = Splat<T>(8.33333333332248946124e-03),
               S3 = Splat<T>(-1.98412698298579493134e-04), S4 = Splat<T>(2.75573137070700676789e-06),
               S5 = Splat<T>(-2.50507602534068634195e-08), S6 = Splat<T>(1.58969099521155010221e-10);
@@ -76,7 +76,7 @@ T KernelSin(T x, T y) {
 
 // cos(x + y) on |x + y| <= pi/4, |y| << ulp(x) (fdlibm __kernel_cos).
 template <class T>
-T KernelCos(T x, T y) {
+[[gnu::always_inline]] inline T KernelCos(T x, T y) {
   constexpr T C1 = Splat<T>(4.16666666666666019037e-02), C2 = Splat<T>(-1.38888888888741095749e-03),
               C3 = Splat<T>(2.48015872894767294178e-05), C4 = Splat<T>(-2.75573143513906633035e-07),
               C5 = Splat<T>(2.08757232129817482790e-09), C6 = Splat<T>(-1.13596475577881948265e-11);
