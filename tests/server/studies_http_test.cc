@@ -273,8 +273,11 @@ TEST_CASE("studies over HTTP: cancel stops a study, a person's batch run is not 
   ServerBinary server(dir.file("rollout.db"), dir.file("web"));
   REQUIRE(server.started());
   HttpClient client(server.port());
-  // 2000 members of a few ms each: seconds of work.
+  // 2000 members of a few ms each: seconds of work. Each simulates 30 s (0.4-1.3 ms of core
+  // time), so that a member stays long against the few ms between the person's run being
+  // stamped and being queued, whatever the core's speed (1.2 t_f alone is ~0.15 ms).
   auto post = client.Post("/api/studies", R"({"scenario":"unicycle.circle_start","keep":"summary",
+      "params":{"duration":30},
       "vary":{"grid":[{"param":"t_f","range":{"from":1,"to":3,"steps":40}},
                       {"param":"start_angle_deg","range":{"from":1,"to":359,"steps":50}}]}})");
   REQUIRE(post.status == 202);
