@@ -551,13 +551,18 @@ ServiceResult<StudyMembersPage> StudyService::Members(const std::string& id,
     std::lock_guard lock(mutex_);
     if (auto it = active_.find(id); it != active_.end()) st = it->second;
     else if (auto f = finished_.find(id); f != finished_.end()) st = f->second;
-    if (st) rows = st->rows;
+    // Copied under the lock: the scheduler writes an active study's record and rows.
+    if (st) {
+      rows = st->rows;
+      page.study = st->record;
+    }
   }
   if (!st) {
     auto loaded = LoadFinished(id);
     if (!loaded.ok()) return loaded.error();
     st = *loaded;
     rows = st->rows;
+    page.study = st->record;
     std::lock_guard lock(mutex_);
     if (!active_.count(id)) {
       finished_[id] = st;
@@ -568,9 +573,8 @@ ServiceResult<StudyMembersPage> StudyService::Members(const std::string& id,
       }
     }
   }
-  page.study = st->record;
-  page.columns = api::MembersColumns(st->record.scenario, st->varied,
-                                     api::FigureNames(st->record.scenario, rows));
+  page.columns = api::MembersColumns(page.study.scenario, st->varied,
+                                     api::FigureNames(page.study.scenario, rows));
   if (q.sort != "member" || q.descending) {
     if (!api::SortMemberRows(rows, page.columns, q.sort, q.descending)) {
       return ServiceError::InvalidArgument(
