@@ -130,22 +130,14 @@ void BM_PostgresIngest30sAt1kHz(benchmark::State& state) {
   state.counters["rows/s"] =
       benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_PostgresIngest30sAt1kHz)->Args({0, 16})->Args({1, 16})->Args({1, 1})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PostgresIngest30sAt1kHz)
+    ->Args({0, 16})->Args({1, 16})->Args({1, 1})
+    ->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_StoreReadAll30sAt1kHz(benchmark::State& state) {
   const std::string path = TempDb("read.db");
   auto store = OpenWithPageSize(path, state);
-  RunRecord r = Run("r_read");
-  (void)store->Insert(r);
-  const std::vector<double> all = Rows(kRows);
-  for (std::int64_t first = 0; first < kRows; first += kBatch) {
-    SampleBatch b;
-    b.run_id = r.id;
-    b.first_index = first;
-    b.width = kWidth;
-    b.values.assign(all.begin() + first * kWidth, all.begin() + (first + kBatch) * kWidth);
-    (void)store->AppendBatch(b);
-  }
+  IngestOneRun(*store, Rows(kRows), kWidth, "r_read", "", state);
   for (auto _ : state) {
     auto rows = store->ReadSamples("r_read", {});
     benchmark::DoNotOptimize(rows);
