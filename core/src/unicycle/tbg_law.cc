@@ -130,7 +130,10 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
   using State = std::array<double, 4>;
   // CalcInput and UnicyclePlant::CalcDerivatives, with ReadSmoothClock evaluated once when both
   // read the same clock value (the law's floor only acts on trial stages past the hold).
-  auto closed_loop = [&](const State& s, State& ds, double /*t*/, const ControllerMemory& memory) {
+  // Flattened: Atan2's body is inlined too (the compiler's size limits kept it a call), the same
+  // operations without the call and the register saves around it.
+  auto closed_loop = [&](const State& s, State& ds, double /*t*/,
+                         const ControllerMemory& memory) __attribute__((flatten)) {
     const double w = s[kClock];
     const TimeBaseGenerator::SmoothClockReading reading = clock.Read(w);
     ds[kClock] = clock.Rate(reading);
