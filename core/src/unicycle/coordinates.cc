@@ -16,23 +16,6 @@ double WrapAngleFormula(double phi) {
   return w >= std::numbers::pi ? w - kTwoPi : w;
 }
 
-Coordinates CalcCoordinates(double x, double y, double theta) {
-  Coordinates c;
-  double ct = 0.0, st = 0.0;
-  SinCos(theta, st, ct);
-  const double r2 = x * x + y * y;
-  c.r = std::sqrt(r2);
-  c.theta_d = 2.0 * Atan2(y, x);
-  c.alpha = WrapAngle(theta - c.theta_d);
-  c.d = x * ct + y * st;
-  c.n = y * ct - x * st;
-  if (r2 > 0.0) {
-    c.b1 = c.d / c.r;
-    c.b2 = 2.0 * c.n / r2;
-  }
-  return c;
-}
-
 double CalcB1(double x, double y, double theta) {
   double ct = 0.0, st = 0.0;
   SinCos(theta, st, ct);
@@ -63,18 +46,6 @@ void AppendPoseAndInputChannels(std::vector<ChannelInfo>& channels) {
   channels.push_back(
       {"alpha", "rad", "heading error about theta_d, wrapped to [-pi, pi) (eq. 61)"});
   channels.push_back({"b1", "1", "b1 = cos(theta - atan2(y, x)) (eq. 65)"});
-}
-
-void WritePoseAndInputs(double x, double y, double theta, double v, double w,
-                        const Coordinates& c, double* out) {
-  out[0] = x;
-  out[1] = y;
-  out[2] = theta;
-  out[3] = v;
-  out[4] = w;
-  out[5] = c.r;
-  out[6] = c.alpha;
-  out[7] = c.b1;
 }
 
 }  // namespace rollout::core::unicycle

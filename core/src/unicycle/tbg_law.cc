@@ -157,8 +157,11 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
   };
-  auto sample = [&law](double /*t*/, const ConstVecRef& x, const ControllerMemory& memory,
-                       VecRef u, VecRef channels) { law.Sample(x, memory, u, channels); };
+  // Flattened like the right-hand side (the coordinates' SinCos and Atan2 inlined).
+  auto sample = [&law, &clock](double /*t*/, const ConstVecRef& x, const ControllerMemory& memory,
+                               VecRef u, VecRef channels) __attribute__((flatten)) {
+    law.Sample(clock, x, memory, u, channels);
+  };
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
@@ -169,14 +172,16 @@ void UnicycleTbgLaw::CalcOutputs(double /*t*/, const ConstVecRef& x, const Const
   if (m.stage == Stage::kLaw) {
     const TimeBaseGenerator::SmoothClockReading r =
         tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
-    WriteChannels(x, u[0], u[1], c, &r, tbg_.SmoothClockTimeScale(r, p_), m, out);
+    WriteChannels(x, u[0], u[1], c, &r, tbg_.SmoothClockTimeScale(r, p_),
+                  tbg_.SmoothClockXiRate(r), m, out);
   } else {
-    WriteChannels(x, u[0], u[1], c, nullptr, 0.0, m, out);
+    WriteChannels(x, u[0], u[1], c, nullptr, 0.0, 0.0, m, out);
   }
 }
 
-void UnicycleTbgLaw::Sample(const ConstVecRef& x, const ControllerMemory& memory, VecRef u,
-                            VecRef out) const {
+template <class C>
+void UnicycleTbgLaw::Sample(const C& clock, const ConstVecRef& x, const ControllerMemory& memory,
+                            VecRef u, VecRef out) const {
   // CalcInput then CalcOutputs from one set of coordinates and one clock reading: the law's d, n
   // and alpha are CalcCoordinates' (the same operations as LawWithTrig's), its r^2 the same sum.
   const TbgLawMemory& m = Mem(memory);
@@ -185,26 +190,26 @@ void UnicycleTbgLaw::Sample(const ConstVecRef& x, const ControllerMemory& memory
   if (m.stage != Stage::kLaw) {
     u[0] = 0.0;
     u[1] = 0.0;
-    WriteChannels(x, 0.0, 0.0, c, nullptr, 0.0, m, out);
+    WriteChannels(x, 0.0, 0.0, c, nullptr, 0.0, 0.0, m, out);
     return;
   }
-  const TimeBaseGenerator::SmoothClockReading r =
-      tbg_.ReadSmoothClock(std::max(x[kClock], 0.5 * w_sw_));
-  const double a = tbg_.SmoothClockTimeScale(r, p_);
+  const TimeBaseGenerator::SmoothClockReading r = clock.Read(std::max(x[kClock], 0.5 * w_sw_));
+  const double a = clock.TimeScale(r, p_);
   double v = 0.0, w = 0.0;
   LawFromCoordinates(a, px * px + py * py, c.d, c.n, c.alpha, v, w);
   u[0] = v;
   u[1] = w;
-  WriteChannels(x, v, w, c, &r, a, m, out);
+  WriteChannels(x, v, w, c, &r, a, clock.XiRate(r), m, out);
 }
 
 void UnicycleTbgLaw::WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
                                    const TimeBaseGenerator::SmoothClockReading* reading, double a,
-                                   const ControllerMemory& memory, VecRef out) const {
+                                   double xi_rate, const ControllerMemory& memory,
+                                   VecRef out) const {
   const TbgLawMemory& m = Mem(memory);
   if (reading != nullptr) {
     out[0] = reading->xi.xi;
-    out[1] = tbg_.SmoothClockXiRate(*reading);
+    out[1] = xi_rate;
     out[2] = a;  // the a of CalcInput
     out[3] = TimeBaseGenerator::VirtualTime(reading->xi.xi, p_);
   } else {

@@ -4,11 +4,14 @@
 //   r = sqrt(x^2 + y^2),  theta_d = 2 atan2(y, x),  alpha = wrap(theta - theta_d),
 //   b1 = (x cos theta + y sin theta) / r,  b2 = 2 (y cos theta - x sin theta) / r^2,
 //   r' = b1 v,  alpha' = b2 v + w.
+#include <cmath>
 #include <numbers>
 #include <string>
 #include <vector>
 
 #include "rollout/core/channels.h"
+#include "rollout/core/elementary/atan2.h"
+#include "rollout/core/elementary/sincos.h"
 #include "rollout/core/status.h"
 
 namespace rollout::core::unicycle {
@@ -40,8 +43,23 @@ struct Coordinates {
 };
 
 // The trigonometry is the core's (SinCos, elementary/sincos.h; Atan2, elementary/atan2.h):
-// the values the laws' right-hand sides use.
-Coordinates CalcCoordinates(double x, double y, double theta);
+// the values the laws' right-hand sides use. Inline so that a law's sample can inline it.
+inline Coordinates CalcCoordinates(double x, double y, double theta) {
+  Coordinates c;
+  double ct = 0.0, st = 0.0;
+  SinCos(theta, st, ct);
+  const double r2 = x * x + y * y;
+  c.r = std::sqrt(r2);
+  c.theta_d = 2.0 * Atan2(y, x);
+  c.alpha = WrapAngle(theta - c.theta_d);
+  c.d = x * ct + y * st;
+  c.n = y * ct - x * st;
+  if (r2 > 0.0) {
+    c.b1 = c.d / c.r;
+    c.b2 = 2.0 * c.n / r2;
+  }
+  return c;
+}
 // CalcCoordinates(x, y, theta).b1 by the same operations, without theta_d and alpha (no atan2):
 // the laws' check after every step (kFailureB1) reads b1 only.
 double CalcB1(double x, double y, double theta);
@@ -60,7 +78,16 @@ inline constexpr double kFailureB1 = 1e-12;   // "numerical_failure" during a ru
 inline constexpr int kPoseAndInputCount = 8;
 void AppendPoseAndInputChannels(std::vector<ChannelInfo>& channels);
 // Writes the kPoseAndInputCount values of AppendPoseAndInputChannels to out[0..7].
-void WritePoseAndInputs(double x, double y, double theta, double v, double w,
-                        const Coordinates& c, double* out);
+inline void WritePoseAndInputs(double x, double y, double theta, double v, double w,
+                               const Coordinates& c, double* out) {
+  out[0] = x;
+  out[1] = y;
+  out[2] = theta;
+  out[3] = v;
+  out[4] = w;
+  out[5] = c.r;
+  out[6] = c.alpha;
+  out[7] = c.b1;
+}
 
 }  // namespace rollout::core::unicycle

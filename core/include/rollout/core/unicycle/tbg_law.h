@@ -66,13 +66,16 @@ class UnicycleTbgLaw final : public FeedbackLaw {
   template <class C>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
   // A sample of the specialised run: CalcInput's u and CalcOutputs' channels (the same bits) from
-  // one evaluation of the coordinates and the clock.
-  void Sample(const ConstVecRef& x, const ControllerMemory& memory, VecRef u, VecRef out) const;
-  // The channels from the inputs, the coordinates and, under the law, the clock reading and a
-  // (nullptr in the hold: the values kept at the switch).
+  // one evaluation of the coordinates and the clock, read by the run's reader C (the one
+  // ReadSmoothClock and friends dispatch to for this generator).
+  template <class C>
+  void Sample(const C& clock, const ConstVecRef& x, const ControllerMemory& memory, VecRef u,
+              VecRef out) const;
+  // The channels from the inputs, the coordinates and, under the law, the clock reading, a and
+  // xi' (reading nullptr in the hold: the values kept at the switch).
   void WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
                      const TimeBaseGenerator::SmoothClockReading* reading, double a,
-                     const ControllerMemory& memory, VecRef out) const;
+                     double xi_rate, const ControllerMemory& memory, VecRef out) const;
 
   TimeBaseGenerator tbg_;
   double p_;
