@@ -2,14 +2,15 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace rollout::core {
 
-StandardSummarizer::StandardSummarizer(const std::vector<ChannelInfo>& channels,
+StandardSummarizer::StandardSummarizer(std::vector<ChannelInfo> channels,
                                        const std::vector<std::string>& peak_channels,
                                        const std::vector<std::string>& final_channels,
                                        const std::vector<std::string>& counted_events)
-    : channels_(channels), counted_events_(counted_events) {
+    : channels_(std::move(channels)), counted_events_(counted_events) {
   for (const auto& name : peak_channels) {
     const int c = column(name);
     assert(c > 0 && "peak channel must exist");

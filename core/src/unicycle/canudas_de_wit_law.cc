@@ -50,7 +50,8 @@ ArcLength CalcArcLength(double x, double y, double theta) {
   return a;
 }
 
-CanudasDeWitLaw::CanudasDeWitLaw(double k1, double k2, double t_f) : k1_(k1), k2_(k2), t_f_(t_f) {
+CanudasDeWitLaw::CanudasDeWitLaw(double k1, double k2, double t_f)
+    : k1_(k1), k2_(k2), t_f_(t_f), channels_(BuildChannels()) {
   assert(k1 > 0.0 && k2 > 0.0 && t_f > 0.0);
 }
 
@@ -60,8 +61,10 @@ void CanudasDeWitLaw::Law(double x, double y, double theta, double& v, double& w
   LawWithTrig(x, y, theta, ct, st, v, w);
 }
 
-void CanudasDeWitLaw::LawWithTrig(double x, double y, double theta, double ct, double st,
-                                  double& v, double& w) const {
+// Flattened so that Atan2's body is always inlined here (the compiler's choice changed with
+// unrelated edits of this file: +2 % instructions per run when it kept the call).
+[[gnu::flatten]] void CanudasDeWitLaw::LawWithTrig(double x, double y, double theta, double ct,
+                                                   double st, double& v, double& w) const {
   // CalcCoordinates' d, n and alpha (the same operations), and g = h / sin h,
   // g' = (sin h - h cos h) / (2 sin^2 h) of ArcFactor(Derivative) at h = theta_d / 2 =
   // atan2(y, x), where sin h = y / r and cos h = x / r need no trigonometric call (the series
@@ -122,8 +125,12 @@ SimStatus CanudasDeWitLaw::RunSpecialized(const SimulationModel& model, Sink& si
   return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
-std::vector<ChannelInfo> CanudasDeWitLaw::channels() const {
-  // Built in place with the final size reserved (a run asks for the list three times).
+// A run asks for the list three times (the layout, the output row, the summarizer): a copy of
+// the list built with the law costs about half of building it from the literals again.
+std::vector<ChannelInfo> CanudasDeWitLaw::channels() const { return channels_; }
+
+std::vector<ChannelInfo> CanudasDeWitLaw::BuildChannels() {
+  // Built in place with the final size reserved.
   std::vector<ChannelInfo> channels;
   channels.reserve(kPoseAndInputCount + 2);
   AppendPoseAndInputChannels(channels);

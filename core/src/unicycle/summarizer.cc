@@ -1,11 +1,12 @@
 #include "rollout/core/unicycle/summarizer.h"
 
 #include <cmath>
+#include <utility>
 
 namespace rollout::core::unicycle {
 
-UnicycleSummarizer::UnicycleSummarizer(const std::vector<ChannelInfo>& channels)
-    : StandardSummarizer(channels, {"v", "w"}, {"r"},
+UnicycleSummarizer::UnicycleSummarizer(std::vector<ChannelInfo> channels)
+    : StandardSummarizer(std::move(channels), {"v", "w"}, {"r"},
                          {"disturbance", "terminal_hold", "t_f_reached", "numerical_failure"}),
       v_column_(column("v")) {}
 

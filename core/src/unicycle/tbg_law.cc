@@ -30,7 +30,11 @@ constexpr int kClock = UnicyclePlant::kClock;
 }  // namespace
 
 UnicycleTbgLaw::UnicycleTbgLaw(const TimeBaseGenerator& tbg, double p, double xi_sw)
-    : tbg_(tbg), p_(p), xi_sw_(xi_sw), w_sw_(tbg.SmoothClockFromXi(xi_sw)) {
+    : tbg_(tbg),
+      p_(p),
+      xi_sw_(xi_sw),
+      w_sw_(tbg.SmoothClockFromXi(xi_sw)),
+      channels_(BuildChannels()) {
   assert(p > 0.0 && xi_sw > 0.0 && xi_sw < tbg.xi0());
 }
 
@@ -68,9 +72,12 @@ void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n,
   w = a * n_d - 0.5 * a * alpha;
 }
 
-std::vector<ChannelInfo> UnicycleTbgLaw::channels() const {
-  // Built in place with the final size reserved: a run asks for the list three times (the
-  // layout, the output row, the summarizer).
+// A run asks for the list three times (the layout, the output row, the summarizer): a copy of
+// the list built with the law costs about half of building it from the literals again.
+std::vector<ChannelInfo> UnicycleTbgLaw::channels() const { return channels_; }
+
+std::vector<ChannelInfo> UnicycleTbgLaw::BuildChannels() {
+  // Built in place with the final size reserved.
   std::vector<ChannelInfo> channels;
   channels.reserve(5 + kPoseAndInputCount);
   channels.push_back({"xi", "1", "TBG variable xi (eq. 83)"});

@@ -11,10 +11,11 @@ namespace rollout::core {
 
 class StandardSummarizer : public Summarizer {
  public:
-  // `channels` is the controller's channel list (without "t"). Peaks are reported as
-  // "peak_<name>" and "peak_<name>_t", finals as "final_<name>", event counts as
-  // "<type>_count" for every type in `counted_events` (0 when none happened).
-  StandardSummarizer(const std::vector<ChannelInfo>& channels,
+  // `channels` is the controller's channel list (without "t"; taken by value, so a list built
+  // for the summarizer moves in). Peaks are reported as "peak_<name>" and "peak_<name>_t",
+  // finals as "final_<name>", event counts as "<type>_count" for every type in `counted_events`
+  // (0 when none happened).
+  StandardSummarizer(std::vector<ChannelInfo> channels,
                      const std::vector<std::string>& peak_channels,
                      const std::vector<std::string>& final_channels,
                      const std::vector<std::string>& counted_events);

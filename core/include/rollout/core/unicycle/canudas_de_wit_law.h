@@ -73,7 +73,11 @@ class CanudasDeWitLaw final : public FeedbackLaw {
   static void WriteChannels(const ConstVecRef& x, double v, double w, const Coordinates& c,
                             VecRef out);
 
+  // The channel list (channels() returns a copy).
+  static std::vector<ChannelInfo> BuildChannels();
+
   double k1_, k2_, t_f_;
+  std::vector<ChannelInfo> channels_;
 };
 
 }  // namespace rollout::core::unicycle

@@ -17,7 +17,7 @@ namespace rollout::core::unicycle {
 
 class UnicycleSummarizer final : public StandardSummarizer {
  public:
-  explicit UnicycleSummarizer(const std::vector<ChannelInfo>& channels);
+  explicit UnicycleSummarizer(std::vector<ChannelInfo> channels);
   void OnSample(const ConstVecRef& row) override;
   void OnEvent(const Event& event) override;
   Summary Finish(double end_t) override;

@@ -77,10 +77,14 @@ class UnicycleTbgLaw final : public FeedbackLaw {
                      const TimeBaseGenerator::SmoothClockReading* reading, double a,
                      double xi_rate, const ControllerMemory& memory, VecRef out) const;
 
+  // The channel list (channels() returns a copy).
+  static std::vector<ChannelInfo> BuildChannels();
+
   TimeBaseGenerator tbg_;
   double p_;
   double xi_sw_;
   double w_sw_;  // the switching surface xi = xi_sw in the clock variable w
+  std::vector<ChannelInfo> channels_;
 };
 
 }  // namespace rollout::core::unicycle
