@@ -1,6 +1,7 @@
 #include "rollout/core/summary.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -44,7 +45,10 @@ void StandardSummarizer::OnSample(const ConstVecRef& row) {
       p.t = row[0];
     }
   }
-  last_row_ = row;
+  // One memcpy of the row (the size is set at the first sample): fewer instructions than
+  // Eigen's assignment from a Ref, which checks the size and peels for alignment on every call.
+  if (last_row_.size() != row.size()) last_row_.resize(row.size());
+  std::memcpy(last_row_.data(), row.data(), static_cast<size_t>(row.size()) * sizeof(double));
 }
 
 void StandardSummarizer::OnEvent(const Event& event) { ++event_counts_[event.type]; }
