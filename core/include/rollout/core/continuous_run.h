@@ -19,8 +19,7 @@
 
 #include <time.h>
 
-#include <boost/numeric/odeint.hpp>
-
+#include "rollout/core/dormand_prince.h"
 #include "rollout/core/format.h"
 #include "rollout/core/simulate.h"
 
@@ -238,9 +237,7 @@ class ContinuousLoop {
         xt_(xtmp_.data(), n_),
         u_out_(Eigen::VectorXd::Zero(model.plant->num_inputs())),
         resets_(model.resets),
-        dense_(boost::numeric::odeint::make_dense_output(
-            opt_.abs_tol, opt_.rel_tol, opt_.max_step,
-            boost::numeric::odeint::runge_kutta_dopri5<State>())),
+        dense_(opt_.abs_tol, opt_.rel_tol, opt_.max_step, static_cast<std::size_t>(n_)),
         n_out_(static_cast<long>(std::floor(t_end_ / opt_.output_dt + 1e-9))),
         last_k_(std::abs(n_out_ * opt_.output_dt - t_end_) > 1e-9 * opt_.output_dt ? n_out_ + 1
                                                                                     : n_out_) {}
@@ -271,7 +268,7 @@ class ContinuousLoop {
     if (!out_.CheckState(0.0, x, status_)) return out_.Finish(status_);
     if (!EmitState(0.0, x)) return out_.Finish(status_);
     k_out_ = 1;
-    dense_.initialize(xs_, t_, std::min(opt_.first_step, opt_.max_step));
+    dense_.Initialize(xs_, t_, std::min(opt_.first_step, opt_.max_step));
     return std::nullopt;
   }
 
@@ -287,7 +284,7 @@ class ContinuousLoop {
       xtmp_ = dense_.current_state();
       out_.ApplyResets(t_, live, xt_, events_, false);
       out_.Flush(events_);
-      dense_.initialize(xtmp_, t_, dense_.current_time_step());
+      dense_.Initialize(xtmp_, t_, dense_.current_time_step());
     }
     return std::nullopt;
   }
@@ -296,7 +293,7 @@ class ContinuousLoop {
   std::optional<SimStatus> Step() {
     std::pair<double, double> span;
     try {
-      span = dense_.do_step([this](const State& s, State& ds, double t) {
+      span = dense_.DoStep([this](const State& s, State& ds, double t) {
         closed_loop_(s, ds, t, *mem_);
       });
     } catch (const std::exception& e) {
@@ -327,7 +324,7 @@ class ContinuousLoop {
       double lo = t0, hi = t1;  // g(lo) > 0 >= g(hi); bisection on the dense output
       for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, hi); ++it) {
         const double mid = 0.5 * (lo + hi);
-        dense_.calc_state(mid, xtmp_);
+        dense_.CalcState(mid, xtmp_);
         (law_.SwitchingFunction(mid, xt_, *mem_) > 0.0 ? lo : hi) = mid;
       }
       cut = {hi, Cut::kSwitch};
@@ -341,7 +338,7 @@ class ContinuousLoop {
   bool EmitSamplesBefore(double t_cut) {
     while (k_out_ <= last_k_ && OutputTime(k_out_) < t_cut - 1e-12 * std::max(1.0, t_cut)) {
       const double to = OutputTime(k_out_);
-      dense_.calc_state(to, xtmp_);
+      dense_.CalcState(to, xtmp_);
       if (!EmitState(to, xt_)) return false;
       ++k_out_;
     }
@@ -354,7 +351,7 @@ class ContinuousLoop {
     if (cut.t == t1 && cut.kind == Cut::kNone) {
       xtmp_ = dense_.current_state();
     } else {
-      dense_.calc_state(cut.t, xtmp_);
+      dense_.CalcState(cut.t, xtmp_);
     }
     const std::string failure = law_.AfterStep(t0, cut.t, xt_, *mem_, events_);
     out_.Flush(events_);
@@ -383,7 +380,7 @@ class ContinuousLoop {
     if (cut.kind != Cut::kNone) {
       // Restart the integrator at the cut with the (possibly reset) state.
       const double dt = std::min(dense_.current_time_step(), opt_.max_step);
-      dense_.initialize(xtmp_, t_, std::max(dt, 1e-12));
+      dense_.Initialize(xtmp_, t_, std::max(dt, 1e-12));
     }
     return std::nullopt;
   }
@@ -393,9 +390,6 @@ class ContinuousLoop {
         t, [&](VecRef channels) { sampler_(t, x, *mem_, u_out_, channels); }, status_);
   }
   double OutputTime(long k) const { return k >= n_out_ + 1 ? t_end_ : k * opt_.output_dt; }
-
-  using DenseOutput = decltype(boost::numeric::odeint::make_dense_output(
-      1.0, 1.0, 1.0, boost::numeric::odeint::runge_kutta_dopri5<State>()));
 
   const FeedbackLaw& law_;
   Sampler sampler_;  // sampler(t, x, memory, u, channels): the input and the channels at a sample
@@ -412,7 +406,7 @@ class ContinuousLoop {
   Eigen::VectorXd u_out_;
   std::vector<Event> events_;
   ResetSchedule resets_;
-  DenseOutput dense_;
+  DormandPrince45<State> dense_;
   const long n_out_;   // output instants k * output_dt <= t_end
   const long last_k_;  // n_out_, or n_out_ + 1 when t_end is not one of them (a final sample)
   SimStatus status_;
@@ -422,7 +416,7 @@ class ContinuousLoop {
 };
 
 // Runs a continuous feedback law. State: std::vector<double> (any size) or std::array<double, N>
-// (odeint gives the same bits for both: the same operations element by element).
+// (DormandPrince45 gives the same bits for both: the same operations element by element).
 // rhs(s, sdot, t, memory) evaluates the closed loop.
 template <class State, class Rhs>
 SimStatus SimulateContinuousWith(const SimulationModel& model, Sink& sink, RunControl* control,
