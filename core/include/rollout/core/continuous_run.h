@@ -119,6 +119,23 @@ class RunOutput {
     return true;
   }
 
+  // CheckState on a contiguous state (std::array or std::vector; the continuous loop checks one
+  // after every step): the same sum-of-squares test inline, summed in plain order, then
+  // CheckState itself when it fails. The order of the sum cannot change the outcome: the test is
+  // a sufficient condition with a margin far above any order's rounding, and every state it does
+  // not pass goes to the exact check.
+  template <class State>
+  bool CheckStateOf(double t, const State& x, SimStatus& status) const {
+    const std::size_t n = x.size();
+    if (n < 1'000'000) {
+      double sum = 0.0;
+      for (std::size_t i = 0; i < n; ++i) sum += x[i] * x[i];
+      if (sum <= within_sq_) return true;
+    }
+    return CheckState(t, Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(n)),
+                      status);
+  }
+
   // Applies resets; each accepted one becomes a "disturbance" event.
   void ApplyResets(double t, const std::vector<std::pair<std::string, double>>& assignments,
                    VecRef x, std::vector<Event>& events, bool scheduled) const {
@@ -307,10 +324,7 @@ class ContinuousLoop {
     }
     const double t0 = span.first;
     const double t1 = span.second;
-    {
-      Eigen::Map<const Eigen::VectorXd> x1(dense_.current_state().data(), n_);
-      if (!out_.CheckState(t1, x1, status_)) return out_.Finish(status_);
-    }
+    if (!out_.CheckStateOf(t1, dense_.current_state(), status_)) return out_.Finish(status_);
     const CutPoint cut = FindCut(t0, t1);
     if (!EmitSamplesBefore(cut.t)) return out_.Finish(status_);
     return ActAtCut(t0, t1, cut);

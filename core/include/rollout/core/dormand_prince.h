@@ -120,6 +120,8 @@ class DormandPrince45 {
   static constexpr int kMaxTries = 500;
   static constexpr int kOrder = 5;       // of the propagated solution
   static constexpr int kErrorOrder = 4;  // of the embedded one
+  // 5^-p, the error floor of the step growth (odeint's pow(5, -p), correctly rounded).
+  static inline const double kErrorFloor = std::pow(5.0, -static_cast<double>(kOrder));
 
   std::size_t size() const {
     if constexpr (std::is_same_v<State, std::vector<double>>) {
@@ -270,19 +272,31 @@ class DormandPrince45 {
   }
 
   // After an acceptance with err < 1/2: dt * 0.9 err^(-1/p), err floored at 5^-p (a growth of
-  // at most 4.5) with p the order; otherwise dt unchanged.
+  // at most 4.5) with p the order; otherwise dt unchanged. At the floor (a smooth stretch, often
+  // the max_dt-limited steps) the factor is the constant max_growth_, not a std::pow per step.
   double IncreasedStep(double dt, double err) const {
     if (err < 0.5) {
-      err = std::max(std::pow(5.0, -static_cast<double>(kOrder)), err);
-      dt *= 9.0 / 10.0 * std::pow(err, -1.0 / kOrder);
+      if (kErrorFloor < err) {
+        dt *= 9.0 / 10.0 * std::pow(err, -1.0 / kOrder);
+      } else {
+        dt *= max_growth_;
+      }
       dt = LimitedStep(dt);
     }
     return dt;
   }
 
+  // 0.9 (5^-p)^(-1/p): the growth factor at the error floor, from the same std::pow call at run
+  // time (the volatile keeps the compiler from folding it with a differently rounded constant).
+  static double GrowthAtErrorFloor() {
+    volatile double floor = kErrorFloor;
+    return 9.0 / 10.0 * std::pow(floor, -1.0 / kOrder);
+  }
+
   double abs_tol_;
   double rel_tol_;
   double max_dt_;
+  double max_growth_ = GrowthAtErrorFloor();
   // The step's two ends: x_[cur_], d_[cur_] at t_; x_[cur_ ^ 1], d_[cur_ ^ 1] at t_old_ after a
   // step (the next step's output before it).
   std::array<State, 2> x_{};
