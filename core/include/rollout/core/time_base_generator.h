@@ -381,8 +381,13 @@ class TimeBaseGenerator::QuarterSmoothClock {
     const int i = std::min(static_cast<int>(pos), n - 1);
     const double t = pos - i - 0.5;
     const double* c = detail::kQuarterClockGap[i];
-    double e = c[detail::kQuarterClockDegree];
-    for (int k = detail::kQuarterClockDegree - 1; k >= 0; --k) e = e * t + c[k];
+    // Estrin's scheme rather than Horner's: the reading heads the right-hand side's longest
+    // dependent chain (d -> u, v -> w', a -> the next stage), and the degree-7 polynomial then
+    // takes three multiply-add levels instead of seven. Not Horner's rounding: the last bits of
+    // e differ (d within a few ulp either way, the table's own error is 6e-17 relative).
+    const double t2 = t * t;
+    const double e = ((c[0] + c[1] * t) + t2 * (c[2] + c[3] * t)) +
+                     (t2 * t2) * ((c[4] + c[5] * t) + t2 * (c[6] + c[7] * t));
     const double w2 = ww * ww;
     return (w2 * w2) * e;
   }
