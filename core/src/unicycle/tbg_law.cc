@@ -1,7 +1,10 @@
 #include "rollout/core/unicycle/tbg_law.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
@@ -16,10 +19,23 @@ namespace {
 
 enum class Stage { kLaw, kHold, kAfterTf };
 
+// The pose of the specialised run's last right-hand side under the law with its
+// d = x cos theta + y sin theta and r^2 = x^2 + y^2. The stepper's last stage is evaluated at the
+// accepted state (Dormand-Prince, first same as last), so AfterStep's b1 check finds them there
+// (keyed on the pose's bits) instead of a second SinCos. NaN until a right-hand side stores it:
+// CalcB1 of a NaN pose is 0, and so is the memo's b1 (r^2 NaN).
+struct B1Memo {
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 3> pose = {kUnset, kUnset, kUnset};
+  double d = kUnset;
+  double r2 = kUnset;
+};
+
 struct TbgLawMemory final : ControllerMemory {
   Stage stage = Stage::kLaw;
   double xi_hold = 0.0;  // xi and s at the terminal hold (the channels show the TBG stopped)
   double s_hold = 0.0;
+  mutable B1Memo b1_memo;  // written by the specialised right-hand side (const memory)
 };
 
 const TbgLawMemory& Mem(const ControllerMemory& m) { return static_cast<const TbgLawMemory&>(m); }
@@ -47,20 +63,27 @@ void UnicycleTbgLaw::Law(double x, double y, double theta, double a, double& v, 
 namespace {
 // LawWithTrig's body, inlined into the specialised right-hand side (a call there costs a tenth of
 // the law).
+// d and r^2 are returned for the b1 memo.
 [[gnu::always_inline]] inline void TbgLawWithTrig(double x, double y, double theta, double ct,
-                                                  double st, double a, double& v, double& w) {
+                                                  double st, double a, double& v, double& w,
+                                                  double& d, double& r2) {
   // The d, n and alpha of CalcCoordinates (the same operations, so the samples' alpha is the
   // law's), without r, b1 and b2.
-  const double d = x * ct + y * st;
+  d = x * ct + y * st;
   const double n = y * ct - x * st;
   const double alpha = WrapAngle(theta - 2.0 * Atan2(y, x));
-  UnicycleTbgLaw::LawFromCoordinates(a, x * x + y * y, d, n, alpha, v, w);
+  r2 = x * x + y * y;
+  UnicycleTbgLaw::LawFromCoordinates(a, r2, d, n, alpha, v, w);
 }
+
+// CalcB1's value from d and r^2 (the same operations after its SinCos).
+double B1FromMemo(const B1Memo& m) { return m.r2 > 0.0 ? m.d / std::sqrt(m.r2) : 0.0; }
 }  // namespace
 
 void UnicycleTbgLaw::LawWithTrig(double x, double y, double theta, double ct, double st, double a,
                                  double& v, double& w) {
-  TbgLawWithTrig(x, y, theta, ct, st, a, v, w);
+  double d = 0.0, r2 = 0.0;
+  TbgLawWithTrig(x, y, theta, ct, st, a, v, w, d, r2);
 }
 
 void UnicycleTbgLaw::LawFromCoordinates(double a, double r2, double d, double n, double alpha,
@@ -158,8 +181,10 @@ SimStatus UnicycleTbgLaw::RunSpecialized(const SimulationModel& model, Sink& sin
     const double w_law = std::max(w, w_floor);
     const double a = clock.TimeScale(w_law == w ? reading : clock.Read(w_law), law.p_);
     double v = 0.0, omega = 0.0;
+    B1Memo& memo = Mem(memory).b1_memo;
     TbgLawWithTrig(s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta], ct, st, a,
-                   v, omega);
+                   v, omega, memo.d, memo.r2);
+    memo.pose = {s[UnicyclePlant::kX], s[UnicyclePlant::kY], s[UnicyclePlant::kTheta]};
     ds[UnicyclePlant::kX] = v * ct;
     ds[UnicyclePlant::kY] = v * st;
     ds[UnicyclePlant::kTheta] = omega;
@@ -273,8 +298,12 @@ void UnicycleTbgLaw::OnSwitch(double t, const ConstVecRef& x, ControllerMemory& 
 std::string UnicycleTbgLaw::AfterStep(double /*t_prev*/, double t, const ConstVecRef& x,
                                       ControllerMemory& memory,
                                       std::vector<Event>& /*events*/) const {
-  if (Mem(memory).stage != Stage::kLaw) return {};
-  const double b1 = CalcB1(x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]);
+  const TbgLawMemory& m = Mem(memory);
+  if (m.stage != Stage::kLaw) return {};
+  const double pose[3] = {x[UnicyclePlant::kX], x[UnicyclePlant::kY], x[UnicyclePlant::kTheta]};
+  const double b1 = std::memcmp(pose, m.b1_memo.pose.data(), sizeof(pose)) == 0
+                        ? B1FromMemo(m.b1_memo)
+                        : CalcB1(pose[0], pose[1], pose[2]);
   if (!(std::abs(b1) >= kFailureB1)) {
     return "b1 = " + FormatNumber(b1) + " at t = " + FormatNumber(t) +
            " s: heading perpendicular to the line of sight (section 5.2)";

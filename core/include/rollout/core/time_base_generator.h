@@ -385,6 +385,7 @@ class TimeBaseGenerator::QuarterSmoothClock {
     // dependent chain (d -> u, v -> w', a -> the next stage), and the degree-7 polynomial then
     // takes three multiply-add levels instead of seven. Not Horner's rounding: the last bits of
     // e differ (d within a few ulp either way, the table's own error is 6e-17 relative).
+    static_assert(detail::kQuarterClockDegree == 7, "Estrin's scheme below is for degree 7");
     const double t2 = t * t;
     const double e = ((c[0] + c[1] * t) + t2 * (c[2] + c[3] * t)) +
                      (t2 * t2) * ((c[4] + c[5] * t) + t2 * (c[6] + c[7] * t));
