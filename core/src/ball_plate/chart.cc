@@ -37,14 +37,14 @@ Chart ChartFromR(const Eigen::Matrix3d& R) {
   Chart c;
   c.u = std::asin(std::clamp(n.z(), -1.0, 1.0));
   c.v = Atan2(-n.y(), n.x());
-  // e_u(u, v) from n itself (cos u = |n_xy|, cos v = n_x / cos u, sin v = -n_y / cos u), which
-  // saves two sincos; at the poles (cos u = 0) fall back to the angles. n is a row of a rotation
-  // (|n_x|, |n_y| <= 1 up to rounding), so the plain square root cannot overflow or lose digits
-  // to underflow above the pole threshold, and hypot's scaling is not needed.
-  const double cos_u = std::sqrt(n.x() * n.x() + n.y() * n.y());
-  const Eigen::Vector3d e_u = cos_u > 1e-8 ? Eigen::Vector3d(-n.z() * n.x() / cos_u,
-                                                             -n.z() * n.y() / cos_u, cos_u)
-                                           : ChartNorth(c.u, c.v);
+  // psi = atan2(-a_y, a_x) with a = R e_u is unchanged when e_u is scaled by cos u > 0, so
+  // a = R (cos u e_u) with cos u e_u = (-n_z n_x, -n_z n_y, cos^2 u) and cos^2 u = n_x^2 + n_y^2:
+  // no square root and no division on the way to psi. At the poles (cos u = 0, here cos u <=
+  // 1e-8) e_u comes from the angles instead.
+  const double cos_u_sq = n.x() * n.x() + n.y() * n.y();
+  const Eigen::Vector3d e_u = cos_u_sq > 1e-16
+                                  ? Eigen::Vector3d(-n.z() * n.x(), -n.z() * n.y(), cos_u_sq)
+                                  : ChartNorth(c.u, c.v);
   const Eigen::Vector3d a = R * e_u;
   c.psi = Atan2(-a.y(), a.x());
   return c;
