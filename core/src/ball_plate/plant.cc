@@ -2,13 +2,15 @@
 #include "rollout/core/ball_plate/plant.h"
 
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 
 namespace rollout::core::ball_plate {
 namespace {
 
 using RowMajor3d = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
-// Beyond this orthonormality defect max|R^T R - I| the one-step Newton-Schulz update is no longer
+// Beyond this orthonormality defect max|R R^T - I| the one-step Newton-Schulz update is no longer
 // accurate to rounding (its error is ~ defect^2), so the SVD is used.
 constexpr double kNewtonSchulzDefect = 1e-6;
 
@@ -56,12 +58,54 @@ inline void BallPlateDerivatives(double rho, const X& x, const U& u, XDot& xdot)
   Rdot.row(2) = ox * R.row(1) - oy * R.row(0);
 }
 
-// The body of Project on the attitude's 9 numbers (row-major), shared with AdvanceRk4.
-inline void ProjectAttitude(double* r) {
+// Below this orthonormality defect max |R R^T - I| the attitude is left as it is. An RK4 step on
+// R' = skew(omega) R shrinks R across omega by ~(h |omega|)^6 / 144 (7e-15 at |omega| = 10 rad/s)
+// and rounding adds a few ulps, so a projection after every step would move R by about that much;
+// section 1.3 allows any good re-orthonormalisation (differences ~1e-12). R is projected once its
+// defect has grown to this bound, so it stays within 1e-13 of a rotation.
+constexpr double kOrthonormalDefect = 1e-13;
+
+// Two doubles in one SSE2 register (GCC's and Clang's vector extension), for the defect check.
+using Pair = double __attribute__((vector_size(16)));
+
+// The sum of (R R^T - I)_ij^2 over the 6 distinct entries (the rows' dot products), two entries
+// per operation: (g00, g11), (g02, g12), (g01, g22). It bounds max |R R^T - I|^2 from above, and
+// R R^T and R^T R have the same eigenvalues, so it measures the defect as R^T R does. A NaN or
+// infinity in R makes it NaN or infinite (never small), so such a state is projected as before.
+inline double SquaredRowDefect(const double* r) {
+  Pair d0011 = {-1.0, -1.0}, d0212 = {0.0, 0.0}, d0122 = {0.0, -1.0};
+  for (int k = 0; k < 3; ++k) {
+    const Pair rows01 = {r[k], r[3 + k]};
+    const Pair row2 = {r[6 + k], r[6 + k]};
+    const Pair rows02 = {r[k], r[6 + k]};
+    const Pair rows12 = {r[3 + k], r[6 + k]};
+    d0011 += rows01 * rows01;
+    d0212 += rows01 * row2;
+    d0122 += rows02 * rows12;
+  }
+  const Pair sum = d0011 * d0011 + d0212 * d0212 + d0122 * d0122;
+  return sum[0] + sum[1];
+}
+
+// G = R R^T - I from the rows' dot products.
+Eigen::Matrix3d RowGram(const double* r) {
+  const Eigen::Map<const RowMajor3d> R(r);
+  Eigen::Matrix3d G;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) G(i, j) = R.row(i).dot(R.row(j)) - (i == j ? 1.0 : 0.0);
+  }
+  return G;
+}
+
+// The projection proper (rare: once the defect has grown to kOrthonormalDefect, or after a user
+// set R), out of line so that the common path stays short.
+[[gnu::noinline]] void ReorthonormaliseAttitude(double* r) {
   Eigen::Map<RowMajor3d> R(r);
-  const Eigen::Matrix3d defect = R.transpose() * R - Eigen::Matrix3d::Identity();
-  if (defect.cwiseAbs().maxCoeff() < kNewtonSchulzDefect) {
-    const Eigen::Matrix3d polar = R * (Eigen::Matrix3d::Identity() - 0.5 * defect);
+  const Eigen::Matrix3d G = RowGram(r);
+  if (G.cwiseAbs().maxCoeff() < kNewtonSchulzDefect) {
+    // One Newton-Schulz step from the left, (3 I - R R^T) R / 2 = R - G R / 2: the polar factor
+    // U V^T of R = U S V^T to O(defect^2), as the step from the right.
+    const Eigen::Matrix3d polar = R - 0.5 * (G * R);
     R = polar;
     return;
   }
@@ -69,6 +113,14 @@ inline void ProjectAttitude(double* r) {
                                               Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Matrix3d polar = svd.matrixU() * svd.matrixV().transpose();
   R = polar;
+}
+
+// The body of Project on the attitude's 9 numbers (row-major), shared with AdvanceRk4.
+[[gnu::noinline]] void ProjectAttitude(double* r) {
+  // The common case is a comparison (a predicted branch), so the next period's measurement does
+  // not wait for a projection.
+  if (SquaredRowDefect(r) < kOrthonormalDefect * kOrthonormalDefect) return;
+  ReorthonormaliseAttitude(r);
 }
 
 // One RK4 step of BallPlateDerivatives with the input held over the step, on scalars. It is

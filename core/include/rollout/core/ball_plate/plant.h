@@ -33,9 +33,10 @@ class BallPlatePlant final : public Plant {
   // R_dot = skew(omega) R, p_dot and phi_dot are the inputs.
   void CalcDerivatives(double t, const ConstVecRef& x, const ConstVecRef& u,
                        VecRef xdot) const override;
-  // Re-orthonormalises R to its polar factor (section 1.3). Near SO(3), as after an RK4 step, one
-  // Newton-Schulz step R (3 I - R^T R) / 2 reaches it to rounding; far from it (a user set an
-  // entry of R directly) the polar factor U V^T of the SVD is used.
+  // Re-orthonormalises R to its polar factor (section 1.3) when max |R R^T - I| >= 1e-13 (below
+  // that R is left as it is: after an RK4 step the defect is rounding and the method's ~1e-14).
+  // Near SO(3) one Newton-Schulz step (3 I - R R^T) R / 2 reaches the polar factor to rounding;
+  // far from it (a user set an entry of R directly) the polar factor U V^T of the SVD is used.
   void Project(VecRef x) const override;
   // Plant::AdvanceRk4 on scalars with the derivatives and the projection inlined (the same
   // arithmetic on every number the derivatives read, so the same bits as the generic version).
