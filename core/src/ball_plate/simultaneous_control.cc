@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/elementary/sincos.h"
 
 namespace rollout::core::ball_plate {
 
@@ -37,8 +38,7 @@ SimultaneousController::SimultaneousController(const TimeStateConfig& config, do
 void SimultaneousController::FormStateControl(const ControllerFrameCoordinates& q,
                                               StateControlValues& s) const {
   const double tau = q.phi;
-  s.cos_phi = std::cos(q.phi);
-  s.sin_phi = std::sin(q.phi);
+  SinCos(q.phi, s.sin_phi, s.cos_phi);
   // c_c = p_c + Rot(phi) (-l, 0).
   const double cx = q.xp - l_ * s.cos_phi;
   const double cy = q.yp - l_ * s.sin_phi;
