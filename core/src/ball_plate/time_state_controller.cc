@@ -21,6 +21,29 @@ enum Column : int {
 
 long Periods(double duration, double Ts) { return std::lround(duration / Ts); }
 
+// mu = -K xi as plain sums over xi's 3 to 6 entries, both rows of a two-input law side by side:
+// Eigen's product of these run-time sized (fixed-capacity) operands goes through its general
+// matrix-vector kernel, whose set-up costs more than the 6 to 12 products.
+inline void StateFeedback(const GainMatrix& K, const XiVector& xi, MuVector& mu) {
+  const Eigen::Index n = K.cols();
+  mu.resize(K.rows());
+  if (K.rows() == 2) {
+    double s0 = K(0, 0) * xi[0], s1 = K(1, 0) * xi[0];
+    for (Eigen::Index j = 1; j < n; ++j) {
+      s0 += K(0, j) * xi[j];
+      s1 += K(1, j) * xi[j];
+    }
+    mu[0] = -s0;
+    mu[1] = -s1;
+    return;
+  }
+  for (Eigen::Index i = 0; i < K.rows(); ++i) {
+    double sum = K(i, 0) * xi[0];
+    for (Eigen::Index j = 1; j < n; ++j) sum += K(i, j) * xi[j];
+    mu[i] = -sum;
+  }
+}
+
 }  // namespace
 
 TimeStateController::TimeStateController(const TimeStateConfig& config,
@@ -204,14 +227,9 @@ SampledDecision TimeStateController::Update(double t, const ConstVecRef& x, Nois
                        {"cycle", static_cast<double>(m.cycle)}}});
   }
 
-  // mu = -Kf xi (tau increasing) or -Kb xi (tau decreasing), section 3. (In line: it runs every
-  // period, and a call here costs ~3 % of a ball-plate run's instructions.)
+  // mu = -Kf xi (tau increasing) or -Kb xi (tau decreasing), section 3.
   MuVector mu;
-  if (m.phase == Phase::kForward) {
-    mu.noalias() = -Kf_ * m.values.xi;
-  } else {
-    mu.noalias() = -Kb_ * m.values.xi;
-  }
+  StateFeedback(m.phase == Phase::kForward ? Kf_ : Kb_, m.values.xi, mu);
   CalcPhysicalInputs(m.measured, m.values, m.u0, mu, m.rot_minus_A, u);
   // The last T_avg of a backward phase feeds the tau = 0 estimate (section 8.2).
   if (m.phase == Phase::kBackward && steps_per_phase_ - m.steps_in_phase <= fit_window_) {
