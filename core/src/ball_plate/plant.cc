@@ -16,7 +16,9 @@ constexpr double kNewtonSchulzDefect = 1e-6;
 
 }  // namespace
 
-BallPlatePlant::BallPlatePlant(double rho) : rho_(rho) { assert(rho > 0.0); }
+BallPlatePlant::BallPlatePlant(double rho) : rho_(rho), inv_rho_(1.0 / rho) {
+  assert(rho > 0.0);
+}
 
 std::vector<std::string> BallPlatePlant::state_names() const {
   return {"xb", "yb", "xp", "yp", "phi", "R00", "R01", "R02",
@@ -38,7 +40,7 @@ namespace {
 // The body of CalcDerivatives, for any vector types: CalcDerivatives runs it on Eigen::Ref,
 // AdvanceRk4 inlined on fixed-size vectors (the same operations, so the same bits).
 template <class X, class U, class XDot>
-inline void BallPlateDerivatives(double rho, const X& x, const U& u, XDot& xdot) {
+inline void BallPlateDerivatives(double inv_rho, const X& x, const U& u, XDot& xdot) {
   const double w1 = 0.5 * (u[kXpDot] - u[kPhiDot] * (x[kYb] - x[kYp]));
   const double w2 = 0.5 * (u[kYpDot] + u[kPhiDot] * (x[kXb] - x[kXp]));
   xdot[kXb] = w1;
@@ -46,11 +48,13 @@ inline void BallPlateDerivatives(double rho, const X& x, const U& u, XDot& xdot)
   xdot[kXp] = u[kXpDot];
   xdot[kYp] = u[kYpDot];
   xdot[kPhi] = u[kPhiDot];
-  // omega = (-w2, w1, 0) / rho; skew(omega) R row by row, with omega_z = 0:
+  // omega = (-w2, w1, 0) / rho, as a product with 1 / rho (a division is ~4 times the latency
+  // of a product, and omega is on every stage's dependency chain); skew(omega) R row by row,
+  // with omega_z = 0:
   //   row0 = -omega_z row1 + omega_y row2 = omega_y row2
   //   row1 =  omega_z row0 - omega_x row2 = -omega_x row2
   //   row2 = -omega_y row0 + omega_x row1
-  const double ox = -w2 / rho, oy = w1 / rho;
+  const double ox = -w2 * inv_rho, oy = w1 * inv_rho;
   const Eigen::Map<const RowMajor3d> R(x.data() + kR00);
   Eigen::Map<RowMajor3d> Rdot(xdot.data() + kR00);
   Rdot.row(0) = oy * R.row(2);
@@ -131,9 +135,9 @@ Eigen::Matrix3d RowGram(const double* r) {
 // needs only the final sum.
 struct HeldStep {
   double b[2], p[2], phi, R[9];  // the state (R row-major)
-  double pd[2], phid, rho;       // the held input, the true radius
+  double pd[2], phid, inv_rho;   // the held input, 1 / the true radius
 
-  void Load(const ConstVecRef& x, const ConstVecRef& u, double rho_true) {
+  void Load(const ConstVecRef& x, const ConstVecRef& u, double inv_rho_true) {
     b[0] = x[kXb];
     b[1] = x[kYb];
     p[0] = x[kXp];
@@ -143,7 +147,7 @@ struct HeldStep {
     pd[0] = u[kXpDot];
     pd[1] = u[kYpDot];
     phid = u[kPhiDot];
-    rho = rho_true;
+    inv_rho = inv_rho_true;
   }
   void Store(VecRef x) const {
     x[kXb] = b[0];
@@ -158,7 +162,7 @@ struct HeldStep {
   void Rates(const double* bs, const double* ps, const double* Rs, double* kb,
              double* kR) const {
     BallRate(bs, ps, kb);
-    AttitudeRate(-kb[1] / rho, kb[0] / rho, Rs, kR);
+    AttitudeRate(-kb[1] * inv_rho, kb[0] * inv_rho, Rs, kR);
   }
   void BallRate(const double* bs, const double* ps, double* kb) const {
     kb[0] = 0.5 * (pd[0] - phid * (bs[1] - ps[1]));
@@ -224,7 +228,7 @@ struct HeldStep {
     const double dt3 = dt / 3.0;
     double kb[2], kR[9], Rs[9], accR[9];
     BallRate(b, p, kb);
-    const double ox = -kb[1] / rho, oy = kb[0] / rho;
+    const double ox = -kb[1] * inv_rho, oy = kb[0] * inv_rho;
     for (int i = 0; i < 9; ++i) accR[i] = R[i];
     AttitudeRate(ox, oy, R, kR);
     for (int i = 0; i < 9; ++i) {
@@ -256,14 +260,14 @@ struct HeldStep {
 
 void BallPlatePlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const ConstVecRef& u,
                                      VecRef xdot) const {
-  BallPlateDerivatives(rho_, x, u, xdot);
+  BallPlateDerivatives(inv_rho_, x, u, xdot);
 }
 
 void BallPlatePlant::AdvanceRk4(double /*t*/, double h, int substeps, const ConstVecRef& u,
                                 VecRef x, Rk4Workspace& /*work*/) const {
   // The derivatives do not depend on time, so the substeps need only h.
   HeldStep s{};
-  s.Load(x, u, rho_);
+  s.Load(x, u, inv_rho_);
   for (int i = 0; i < substeps; ++i) {
     s.Rk4(h);
     ProjectAttitude(s.R);

@@ -54,6 +54,7 @@ class BallPlatePlant final : public Plant {
 
  private:
   double rho_;
+  double inv_rho_;  // 1 / rho_, for omega
 };
 
 // Views of a plant state: the attitude as a matrix (row-major storage), b and p.
