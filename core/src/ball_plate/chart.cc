@@ -32,23 +32,7 @@ Eigen::Matrix3d RFromChart(const Chart& c) {
   return G * E.transpose();
 }
 
-Chart ChartFromR(const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d n = -R.row(2).transpose();
-  Chart c;
-  c.u = std::asin(std::clamp(n.z(), -1.0, 1.0));
-  c.v = Atan2(-n.y(), n.x());
-  // psi = atan2(-a_y, a_x) with a = R e_u is unchanged when e_u is scaled by cos u > 0, so
-  // a = R (cos u e_u) with cos u e_u = (-n_z n_x, -n_z n_y, cos^2 u) and cos^2 u = n_x^2 + n_y^2:
-  // no square root and no division on the way to psi. At the poles (cos u = 0, here cos u <=
-  // 1e-8) e_u comes from the angles instead.
-  const double cos_u_sq = n.x() * n.x() + n.y() * n.y();
-  const Eigen::Vector3d e_u = cos_u_sq > 1e-16
-                                  ? Eigen::Vector3d(-n.z() * n.x(), -n.z() * n.y(), cos_u_sq)
-                                  : ChartNorth(c.u, c.v);
-  const Eigen::Vector3d a = R * e_u;
-  c.psi = Atan2(-a.y(), a.x());
-  return c;
-}
+Chart ChartFromR(const Eigen::Matrix3d& R) { return ChartFromRInline(R); }
 
 Eigen::Vector3d ChartRates(const Chart& c, const Eigen::Vector2d& w, double rho) {
   const double cp = std::cos(c.psi), sp = std::sin(c.psi);

@@ -113,7 +113,7 @@ ControllerFrameCoordinates TimeStateController::Measure(const ConstVecRef& x, No
                                                         TimeStateMemory& m) const {
   const bool chart = uses_attitude();
   const ControllerFrameCoordinates truth =
-      ToControllerFrame(x, m.cos_A, m.sin_A, m.v_c_ref, chart);
+      ToControllerFrameInline(x, m.cos_A, m.sin_A, m.v_c_ref, chart);
   if (chart) m.v_c_ref = truth.v;
   // Section 9: independent zero-mean Gaussian noise on each of the 8 coordinates, in this order.
   const double s = config_.noise_std;
