@@ -140,7 +140,7 @@ bool TbgArmController::CalcTbgLaw(const double* q, const double* qdot,
 }
 
 template <int N>
-bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
+[[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
                                          const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
                                          double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
@@ -257,9 +257,10 @@ void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot
 }
 
 template <int N>
-void TbgArmController::CalcHoldLaw(const double* q, const double* qdot, const JointVector& q_sw,
-                                   JointVectorN<N>& tau, JointMatrixN<N>& M,
-                                   JointVectorN<N>& hg) const {
+[[gnu::flatten]] void TbgArmController::CalcHoldLaw(const double* q, const double* qdot,
+                                                    const JointVector& q_sw, JointVectorN<N>& tau,
+                                                    JointMatrixN<N>& M,
+                                                    JointVectorN<N>& hg) const {
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   const double w = settings_.omega_hold;
   JointVectorN<N> c, s;
