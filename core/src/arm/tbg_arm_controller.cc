@@ -33,29 +33,20 @@ void MatrixTimes(const JointMatrixN<N>& A, const JointVectorN<N>& x, JointVector
   }
 }
 
-// B^T v (B: n x 2).
+// J M^-1 J^T = Y^T Y with Y = L^-1 J^T (M = L L^T; J: 2 x n): one forward substitution per
+// task row and three dot products, exactly symmetric.
 template <int N>
-Eigen::Vector2d TransposeTimes(const JointByTaskN<N>& B, const JointVectorN<N>& v) {
-  double s0 = 0.0, s1 = 0.0;
-  for (Eigen::Index i = 0; i < B.rows(); ++i) {
-    s0 += B(i, 0) * v[i];
-    s1 += B(i, 1) * v[i];
-  }
-  return {s0, s1};
-}
-
-// J B (J: 2 x n, B: n x 2).
-template <int N>
-Eigen::Matrix2d TimesJointByTask(const TaskJacobianN<N>& J, const JointByTaskN<N>& B) {
-  double a00 = 0.0, a01 = 0.0, a10 = 0.0, a11 = 0.0;
-  for (Eigen::Index k = 0; k < J.cols(); ++k) {
-    a00 += J(0, k) * B(k, 0);
-    a01 += J(0, k) * B(k, 1);
-    a10 += J(1, k) * B(k, 0);
-    a11 += J(1, k) * B(k, 1);
+Eigen::Matrix2d TaskInverseInertia(const SmallCholeskyN<N>& M_chol, const TaskJacobianN<N>& J) {
+  JointByTaskN<N> Y = J.transpose();
+  M_chol.ForwardSolveInPlace(Y);
+  double a00 = 0.0, a01 = 0.0, a11 = 0.0;
+  for (Eigen::Index k = 0; k < Y.rows(); ++k) {
+    a00 += Y(k, 0) * Y(k, 0);
+    a01 += Y(k, 0) * Y(k, 1);
+    a11 += Y(k, 1) * Y(k, 1);
   }
   Eigen::Matrix2d A;
-  A << a00, a01, a10, a11;
+  A << a00, a01, a01, a11;
   return A;
 }
 
@@ -172,9 +163,7 @@ template <int N>
   arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, qdot, M, hg);
   SmallCholeskyN<N>& M_chol = terms.M_chol;
   M_chol.Compute(M);
-  JointByTaskN<N> Minv_Jt = J.transpose();
-  M_chol.SolveInPlace(Minv_Jt);
-  const Eigen::Matrix2d Lambda_inv = TimesJointByTask<N>(J, Minv_Jt);  // J M^-1 J^T
+  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_chol, J);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
   // M_x = Lambda_inv^-1 through its Cholesky factor L (lower triangle read, as Eigen's LLT):
   // M_x = L^-T L^-1 written out. Eigen's LLT solve with a 2-column right-hand side runs its
@@ -192,14 +181,6 @@ template <int N>
   terms.M_x(0, 0) = i11 * i11 + i21 * i21;
   terms.M_x(1, 0) = terms.M_x(0, 1) = i21 * i22;
   terms.M_x(1, 1) = i22 * i22;
-  // Jbar = M^-1 J^T M_x, the dynamically consistent inverse.
-  JointByTaskN<N> Jbar(n, 2);
-  for (int i = 0; i < n; ++i) {
-    Jbar(i, 0) = Minv_Jt(i, 0) * terms.M_x(0, 0) + Minv_Jt(i, 1) * terms.M_x(1, 0);
-    Jbar(i, 1) = Minv_Jt(i, 0) * terms.M_x(0, 1) + Minv_Jt(i, 1) * terms.M_x(1, 1);
-  }
-  // F = M_x F_c + h_x + g_x with h_x + g_x = Jbar^T (h + g) - M_x J'q' (eq. 41).
-  terms.F = terms.M_x * (terms.F_c - terms.task.drift) + TransposeTimes<N>(Jbar, hg);
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
   CalcSubtask<N>(q, kin, terms.grad_Q);
@@ -211,10 +192,18 @@ template <int N>
     terms.r[i] = -(a * inv_k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] * inv_k3;
   }
   // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
-  // tau = tau* + J^T (F - Jbar^T tau*).
+  // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
+  // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
+  // F - Jbar^T tau* = M_x (F_c - J'q' - J r): neither Jbar nor M^-1 J^T is formed.
   MatrixTimes<N>(M, terms.r, terms.tau_star);
   terms.tau_star += hg;
-  const Eigen::Vector2d g = terms.F - TransposeTimes<N>(Jbar, terms.tau_star);
+  double Jr0 = 0.0, Jr1 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    Jr0 += J(0, i) * terms.r[i];
+    Jr1 += J(1, i) * terms.r[i];
+  }
+  const Eigen::Vector2d task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
+  const Eigen::Vector2d g = terms.M_x * task_acc;
   terms.tau.resize(n);
   for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
   return true;
@@ -240,9 +229,7 @@ double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const
   arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, zero.data(), M, hg);
   SmallCholeskyN<N> M_chol;
   M_chol.Compute(M);
-  JointByTaskN<N> Minv_Jt = task.J.transpose();
-  M_chol.SolveInPlace(Minv_Jt);
-  return Condition2(TimesJointByTask<N>(task.J, Minv_Jt));
+  return Condition2(TaskInverseInertia<N>(M_chol, task.J));
 }
 
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,

@@ -71,6 +71,23 @@ class SmallCholeskyN {
     }
     return true;
   }
+  // B <- L^-1 B, column by column (B has n rows): the forward half of a solve. With
+  // Y = L^-1 B, B^T M^-1 B = Y^T Y.
+  template <class Mat>
+  void ForwardSolveInPlace(Mat& B) const {
+    if (!ok_) {
+      B.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return;
+    }
+    const int n = size();
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
+      for (int i = 0; i < n; ++i) {  // L y = b, as in SolveInPlace
+        double s = B(i, c);
+        for (int k = 0; k < i; ++k) s -= L_(i, k) * B(k, c);
+        B(i, c) = s * inv_diag_[i];
+      }
+    }
+  }
   // B <- M^-1 B, column by column (B has n rows).
   template <class Mat>
   void SolveInPlace(Mat& B) const {

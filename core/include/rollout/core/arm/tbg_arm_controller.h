@@ -53,7 +53,6 @@ struct TbgArmTermsN {
   Eigen::Vector2d e = Eigen::Vector2d::Zero();     // x - x*
   Eigen::Vector2d F_c = Eigen::Vector2d::Zero();   // eq. 40
   Eigen::Matrix2d M_x = Eigen::Matrix2d::Zero();   // eq. 25
-  Eigen::Vector2d F = Eigen::Vector2d::Zero();     // eq. 41
   double condition = 0.0;                          // cond(J M^-1 J^T)
   JointVectorN<N> grad_Q;                          // dQ/dq
   JointVectorN<N> r, tau_star, tau;                // eqs. 48, 49, 29
