@@ -3,9 +3,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 #include <limits>
 #include <utility>
 
@@ -63,6 +64,24 @@ double Condition2(const Eigen::Matrix2d& A) {
   const double lmin = lmax > 0 ? det / lmax : 0.0;
   if (!(lmin > 0)) return std::numeric_limits<double>::infinity();
   return lmax / lmin;
+}
+
+}  // namespace
+
+namespace {
+
+// The memos' keys (tbg_arm_controller.h) as plain loops over a few doubles: std::copy and
+// std::memcmp of a run-time length became library calls in the right-hand side and the samples.
+void CopyMemoKey(const double* src, int count, double* dst) {
+  for (int i = 0; i < count; ++i) dst[i] = src[i];
+}
+
+// Bitwise equality (-0.0 and 0.0 are different keys).
+bool SameMemoKey(const double* a, const double* b, int count) {
+  for (int i = 0; i < count; ++i) {
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -344,10 +363,11 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   for (int i = 0; i < n; ++i) out[k++] = qdot[i];
   for (int i = 0; i < n; ++i) out[k++] = u[i];
   const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
-  const bool memo_hit =
-      memo.valid && std::memcmp(&memo.phi_prev, &mem.phi_prev, sizeof(double)) == 0 &&
-      std::memcmp(x.data(), memo.state.data(), 2 * static_cast<size_t>(n) * sizeof(double)) == 0;
-  const TbgArmMemory::SampleMemo here = memo_hit ? memo : CalcSampleValues(x, mem.phi_prev);
+  const bool memo_hit = memo.valid && SameMemoKey(&memo.phi_prev, &mem.phi_prev, 1) &&
+                        SameMemoKey(x.data(), memo.state.data(), 2 * n);
+  TbgArmMemory::SampleMemo computed;
+  if (!memo_hit) computed = CalcSampleValues(x, mem.phi_prev);
+  const TbgArmMemory::SampleMemo& here = memo_hit ? memo : computed;
   out[k++] = here.p_ee.x();
   out[k++] = here.p_ee.y();
   out[k++] = here.task.x();
@@ -387,7 +407,7 @@ void TbgArmController::CalcInput(double /*t*/, const ConstVecRef& x,
     }
     u = terms.tau;
     TbgArmMemory::SampleMemo& memo = mem.sample_memo;
-    std::copy(x.data(), x.data() + 2 * n, memo.state.begin());
+    CopyMemoKey(x.data(), 2 * n, memo.state.data());
     memo.phi_prev = mem.phi_prev;
     FillSampleValues<N>(terms.kin, qdot, terms.task.x, memo);
     memo.valid = true;
@@ -457,7 +477,7 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
       if (law.CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
         TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
-        std::copy(q, q + N, memo.q.begin());
+        CopyMemoKey(q, N, memo.q.data());
         memo.condition = terms.condition;
         memo.valid = true;
         qddot = terms.tau - terms.hg;
@@ -538,9 +558,7 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
   }
   if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
   const TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
-  // Bitwise: -0.0 and 0.0 are different keys.
-  const bool memo_hit = memo.valid && std::memcmp(q.data(), memo.q.data(),
-                                                  static_cast<size_t>(n) * sizeof(double)) == 0;
+  const bool memo_hit = memo.valid && SameMemoKey(q.data(), memo.q.data(), n);
   const double condition = memo_hit ? memo.condition : CalcCondition(q, mem.phi_prev);
   if (!(condition <= settings_.max_condition)) {
     return "cond(J M^-1 J^T) = " + FormatNumber(condition, 4) + " exceeds " +
