@@ -115,8 +115,9 @@ Eigen::Vector2d PlanarArm::EndEffector(const ConstVecRef& q) const {
   double th_sum = 0.0;
   for (int i = 0; i < n_; ++i) th[static_cast<size_t>(i)] = th_sum += q[i];
   SinCosArray(th.data(), n_, s.data(), c.data());
+  // Summed from the last link inwards, as CalcKinematics' tail: the same bits as its p_ee.
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
-  for (int i = 0; i < n_; ++i) {
+  for (int i = n_ - 1; i >= 0; --i) {
     const auto k = static_cast<size_t>(i);
     p += links_.l[k] * Eigen::Vector2d(c[k], s[k]);
   }

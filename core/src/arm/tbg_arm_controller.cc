@@ -479,6 +479,7 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
         TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
         CopyMemoKey(q, N, memo.q.data());
         memo.condition = terms.condition;
+        memo.p_ee = terms.kin.p_ee;
         memo.valid = true;
         qddot = terms.tau - terms.hg;
         terms.M_chol.SolveInPlace(qddot);
@@ -553,12 +554,13 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
   auto& mem = static_cast<TbgArmMemory&>(memory);
   const int n = arm_.num_links();
   const JointVector q = x.head(n);
-  if (task_.kind() == TaskKind::kPolar) {
-    mem.phi_prev = task_.PolarAngle(arm_.EndEffector(q), mem.phi_prev);
-  }
-  if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
   const TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
   const bool memo_hit = memo.valid && SameMemoKey(q.data(), memo.q.data(), n);
+  if (task_.kind() == TaskKind::kPolar) {
+    const Eigen::Vector2d p_ee = memo_hit ? memo.p_ee : arm_.EndEffector(q);
+    mem.phi_prev = task_.PolarAngle(p_ee, mem.phi_prev);
+  }
+  if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
   const double condition = memo_hit ? memo.condition : CalcCondition(q, mem.phi_prev);
   if (!(condition <= settings_.max_condition)) {
     return "cond(J M^-1 J^T) = " + FormatNumber(condition, 4) + " exceeds " +

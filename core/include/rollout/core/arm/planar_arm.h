@@ -55,6 +55,7 @@ class PlanarArm {
   // Defined for N = 3, 4 and Eigen::Dynamic (planar_arm.cc), which give the same bits.
   template <int N>
   void CalcKinematics(const double* q, const double* qdot, ArmKinematicsN<N>& kin) const;
+  // p_ee alone; the bits of CalcKinematics' p_ee at the same q.
   Eigen::Vector2d EndEffector(const ConstVecRef& q) const;
   // dJ_p/dq_k (k is 0-based): column j = -sum_{m >= max(j, k)} l_m u(th_m) (section 4.1).
   void CalcJacobianDerivative(const ArmKinematics& kin, int k, TaskJacobian& dJ) const;

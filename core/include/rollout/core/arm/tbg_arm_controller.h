@@ -74,9 +74,12 @@ struct TbgArmMemory final : ControllerMemory {
   // falls inside the step, so the check reads the value instead of recomputing the kinematics,
   // M and its factor. The same operations give it, so the same bits. A cache of the run, written
   // from the right-hand side, which sees the memory as const.
+  // The end effector there too: the polar task's branch tracking reads it (EndEffector gives
+  // the kinematics' bits).
   struct ConditionMemo {
     std::array<double, kMaxLinks> q{};
     double condition = 0.0;
+    Eigen::Vector2d p_ee = Eigen::Vector2d::Zero();
     bool valid = false;
   };
   mutable ConditionMemo condition_memo;
