@@ -184,22 +184,18 @@ template <int N>
   M_chol.Compute(M);
   const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_chol, J);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
-  // M_x = Lambda_inv^-1 through its Cholesky factor L (lower triangle read, as Eigen's LLT):
-  // M_x = L^-T L^-1 written out. Eigen's LLT solve with a 2-column right-hand side runs its
-  // general blocked triangular kernels (~20 % of an arm run at n = 3).
-  const double l11_sq = Lambda_inv(0, 0);
-  const double l11 = std::sqrt(l11_sq);
-  const double l21 = Lambda_inv(1, 0) / l11;
-  const double l22_sq = Lambda_inv(1, 1) - l21 * l21;
-  if (!(l11_sq > 0.0) || !(l22_sq > 0.0) || !std::isfinite(terms.condition)) {
+  // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
+  // when the task Jacobian has full rank): one division, where a Cholesky factor took two
+  // square roots and three divisions on the law's dependent chain.
+  const double det = Lambda_inv.determinant();
+  if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
     terms.condition = std::numeric_limits<double>::infinity();
     return false;
   }
-  const double l22 = std::sqrt(l22_sq);
-  const double i11 = 1.0 / l11, i22 = 1.0 / l22, i21 = -l21 * i11 * i22;  // L^-1
-  terms.M_x(0, 0) = i11 * i11 + i21 * i21;
-  terms.M_x(1, 0) = terms.M_x(0, 1) = i21 * i22;
-  terms.M_x(1, 1) = i22 * i22;
+  const double inv_det = 1.0 / det;
+  terms.M_x(0, 0) = Lambda_inv(1, 1) * inv_det;
+  terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
+  terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
   CalcSubtask<N>(q, kin, terms.grad_Q);
