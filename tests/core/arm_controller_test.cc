@@ -3,7 +3,10 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "arm_test_support.h"
 #include "rollout/core/arm/task_space.h"
@@ -213,4 +216,30 @@ TEST_CASE("the fixed-size (3 and 4 links) and dynamic-size law give the same bit
     CHECK(fixed.grad_Q[i] == dynamic.grad_Q[i]);
   }
   CHECK(fixed.condition == dynamic.condition);
+}
+
+TEST_CASE("WrapAngle's inline case gives the formula's bits", "[arm]") {
+  // The fast path returns phi on [-pi, 3]; the formula must give exactly that there, and
+  // WrapAngle must equal it everywhere (a dense sweep over [-10, 10] and the interval's ends
+  // with their neighbours).
+  std::vector<double> args;
+  for (int i = -1000000; i <= 1000000; ++i) args.push_back(1e-5 * i);
+  for (double edge : {-kPi, 3.0, kPi, -kPi - 1e-12, 0.0, -0.0}) {
+    double up = edge, down = edge;
+    for (int k = 0; k < 64; ++k) {
+      up = std::nextafter(up, 10.0);
+      down = std::nextafter(down, -10.0);
+      args.push_back(up);
+      args.push_back(down);
+    }
+    args.push_back(edge);
+  }
+  long differing = 0;
+  for (double phi : args) {
+    if (std::bit_cast<std::uint64_t>(WrapAngle(phi)) !=
+        std::bit_cast<std::uint64_t>(WrapAngleFormula(phi))) {
+      ++differing;
+    }
+  }
+  CHECK(differing == 0);
 }

@@ -196,7 +196,11 @@ TEST_CASE("J_p, J_p' q' and dJ_p/dq_k match finite differences", "[arm]") {
     const Eigen::VectorXd qd = RandomVector(n, 2.0, rng);
     ArmKinematics kin;
     arm.CalcKinematics(q, qd, kin);
-    CHECK((kin.p_ee - arm.EndEffector(q)).norm() < 1e-15);
+    // The same sums in the same order: the condition memo hands the kinematics' p_ee to the
+    // polar branch tracking in place of EndEffector's (tbg_arm_controller.h).
+    const Eigen::Vector2d p_ee = arm.EndEffector(q);
+    CHECK(kin.p_ee.x() == p_ee.x());
+    CHECK(kin.p_ee.y() == p_ee.y());
     for (int k = 0; k < n; ++k) {
       Eigen::VectorXd qp = q, qm = q;
       qp[k] += step;

@@ -9,7 +9,7 @@
 
 namespace rollout::core::arm {
 
-double WrapAngle(double phi) {
+double WrapAngleFormula(double phi) {
   const double two_pi = boost::math::constants::two_pi<double>();
   return phi - two_pi * std::floor((phi + boost::math::constants::pi<double>()) / two_pi);
 }

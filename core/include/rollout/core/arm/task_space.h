@@ -6,6 +6,7 @@
 //    phi_prev: phi = phi_prev + wrap(atan2(v_y, v_x) - phi_prev). J = T J_p with
 //    T = [[-v_y/d^2, v_x/d^2], [v_x/d, v_y/d]].
 #include <Eigen/Core>
+#include <numbers>
 
 #include "rollout/core/arm/arm_types.h"
 #include "rollout/core/arm/planar_arm.h"
@@ -24,8 +25,18 @@ struct TaskValuesN {
 };
 using TaskValues = TaskValuesN<Eigen::Dynamic>;
 
-// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1).
-double WrapAngle(double phi);
+// wrap(phi) = phi - 2 pi floor((phi + pi) / (2 pi)), in [-pi, pi) (section 1), evaluated as
+// written.
+double WrapAngleFormula(double phi);
+
+// WrapAngleFormula with the branch tracking's common case inline (the polar law wraps
+// atan2 - phi_prev, near 0, at every right-hand side): for phi in [-pi, 3], (phi + pi) / (2 pi)
+// is in [0, 0.98], the floor +0 and the result phi - 2 pi * 0 = phi, the same bits without the
+// division and the floor.
+inline double WrapAngle(double phi) {
+  if (phi >= -std::numbers::pi && phi <= 3.0) return phi;
+  return WrapAngleFormula(phi);
+}
 
 class TaskSpace {
  public:
