@@ -61,9 +61,9 @@ double Condition2(const Eigen::Matrix2d& A) {
   const double det = A.determinant();
   const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
   const double lmax = 0.5 * tr + disc;
-  const double lmin = lmax > 0 ? det / lmax : 0.0;
-  if (!(lmin > 0)) return std::numeric_limits<double>::infinity();
-  return lmax / lmin;
+  // lmax / lmin with lmin = det / lmax: one division.
+  if (!(lmax > 0) || !(det > 0)) return std::numeric_limits<double>::infinity();
+  return lmax * lmax / det;
 }
 
 }  // namespace
@@ -93,6 +93,7 @@ TbgArmController::TbgArmController(PlanarArm arm, TaskSpace task, const TimeBase
   assert(settings_.p > 0);
   k1_over_k2_ = settings_.K1.array() / settings_.K2.array();
   inv_k2_ = settings_.K2.array().inverse();
+  inv_p_ = 1.0 / settings_.p;
   for (size_t i = 0; i < settings_.K3.size(); ++i) inv_k3_[i] = 1.0 / settings_.K3[i];
 }
 
@@ -156,7 +157,6 @@ template <int N>
   const double xi = xi_pair.xi;
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
-  const double p = settings_.p;
   ArmKinematicsN<N>& kin = terms.kin;
   arm_.CalcKinematics<N>(q, qdot, kin);
   task_.Evaluate<N>(kin, qdot, phi_prev, terms.task);
@@ -168,7 +168,7 @@ template <int N>
   // a'/a = (a/p) [(1 - beta1) + beta2 xi / (1 - xi)], the same as TimeScaleRateRatio(xi) but
   // reusing a's powers (the law runs inside every integrator stage).
   const double beta1 = tbg_.params().beta1, beta2 = tbg_.params().beta2;
-  terms.c = terms.a / p * ((1.0 - beta1) + beta2 * xi / xi_pair.one_minus_xi);
+  terms.c = terms.a * inv_p_ * ((1.0 - beta1) + beta2 * xi / xi_pair.one_minus_xi);
   const double a = terms.a, c = terms.c;
 
   // F_c = -a^2 K2^-1 K1 e - (a K2^-1 - c I) x'  (eq. 40).

@@ -188,9 +188,10 @@ class TbgArmController final : public FeedbackLaw {
   TaskSpace task_;
   TimeBaseGenerator tbg_;
   TbgArmSettings settings_;
-  // K1 / K2, 1 / K2 and 1 / K3 (eqs. 40, 48), formed once: the law multiplies by them at every
-  // right-hand side instead of dividing.
+  // K1 / K2, 1 / K2, 1 / K3 and 1 / p (eqs. 40, 48 and a'/a), formed once: the law multiplies
+  // by them at every right-hand side instead of dividing.
   Eigen::Array2d k1_over_k2_, inv_k2_;
+  double inv_p_ = 0.0;
   std::array<double, kMaxLinks> inv_k3_{};
 };
 
