@@ -71,7 +71,8 @@ double Condition2(const Eigen::Matrix2d& A) {
 namespace {
 
 // The memos' keys (tbg_arm_controller.h) as plain loops over a few doubles: std::copy and
-// std::memcmp of a run-time length became library calls in the right-hand side and the samples.
+// std::memcmp of a run-time length compile to library calls, in the right-hand side and at
+// every sample.
 void CopyMemoKey(const double* src, int count, double* dst) {
   for (int i = 0; i < count; ++i) dst[i] = src[i];
 }
@@ -150,10 +151,13 @@ bool TbgArmController::CalcTbgLaw(const double* q, const double* qdot,
                               terms);
 }
 
+// Flattened: the kinematics, task map, dynamics, factorisation and SinCos are inlined into one
+// body. Out of line, every double live across their calls was spilled (the x86-64 calling
+// convention saves no xmm register); inlining changes no floating-point operation.
 template <int N>
-[[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
-                                         const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
-                                         double phi_prev, TbgArmTermsN<N>& terms) const {
+[[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(
+    const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
+    double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
@@ -185,8 +189,8 @@ template <int N>
   const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_chol, J);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
   // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
-  // when the task Jacobian has full rank): one division, where a Cholesky factor took two
-  // square roots and three divisions on the law's dependent chain.
+  // when the task Jacobian has full rank): one division on the law's dependent chain (a
+  // Cholesky factor of Lambda_inv would take two square roots and three).
   const double det = Lambda_inv.determinant();
   if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
     terms.condition = std::numeric_limits<double>::infinity();
@@ -258,6 +262,7 @@ void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot
   tau = tau_n;
 }
 
+// Flattened as CalcTbgLawAtScale.
 template <int N>
 [[gnu::flatten]] void TbgArmController::CalcHoldLaw(const double* q, const double* qdot,
                                                     const JointVector& q_sw, JointVectorN<N>& tau,
