@@ -3,9 +3,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 #include <limits>
 #include <utility>
 
@@ -33,29 +34,20 @@ void MatrixTimes(const JointMatrixN<N>& A, const JointVectorN<N>& x, JointVector
   }
 }
 
-// B^T v (B: n x 2).
+// J M^-1 J^T = Y^T Y with Y = L^-1 J^T (M = L L^T; J: 2 x n): one forward substitution per
+// task row and three dot products, exactly symmetric.
 template <int N>
-Eigen::Vector2d TransposeTimes(const JointByTaskN<N>& B, const JointVectorN<N>& v) {
-  double s0 = 0.0, s1 = 0.0;
-  for (Eigen::Index i = 0; i < B.rows(); ++i) {
-    s0 += B(i, 0) * v[i];
-    s1 += B(i, 1) * v[i];
-  }
-  return {s0, s1};
-}
-
-// J B (J: 2 x n, B: n x 2).
-template <int N>
-Eigen::Matrix2d TimesJointByTask(const TaskJacobianN<N>& J, const JointByTaskN<N>& B) {
-  double a00 = 0.0, a01 = 0.0, a10 = 0.0, a11 = 0.0;
-  for (Eigen::Index k = 0; k < J.cols(); ++k) {
-    a00 += J(0, k) * B(k, 0);
-    a01 += J(0, k) * B(k, 1);
-    a10 += J(1, k) * B(k, 0);
-    a11 += J(1, k) * B(k, 1);
+Eigen::Matrix2d TaskInverseInertia(const SmallCholeskyN<N>& M_chol, const TaskJacobianN<N>& J) {
+  JointByTaskN<N> Y = J.transpose();
+  M_chol.ForwardSolveInPlace(Y);
+  double a00 = 0.0, a01 = 0.0, a11 = 0.0;
+  for (Eigen::Index k = 0; k < Y.rows(); ++k) {
+    a00 += Y(k, 0) * Y(k, 0);
+    a01 += Y(k, 0) * Y(k, 1);
+    a11 += Y(k, 1) * Y(k, 1);
   }
   Eigen::Matrix2d A;
-  A << a00, a01, a10, a11;
+  A << a00, a01, a01, a11;
   return A;
 }
 
@@ -69,9 +61,28 @@ double Condition2(const Eigen::Matrix2d& A) {
   const double det = A.determinant();
   const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
   const double lmax = 0.5 * tr + disc;
-  const double lmin = lmax > 0 ? det / lmax : 0.0;
-  if (!(lmin > 0)) return std::numeric_limits<double>::infinity();
-  return lmax / lmin;
+  // lmax / lmin with lmin = det / lmax: one division.
+  if (!(lmax > 0) || !(det > 0)) return std::numeric_limits<double>::infinity();
+  return lmax * lmax / det;
+}
+
+}  // namespace
+
+namespace {
+
+// The memos' keys (tbg_arm_controller.h) as plain loops over a few doubles: std::copy and
+// std::memcmp of a run-time length compile to library calls, in the right-hand side and at
+// every sample.
+void CopyMemoKey(const double* src, int count, double* dst) {
+  for (int i = 0; i < count; ++i) dst[i] = src[i];
+}
+
+// Bitwise equality (-0.0 and 0.0 are different keys).
+bool SameMemoKey(const double* a, const double* b, int count) {
+  for (int i = 0; i < count; ++i) {
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -83,6 +94,7 @@ TbgArmController::TbgArmController(PlanarArm arm, TaskSpace task, const TimeBase
   assert(settings_.p > 0);
   k1_over_k2_ = settings_.K1.array() / settings_.K2.array();
   inv_k2_ = settings_.K2.array().inverse();
+  inv_p_ = 1.0 / settings_.p;
   for (size_t i = 0; i < settings_.K3.size(); ++i) inv_k3_[i] = 1.0 / settings_.K3[i];
 }
 
@@ -139,14 +151,16 @@ bool TbgArmController::CalcTbgLaw(const double* q, const double* qdot,
                               terms);
 }
 
+// Flattened: the kinematics, task map, dynamics, factorisation and SinCos are inlined into one
+// body. Out of line, every double live across their calls was spilled (the x86-64 calling
+// convention saves no xmm register); inlining changes no floating-point operation.
 template <int N>
-bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
-                                         const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
-                                         double phi_prev, TbgArmTermsN<N>& terms) const {
+[[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(
+    const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
+    double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
-  const double p = settings_.p;
   ArmKinematicsN<N>& kin = terms.kin;
   arm_.CalcKinematics<N>(q, qdot, kin);
   task_.Evaluate<N>(kin, qdot, phi_prev, terms.task);
@@ -158,7 +172,7 @@ bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
   // a'/a = (a/p) [(1 - beta1) + beta2 xi / (1 - xi)], the same as TimeScaleRateRatio(xi) but
   // reusing a's powers (the law runs inside every integrator stage).
   const double beta1 = tbg_.params().beta1, beta2 = tbg_.params().beta2;
-  terms.c = terms.a / p * ((1.0 - beta1) + beta2 * xi / xi_pair.one_minus_xi);
+  terms.c = terms.a * inv_p_ * ((1.0 - beta1) + beta2 * xi / xi_pair.one_minus_xi);
   const double a = terms.a, c = terms.c;
 
   // F_c = -a^2 K2^-1 K1 e - (a K2^-1 - c I) x'  (eq. 40).
@@ -172,34 +186,20 @@ bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
   arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, qdot, M, hg);
   SmallCholeskyN<N>& M_chol = terms.M_chol;
   M_chol.Compute(M);
-  JointByTaskN<N> Minv_Jt = J.transpose();
-  M_chol.SolveInPlace(Minv_Jt);
-  const Eigen::Matrix2d Lambda_inv = TimesJointByTask<N>(J, Minv_Jt);  // J M^-1 J^T
+  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_chol, J);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
-  // M_x = Lambda_inv^-1 through its Cholesky factor L (lower triangle read, as Eigen's LLT):
-  // M_x = L^-T L^-1 written out. Eigen's LLT solve with a 2-column right-hand side runs its
-  // general blocked triangular kernels (~20 % of an arm run at n = 3).
-  const double l11_sq = Lambda_inv(0, 0);
-  const double l11 = std::sqrt(l11_sq);
-  const double l21 = Lambda_inv(1, 0) / l11;
-  const double l22_sq = Lambda_inv(1, 1) - l21 * l21;
-  if (!(l11_sq > 0.0) || !(l22_sq > 0.0) || !std::isfinite(terms.condition)) {
+  // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
+  // when the task Jacobian has full rank): one division on the law's dependent chain (a
+  // Cholesky factor of Lambda_inv would take two square roots and three).
+  const double det = Lambda_inv.determinant();
+  if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
     terms.condition = std::numeric_limits<double>::infinity();
     return false;
   }
-  const double l22 = std::sqrt(l22_sq);
-  const double i11 = 1.0 / l11, i22 = 1.0 / l22, i21 = -l21 * i11 * i22;  // L^-1
-  terms.M_x(0, 0) = i11 * i11 + i21 * i21;
-  terms.M_x(1, 0) = terms.M_x(0, 1) = i21 * i22;
-  terms.M_x(1, 1) = i22 * i22;
-  // Jbar = M^-1 J^T M_x, the dynamically consistent inverse.
-  JointByTaskN<N> Jbar(n, 2);
-  for (int i = 0; i < n; ++i) {
-    Jbar(i, 0) = Minv_Jt(i, 0) * terms.M_x(0, 0) + Minv_Jt(i, 1) * terms.M_x(1, 0);
-    Jbar(i, 1) = Minv_Jt(i, 0) * terms.M_x(0, 1) + Minv_Jt(i, 1) * terms.M_x(1, 1);
-  }
-  // F = M_x F_c + h_x + g_x with h_x + g_x = Jbar^T (h + g) - M_x J'q' (eq. 41).
-  terms.F = terms.M_x * (terms.F_c - terms.task.drift) + TransposeTimes<N>(Jbar, hg);
+  const double inv_det = 1.0 / det;
+  terms.M_x(0, 0) = Lambda_inv(1, 1) * inv_det;
+  terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
+  terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
   CalcSubtask<N>(q, kin, terms.grad_Q);
@@ -211,10 +211,18 @@ bool TbgArmController::CalcTbgLawAtScale(const double* q, const double* qdot,
     terms.r[i] = -(a * inv_k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] * inv_k3;
   }
   // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
-  // tau = tau* + J^T (F - Jbar^T tau*).
+  // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
+  // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
+  // F - Jbar^T tau* = M_x (F_c - J'q' - J r): neither Jbar nor M^-1 J^T is formed.
   MatrixTimes<N>(M, terms.r, terms.tau_star);
   terms.tau_star += hg;
-  const Eigen::Vector2d g = terms.F - TransposeTimes<N>(Jbar, terms.tau_star);
+  double Jr0 = 0.0, Jr1 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    Jr0 += J(0, i) * terms.r[i];
+    Jr1 += J(1, i) * terms.r[i];
+  }
+  const Eigen::Vector2d task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
+  const Eigen::Vector2d g = terms.M_x * task_acc;
   terms.tau.resize(n);
   for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
   return true;
@@ -240,9 +248,7 @@ double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const
   arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, zero.data(), M, hg);
   SmallCholeskyN<N> M_chol;
   M_chol.Compute(M);
-  JointByTaskN<N> Minv_Jt = task.J.transpose();
-  M_chol.SolveInPlace(Minv_Jt);
-  return Condition2(TimesJointByTask<N>(task.J, Minv_Jt));
+  return Condition2(TaskInverseInertia<N>(M_chol, task.J));
 }
 
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,
@@ -256,10 +262,12 @@ void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot
   tau = tau_n;
 }
 
+// Flattened as CalcTbgLawAtScale.
 template <int N>
-void TbgArmController::CalcHoldLaw(const double* q, const double* qdot, const JointVector& q_sw,
-                                   JointVectorN<N>& tau, JointMatrixN<N>& M,
-                                   JointVectorN<N>& hg) const {
+[[gnu::flatten]] void TbgArmController::CalcHoldLaw(const double* q, const double* qdot,
+                                                    const JointVector& q_sw, JointVectorN<N>& tau,
+                                                    JointMatrixN<N>& M,
+                                                    JointVectorN<N>& hg) const {
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   const double w = settings_.omega_hold;
   JointVectorN<N> c, s;
@@ -356,10 +364,11 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   for (int i = 0; i < n; ++i) out[k++] = qdot[i];
   for (int i = 0; i < n; ++i) out[k++] = u[i];
   const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
-  const bool memo_hit =
-      memo.valid && std::memcmp(&memo.phi_prev, &mem.phi_prev, sizeof(double)) == 0 &&
-      std::memcmp(x.data(), memo.state.data(), 2 * static_cast<size_t>(n) * sizeof(double)) == 0;
-  const TbgArmMemory::SampleMemo here = memo_hit ? memo : CalcSampleValues(x, mem.phi_prev);
+  const bool memo_hit = memo.valid && SameMemoKey(&memo.phi_prev, &mem.phi_prev, 1) &&
+                        SameMemoKey(x.data(), memo.state.data(), 2 * n);
+  TbgArmMemory::SampleMemo computed;
+  if (!memo_hit) computed = CalcSampleValues(x, mem.phi_prev);
+  const TbgArmMemory::SampleMemo& here = memo_hit ? memo : computed;
   out[k++] = here.p_ee.x();
   out[k++] = here.p_ee.y();
   out[k++] = here.task.x();
@@ -399,7 +408,7 @@ void TbgArmController::CalcInput(double /*t*/, const ConstVecRef& x,
     }
     u = terms.tau;
     TbgArmMemory::SampleMemo& memo = mem.sample_memo;
-    std::copy(x.data(), x.data() + 2 * n, memo.state.begin());
+    CopyMemoKey(x.data(), 2 * n, memo.state.data());
     memo.phi_prev = mem.phi_prev;
     FillSampleValues<N>(terms.kin, qdot, terms.task.x, memo);
     memo.valid = true;
@@ -469,8 +478,9 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
       if (law.CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
         TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
-        std::copy(q, q + N, memo.q.begin());
+        CopyMemoKey(q, N, memo.q.data());
         memo.condition = terms.condition;
+        memo.p_ee = terms.kin.p_ee;
         memo.valid = true;
         qddot = terms.tau - terms.hg;
         terms.M_chol.SolveInPlace(qddot);
@@ -545,14 +555,13 @@ std::string TbgArmController::AfterStep(double /*t_prev*/, double t, const Const
   auto& mem = static_cast<TbgArmMemory&>(memory);
   const int n = arm_.num_links();
   const JointVector q = x.head(n);
+  const TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
+  const bool memo_hit = memo.valid && SameMemoKey(q.data(), memo.q.data(), n);
   if (task_.kind() == TaskKind::kPolar) {
-    mem.phi_prev = task_.PolarAngle(arm_.EndEffector(q), mem.phi_prev);
+    const Eigen::Vector2d p_ee = memo_hit ? memo.p_ee : arm_.EndEffector(q);
+    mem.phi_prev = task_.PolarAngle(p_ee, mem.phi_prev);
   }
   if (mem.phase != TbgArmMemory::Phase::kTbg) return {};
-  const TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
-  // Bitwise: -0.0 and 0.0 are different keys.
-  const bool memo_hit = memo.valid && std::memcmp(q.data(), memo.q.data(),
-                                                  static_cast<size_t>(n) * sizeof(double)) == 0;
   const double condition = memo_hit ? memo.condition : CalcCondition(q, mem.phi_prev);
   if (!(condition <= settings_.max_condition)) {
     return "cond(J M^-1 J^T) = " + FormatNumber(condition, 4) + " exceeds " +

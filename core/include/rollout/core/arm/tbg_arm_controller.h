@@ -53,7 +53,6 @@ struct TbgArmTermsN {
   Eigen::Vector2d e = Eigen::Vector2d::Zero();     // x - x*
   Eigen::Vector2d F_c = Eigen::Vector2d::Zero();   // eq. 40
   Eigen::Matrix2d M_x = Eigen::Matrix2d::Zero();   // eq. 25
-  Eigen::Vector2d F = Eigen::Vector2d::Zero();     // eq. 41
   double condition = 0.0;                          // cond(J M^-1 J^T)
   JointVectorN<N> grad_Q;                          // dQ/dq
   JointVectorN<N> r, tau_star, tau;                // eqs. 48, 49, 29
@@ -75,9 +74,12 @@ struct TbgArmMemory final : ControllerMemory {
   // falls inside the step, so the check reads the value instead of recomputing the kinematics,
   // M and its factor. The same operations give it, so the same bits. A cache of the run, written
   // from the right-hand side, which sees the memory as const.
+  // The end effector there too: the polar task's branch tracking reads it (EndEffector gives
+  // the kinematics' bits).
   struct ConditionMemo {
     std::array<double, kMaxLinks> q{};
     double condition = 0.0;
+    Eigen::Vector2d p_ee = Eigen::Vector2d::Zero();
     bool valid = false;
   };
   mutable ConditionMemo condition_memo;
@@ -186,9 +188,10 @@ class TbgArmController final : public FeedbackLaw {
   TaskSpace task_;
   TimeBaseGenerator tbg_;
   TbgArmSettings settings_;
-  // K1 / K2, 1 / K2 and 1 / K3 (eqs. 40, 48), formed once: the law multiplies by them at every
-  // right-hand side instead of dividing.
+  // K1 / K2, 1 / K2, 1 / K3 and 1 / p (eqs. 40, 48 and a'/a), formed once: the law multiplies
+  // by them at every right-hand side instead of dividing.
   Eigen::Array2d k1_over_k2_, inv_k2_;
+  double inv_p_ = 0.0;
   std::array<double, kMaxLinks> inv_k3_{};
 };
 
