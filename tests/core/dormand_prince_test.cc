@@ -250,22 +250,24 @@ void CheckAllSystems() {
 
 }  // namespace
 
-TEST_CASE("DormandPrince45 on std::array gives odeint's bits: steps, rejected tries, dense output") {
+TEST_CASE("DormandPrince45 on std::array gives odeint's bits in steps and rejected tries and dense output") {
   CheckAllSystems<std::array<double, 2>>();
 }
 
-TEST_CASE("DormandPrince45 on std::vector gives odeint's bits: steps, rejected tries, dense output") {
+TEST_CASE("DormandPrince45 on std::vector gives odeint's bits in steps and rejected tries and dense output") {
   CheckAllSystems<std::vector<double>>();
 }
 
-TEST_CASE("the step growth's error floor 5^-5 is the same double folded and computed at run time") {
+TEST_CASE("the step growth's error floor 5^-5 is one double whether folded or computed at run time or written 0.00032") {
   // odeint's pow(5, -5) may be folded by the compiler or computed by the library; both must agree
   // for the stepper's floor (and its constant growth factor) to give odeint's bits.
+  // The stepper's literal 0.00032 is 5^-5 exactly in decimal, so it must be that double too.
   volatile double five = 5.0;
   CHECK(SameBits(std::pow(five, -5.0), std::pow(5.0, -5.0)));
+  CHECK(SameBits(std::pow(five, -5.0), 0.00032));
 }
 
-TEST_CASE("DormandPrince45 on a 4-state unicycle-like loop gives odeint's bits, both state kinds") {
+TEST_CASE("DormandPrince45 on a 4-state unicycle-like loop gives odeint's bits with both state kinds") {
   const DopriSetup setup{1e-10, 1e-10, 0.01, 1e-4, 8.0, 3.3};
   const DopriSetup loose{1e-5, 1e-5, 0.5, 0.3, 20.0, 0.0};
   CheckDopriAgainstOdeint(UnicycleLike{}, std::array<double, 4>{0.2, -0.4, 1.0, 0.0}, setup);

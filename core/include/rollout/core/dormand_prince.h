@@ -120,8 +120,9 @@ class DormandPrince45 {
   static constexpr int kMaxTries = 500;
   static constexpr int kOrder = 5;       // of the propagated solution
   static constexpr int kErrorOrder = 4;  // of the embedded one
-  // 5^-p, the error floor of the step growth (odeint's pow(5, -p), correctly rounded).
-  static inline const double kErrorFloor = std::pow(5.0, -static_cast<double>(kOrder));
+  // 5^-p, the error floor of the step growth: 5^-5 = 0.00032 exactly in decimal, so the literal
+  // is the correctly rounded value of odeint's pow(5, -5) (the test checks the library's).
+  static constexpr double kErrorFloor = 0.00032;
 
   std::size_t size() const {
     if constexpr (std::is_same_v<State, std::vector<double>>) {
