@@ -104,10 +104,10 @@ class DormandPrince45 {
     const State& x_old = x_[cur_ ^ 1];
     const State& k1 = d_[cur_ ^ 1];
     const State& k7 = d_[cur_];
-    Assign(x, [&](std::size_t i) {
-      return x_old[i] + h1 * k1[i] + h3 * k3_[i] + h4 * k4_[i] + h5 * k5_[i] + h6 * k6_[i] +
+    for (std::size_t i = 0; i < size(); ++i) {
+      x[i] = x_old[i] + h1 * k1[i] + h3 * k3_[i] + h4 * k4_[i] + h5 * k5_[i] + h6 * k6_[i] +
              h7 * k7[i];
-    });
+    }
   }
 
   const State& current_state() const { return x_[cur_]; }
@@ -129,20 +129,6 @@ class DormandPrince45 {
       return xtmp_.size();
     } else {
       return std::tuple_size_v<State>;
-    }
-  }
-
-  // out[i] = value(i) for every component. A fixed-size state is computed into a local array
-  // first and then copied, so the compiler sees that the stores cannot alias the loads and can
-  // vectorise the component loop (the same operations per component: the same bits).
-  template <class Value>
-  void Assign(State& out, Value&& value) const {
-    if constexpr (std::is_same_v<State, std::vector<double>>) {
-      for (std::size_t i = 0; i < out.size(); ++i) out[i] = value(i);
-    } else {
-      State y;
-      for (std::size_t i = 0; i < y.size(); ++i) y[i] = value(i);
-      out = y;
     }
   }
 
@@ -199,52 +185,55 @@ class DormandPrince45 {
     constexpr double dc5 = c5 - -92097.0 / 339200.0;
     constexpr double dc6 = c6 - 187.0 / 2100.0;
     constexpr double dc7 = -1.0 / 40.0;
+    const std::size_t n = size();
     const State& x = x_[cur_];
     const State& k1 = d_[cur_];
     State& out = x_[cur_ ^ 1];
     State& k7 = d_[cur_ ^ 1];
     {
       const double h1 = dt * b21;
-      Assign(xtmp_, [&](std::size_t i) { return x[i] + h1 * k1[i]; });
+      for (std::size_t i = 0; i < n; ++i) xtmp_[i] = x[i] + h1 * k1[i];
     }
     system(xtmp_, k2_, t + dt * a2);
     {
       const double h1 = dt * b31, h2 = dt * b32;
-      Assign(xtmp_, [&](std::size_t i) { return x[i] + h1 * k1[i] + h2 * k2_[i]; });
+      for (std::size_t i = 0; i < n; ++i) xtmp_[i] = x[i] + h1 * k1[i] + h2 * k2_[i];
     }
     system(xtmp_, k3_, t + dt * a3);
     {
       const double h1 = dt * b41, h2 = dt * b42, h3 = dt * b43;
-      Assign(xtmp_, [&](std::size_t i) { return x[i] + h1 * k1[i] + h2 * k2_[i] + h3 * k3_[i]; });
+      for (std::size_t i = 0; i < n; ++i) {
+        xtmp_[i] = x[i] + h1 * k1[i] + h2 * k2_[i] + h3 * k3_[i];
+      }
     }
     system(xtmp_, k4_, t + dt * a4);
     {
       const double h1 = dt * b51, h2 = dt * b52, h3 = dt * b53, h4 = dt * b54;
-      Assign(xtmp_, [&](std::size_t i) {
-        return x[i] + h1 * k1[i] + h2 * k2_[i] + h3 * k3_[i] + h4 * k4_[i];
-      });
+      for (std::size_t i = 0; i < n; ++i) {
+        xtmp_[i] = x[i] + h1 * k1[i] + h2 * k2_[i] + h3 * k3_[i] + h4 * k4_[i];
+      }
     }
     system(xtmp_, k5_, t + dt * a5);
     {
       const double h1 = dt * b61, h2 = dt * b62, h3 = dt * b63, h4 = dt * b64, h5 = dt * b65;
-      Assign(xtmp_, [&](std::size_t i) {
-        return x[i] + h1 * k1[i] + h2 * k2_[i] + h3 * k3_[i] + h4 * k4_[i] + h5 * k5_[i];
-      });
+      for (std::size_t i = 0; i < n; ++i) {
+        xtmp_[i] = x[i] + h1 * k1[i] + h2 * k2_[i] + h3 * k3_[i] + h4 * k4_[i] + h5 * k5_[i];
+      }
     }
     system(xtmp_, k6_, t + dt);
     {
       const double h1 = dt * c1, h3 = dt * c3, h4 = dt * c4, h5 = dt * c5, h6 = dt * c6;
-      Assign(out, [&](std::size_t i) {
-        return x[i] + h1 * k1[i] + h3 * k3_[i] + h4 * k4_[i] + h5 * k5_[i] + h6 * k6_[i];
-      });
+      for (std::size_t i = 0; i < n; ++i) {
+        out[i] = x[i] + h1 * k1[i] + h3 * k3_[i] + h4 * k4_[i] + h5 * k5_[i] + h6 * k6_[i];
+      }
     }
     system(out, k7, t + dt);
     {
       const double e1 = dt * dc1, e3 = dt * dc3, e4 = dt * dc4, e5 = dt * dc5, e6 = dt * dc6,
                    e7 = dt * dc7;
-      Assign(xerr_, [&](std::size_t i) {
-        return e1 * k1[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] + e7 * k7[i];
-      });
+      for (std::size_t i = 0; i < n; ++i) {
+        xerr_[i] = e1 * k1[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] + e7 * k7[i];
+      }
     }
   }
 
