@@ -350,8 +350,10 @@ class ContinuousLoop {
 
   // Samples strictly before the cut (a cut's own instant is logged after its action).
   bool EmitSamplesBefore(double t_cut) {
-    while (k_out_ <= last_k_ && OutputTime(k_out_) < t_cut - 1e-12 * std::max(1.0, t_cut)) {
+    const double before = t_cut - 1e-12 * std::max(1.0, t_cut);
+    while (k_out_ <= last_k_) {
       const double to = OutputTime(k_out_);
+      if (!(to < before)) break;
       dense_.CalcState(to, xtmp_);
       if (!EmitState(to, xt_)) return false;
       ++k_out_;
