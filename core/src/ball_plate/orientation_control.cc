@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/time_state_update.h"
 
 namespace rollout::core::ball_plate {
 
@@ -56,6 +57,12 @@ void OrientationController::CalcPhysicalInputs(const ControllerFrameCoordinates&
 double OrientationController::PhysicalError(const ConstVecRef& x) const {
   const double b = std::max(std::abs(x[kXb]), std::abs(x[kYb]));
   return std::max(b / config().rho_n, AttitudeError(AttitudeOf(x)));
+}
+
+SampledDecision OrientationController::Update(double t, const ConstVecRef& x, NoiseSource& noise,
+                                             ControllerMemory& memory, VecRef u,
+                                             std::vector<Event>& events) const {
+  return UpdateAs<OrientationController>(t, x, noise, memory, u, events);
 }
 
 }  // namespace rollout::core::ball_plate

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/time_state_update.h"
 
 namespace rollout::core::ball_plate {
 
@@ -50,6 +51,12 @@ double PositionController::PhysicalError(const ConstVecRef& x) const {
   const double bp = std::max({std::abs(x[kXb]), std::abs(x[kYb]), std::abs(x[kXp]),
                               std::abs(x[kYp])});
   return std::max(bp / config().rho_n, std::abs(x[kPhi]));
+}
+
+SampledDecision PositionController::Update(double t, const ConstVecRef& x, NoiseSource& noise,
+                                          ControllerMemory& memory, VecRef u,
+                                          std::vector<Event>& events) const {
+  return UpdateAs<PositionController>(t, x, noise, memory, u, events);
 }
 
 }  // namespace rollout::core::ball_plate

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/time_state_update.h"
 #include "rollout/core/elementary/sincos.h"
 
 namespace rollout::core::ball_plate {
@@ -105,6 +106,12 @@ void SimultaneousController::CalcExtraOutputs(const ConstVecRef& x, const TimeSt
   const Eigen::Vector2d c = VirtualCentre(x, m.A);
   out[0] = c.x();
   out[1] = c.y();
+}
+
+SampledDecision SimultaneousController::Update(double t, const ConstVecRef& x, NoiseSource& noise,
+                                              ControllerMemory& memory, VecRef u,
+                                              std::vector<Event>& events) const {
+  return UpdateAs<SimultaneousController>(t, x, noise, memory, u, events);
 }
 
 }  // namespace rollout::core::ball_plate

@@ -23,7 +23,14 @@ class OrientationController final : public TimeStateController {
   // max(|xb|, |yb|) / rho_n and theta_att (section 8; no plate term).
   double PhysicalError(const ConstVecRef& x) const override;
 
+  static constexpr int kNumMu = 1, kNumXi = 3;  // the sizes of mu and xi above
+  // The generic Update with this controller's hooks inlined (time_state_update.h).
+  SampledDecision Update(double t, const ConstVecRef& x, NoiseSource& noise,
+                         ControllerMemory& memory, VecRef u,
+                         std::vector<Event>& events) const override;
+
  private:
+  friend class TimeStateController;  // UpdateAs calls the hooks below directly
   bool has_neglected_variable() const override { return true; }
   bool time_scale_jumps_at_change() const override { return true; }
   const char* tau_unit() const override { return "m"; }

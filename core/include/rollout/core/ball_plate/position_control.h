@@ -23,7 +23,14 @@ class PositionController final : public TimeStateController {
   // max(|xb|, |yb|, |xp|, |yp|) / rho_n and |phi| (section 8; no attitude term).
   double PhysicalError(const ConstVecRef& x) const override;
 
+  static constexpr int kNumMu = 2, kNumXi = 4;  // the sizes of mu and xi above
+  // The generic Update with this controller's hooks inlined (time_state_update.h).
+  SampledDecision Update(double t, const ConstVecRef& x, NoiseSource& noise,
+                         ControllerMemory& memory, VecRef u,
+                         std::vector<Event>& events) const override;
+
  private:
+  friend class TimeStateController;  // UpdateAs calls the hooks below directly
   bool has_neglected_variable() const override { return false; }
   bool uses_attitude() const override { return false; }
   void FormStateControl(const ControllerFrameCoordinates& q, StateControlValues& s) const override;

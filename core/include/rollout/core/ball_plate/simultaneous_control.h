@@ -29,7 +29,14 @@ class SimultaneousController final : public TimeStateController {
   // max(|xb|, |yb|, |xp|, |yp|) / rho_n, |phi| and theta_att (section 8).
   double PhysicalError(const ConstVecRef& x) const override;
 
+  static constexpr int kNumMu = 2, kNumXi = 6;  // the sizes of mu and xi above
+  // The generic Update with this controller's hooks inlined (time_state_update.h).
+  SampledDecision Update(double t, const ConstVecRef& x, NoiseSource& noise,
+                         ControllerMemory& memory, VecRef u,
+                         std::vector<Event>& events) const override;
+
  private:
+  friend class TimeStateController;  // UpdateAs calls the hooks below directly
   bool has_neglected_variable() const override { return true; }
   void FormStateControl(const ControllerFrameCoordinates& q, StateControlValues& s) const override;
   SupervisorErrors CalcErrors(const XiVector& xi, double eta) const override;

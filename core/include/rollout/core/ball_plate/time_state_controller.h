@@ -128,6 +128,17 @@ class TimeStateController : public SampledController {
   TimeStateController(const TimeStateConfig& config, const TimeStateGains& gains);
 
   int xi_size() const { return static_cast<int>(Kf_.cols()); }
+  // Update's body with the per-period hooks (FormStateControl, CalcErrors, CalcPhysicalInputs,
+  // uses_attitude) called on Derived: a final controller instantiates it in its own source, so
+  // the hooks are direct calls the compiler inlines and xi, mu and the inputs stay in registers
+  // on the period's dependency chain. Derived = TimeStateController is the generic (virtual)
+  // instance. Defined in time_state_update.h.
+  // Sizes of mu and xi where known at compile time (a concrete controller's); -1: run time.
+  static constexpr int kNumMu = -1, kNumXi = -1;
+  template <class Derived>
+  SampledDecision UpdateAs(double t, const ConstVecRef& x, NoiseSource& noise,
+                           ControllerMemory& memory, VecRef u, std::vector<Event>& events) const;
+
   // Whether a neglected variable eta exists (orientation, simultaneous: Control Strategy 2).
   virtual bool has_neglected_variable() const = 0;
   // tau, xi, eta from measured controller-frame coordinates (s.xi is already sized).
@@ -158,8 +169,9 @@ class TimeStateController : public SampledController {
 
  private:
   // Fills m.measured (noisy) and m.values; returns the noise-free coordinates.
-  ControllerFrameCoordinates Measure(const ConstVecRef& x, NoiseSource& noise,
-                                     TimeStateMemory& m) const;
+  template <class Derived>
+  ControllerFrameCoordinates MeasureAs(const ConstVecRef& x, NoiseSource& noise,
+                                       TimeStateMemory& m) const;
   void StartForwardPhase(double tau_start, TimeStateMemory& m) const;
   // The end of a phase (section 3): the reversal at tau = L, or the decisions at tau = 0.
   SupervisorStep EndPhase(double t, TimeStateMemory& m, std::vector<Event>& events) const;
