@@ -129,6 +129,10 @@ TEST_CASE("jobs: a batch run stores its start with its first batch and its end w
   const RunRecord done = WaitFinished(*service, r->id);
   REQUIRE(done.status == RunStatus::kSucceeded);
   // No update of its own for the start, one Finish for the last batch and the final record.
+  // The metric counts a write after the store's commit returns, and the finished record can be
+  // read as soon as it commits: wait (bounded) for the count, then assert it exactly.
+  rollout::test::WaitFor(
+      [&] { return MemberStoreWrites(*service, StoreWrite::kFinish) >= 1; }, 10);
   CHECK(MemberStoreWrites(*service, StoreWrite::kUpdate) == 0);
   CHECK(MemberStoreWrites(*service, StoreWrite::kFinish) == 1);
   const RunRecord stored = *store->Get(r->id);
@@ -159,7 +163,10 @@ TEST_CASE("jobs: a member that keeps its summary only is one share of an insert 
     REQUIRE(r.ok());
     CHECK(WaitFinished(*service, r->id).status == RunStatus::kSucceeded);
   }
-  // Members shorter than a flush period (0.1 s): no batch, no update of their own.
+  // Members shorter than a flush period (0.1 s): no batch, no update of their own. (The last
+  // finish is counted just after its commit, which WaitFinished may already have seen.)
+  rollout::test::WaitFor(
+      [&] { return MemberStoreWrites(*service, StoreWrite::kFinish) >= 3; }, 10);
   CHECK(MemberStoreWrites(*service, StoreWrite::kInsert) == 1);
   CHECK(MemberStoreWrites(*service, StoreWrite::kAppendBatch) == 0);
   CHECK(MemberStoreWrites(*service, StoreWrite::kUpdate) == 0);
