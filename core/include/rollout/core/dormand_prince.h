@@ -8,8 +8,9 @@
 // each h a_i formed first, the error estimate and its infinity norm, the step-size rule with
 // std::pow, the max_dt limit and the retry loop, the interpolant. So it gives the same bits as
 // odeint (tests/core/dormand_prince_test.cc holds it against odeint), without odeint's algebra,
-// operations and resizing layers, which cost about as much per step as a small closed loop's
-// right-hand sides: the loops run on the state's elements directly, a fixed count for
+// operations and resizing layers. Those cost few instructions once inlined, but the code they
+// compile to ran the small unicycle runs ~17 % slower in CPU time (BENCHMARKS.md, Core, fifth
+// pass): here the loops run on the state's elements directly, a fixed count for
 // std::array<double, N> (unrolled by the compiler), the vector's size for std::vector<double>.
 #include <algorithm>
 #include <array>
