@@ -338,11 +338,11 @@ namespace {
 void CheckRestartedStudy(ServerBinary& server, const std::string& id,
                          std::map<std::int64_t, std::string>& finished_before);
 
-// Kills the server (kill -9) while a 600-member study runs on database `db`, restarts it on the
+// Kills the server (kill -9) while a 1200-member study runs on database `db`, restarts it on the
 // same database, and checks what the restart did.
 void CheckStudySurvivesKill(const rollout::test::TempDir& dir, const std::string& db) {
   const std::string spec = R"({"scenario":"unicycle.circle_start","keep":"decimated",
-      "vary":{"grid":[{"param":"t_f","range":{"from":1,"to":3,"steps":20}},
+      "vary":{"grid":[{"param":"t_f","range":{"from":1,"to":3,"steps":40}},
                       {"param":"start_angle_deg","range":{"from":1,"to":359,"steps":30}}]}})";
   std::string id;
   std::map<std::int64_t, std::string> finished_before;
@@ -384,12 +384,12 @@ void CheckRestartedStudy(ServerBinary& server, const std::string& id,
       if (row["status"] == "succeeded") finished_before[row["member"]] = row["run_id"];
     }
     CHECK(finished_before.size() >= 100);
-    CHECK(finished_before.size() < 600);
+    CHECK(finished_before.size() < 1200);
     const json study = WaitStudyFinished(client, id, std::chrono::seconds(120));
     CHECK(study["status"] == "succeeded");
-    CHECK(study["counts"]["succeeded"] == 600);
-    const auto rows = AllStudyMembers(client, id, "&limit=600");
-    REQUIRE(rows.size() == 600);
+    CHECK(study["counts"]["succeeded"] == 1200);
+    const auto rows = AllStudyMembers(client, id, "&limit=1200");
+    REQUIRE(rows.size() == 1200);
     for (const auto& row : rows) {
       if (auto it = finished_before.find(row["member"]); it != finished_before.end()) {
         CHECK(row["run_id"] == it->second);  // kept, not run again
@@ -405,7 +405,7 @@ void CheckRestartedStudy(ServerBinary& server, const std::string& id,
       if (j["next_cursor"].is_null()) break;
       cursor = j["next_cursor"];
     }
-    CHECK(runs_per_member.size() == 600);
+    CHECK(runs_per_member.size() == 1200);
     for (const auto& [m, n] : runs_per_member) CHECK(n == 1);
     // keep = decimated: at most 1000 rows per member (these have 241).
     const json run = client.Get("/api/runs/" + rows[0]["run_id"].get<std::string>()).json();
