@@ -81,27 +81,21 @@ class SmallCholeskyN {
     }
     const int n = size();
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      for (int i = 0; i < n; ++i) {  // L y = b, as in SolveInPlace
+      for (int i = 0; i < n; ++i) {  // L y = b
         double s = B(i, c);
         for (int k = 0; k < i; ++k) s -= L_(i, k) * B(k, c);
         B(i, c) = s * inv_diag_[i];
       }
     }
   }
-  // B <- M^-1 B, column by column (B has n rows).
+  // B <- M^-1 B, column by column (B has n rows): the forward half, then L^T x = y (each column
+  // on its own, so the halves' order over columns changes no operation).
   template <class Mat>
   void SolveInPlace(Mat& B) const {
-    if (!ok_) {
-      B.setConstant(std::numeric_limits<double>::quiet_NaN());
-      return;
-    }
+    ForwardSolveInPlace(B);
+    if (!ok_) return;
     const int n = size();
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      for (int i = 0; i < n; ++i) {  // L y = b
-        double s = B(i, c);
-        for (int k = 0; k < i; ++k) s -= L_(i, k) * B(k, c);
-        B(i, c) = s * inv_diag_[i];
-      }
       for (int i = n - 1; i >= 0; --i) {  // L^T x = y
         double s = B(i, c);
         for (int k = i + 1; k < n; ++k) s -= L_(k, i) * B(k, c);
