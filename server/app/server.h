@@ -30,6 +30,8 @@ class Server {
   StudyService* studies() { return studies_.get(); }
   // Open HTTP + WebSocket connections (the connection bound, server/net/limits.h).
   std::size_t open_connections() const { return listener_ ? listener_->open_connections() : 0; }
+  // Of those, the HTTP keep-alive connections waiting for a request (the first to be closed).
+  std::size_t idle_connections() const { return listener_ ? listener_->idle_connections() : 0; }
 
   // Stops accepting, stops the simulations (running runs are stored as interrupted, queued ones
   // stay queued), then closes the connections and joins the threads. Idempotent.

@@ -18,6 +18,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
   void Stop();  // closes the acceptor; open connections finish on their own
   unsigned short port() const { return port_; }
   std::size_t open_connections() const { return registry_->open(); }
+  std::size_t idle_connections() const { return registry_->idle(); }
   const ConnectionRegistry& connections() const { return *registry_; }
 
  private:

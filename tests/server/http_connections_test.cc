@@ -15,15 +15,22 @@ using ConnClock = std::chrono::steady_clock;
 
 namespace {
 
+// Waits (bounded) until the server's count `count()` reaches `n`.
+template <typename Count>
+bool CountReaches(Count count, size_t n,
+                  std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+  const auto until = ConnClock::now() + timeout;
+  while (ConnClock::now() < until) {
+    if (count() == n) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return count() == n;
+}
+
 // Waits (bounded) until the server counts `n` open connections.
 bool OpenConnectionsReach(TestServer& server, size_t n,
                           std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
-  const auto until = ConnClock::now() + timeout;
-  while (ConnClock::now() < until) {
-    if (server.server().open_connections() == n) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return server.server().open_connections() == n;
+  return CountReaches([&] { return server.server().open_connections(); }, n, timeout);
 }
 
 }  // namespace
@@ -34,13 +41,18 @@ TEST_CASE("connections: at the bound, idle keep-alive connections make room for 
   auto config = TestConfig(dir);
   config.limits.max_connections = 40;
   config.limits.read_timeout = std::chrono::seconds(30);  // idle time without pressure
+  // This test is about the bound alone: no shorter idle time above 3/4 of it (the next test).
+  config.limits.pressure_idle_timeout = config.limits.read_timeout;
   TestServer server(config);
 
-  // 40 idle connections: each made one request and keeps the connection open.
+  // 40 idle connections: each made one request and keeps the connection open. The server
+  // counts a connection idle once it has written the response, which the client can read
+  // before that: wait for the count, so the server's idle order is the order made here.
   std::vector<std::unique_ptr<HttpClient>> idle;
-  for (int i = 0; i < 40; ++i) {
+  for (size_t i = 0; i < 40; ++i) {
     idle.push_back(std::make_unique<HttpClient>(server.port()));
     REQUIRE(idle.back()->Get("/api/health").status == 200);
+    REQUIRE(CountReaches([&] { return server.server().idle_connections(); }, i + 1));
   }
   REQUIRE(OpenConnectionsReach(server, 40));
 
