@@ -50,9 +50,12 @@ if [ "${1:-}" != "--quick" ]; then
   # -O0 with the sanitizers they alone would cost ~5 of the pass's ~12 CPU minutes. The two
   # full-disk tests run the real server on a 4 MB tmpfs and wait a bounded time for the disk to
   # fill: at -O0 with the sanitizers that wait ran out once in two runs (the Release pass runs them).
+  # The two 159 MB downloads against a health deadline are a test of volume and pace whose bounds
+  # are Release figures (left out of the TSan pass below for the same reason): under ASan on a
+  # loaded machine the download outlasted the client's timeout.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan -j "$jobs" --output-on-failure \
-          -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise|^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full"
+          -E "^packaging:|^core:determinism:|^core:every scenario is deterministic|^core:robustness: noise|^server:regression: a full disk|^server:regression: SIGTERM stops a server whose disk is full|^server:samples: two large downloads do not delay"
 
   stage "build (TSan)"
   # Only the server, its tests and what they start: the core and the codec are single-threaded

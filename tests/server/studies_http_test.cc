@@ -338,6 +338,8 @@ namespace {
 void CheckRestartedStudy(ServerBinary& server, const std::string& id,
                          std::map<std::int64_t, std::string>& finished_before);
 
+constexpr std::size_t kFinishedBeforeKill = 10;
+
 // Kills the server (kill -9) while a 1200-member study runs on database `db`, restarts it on the
 // same database, and checks what the restart did.
 void CheckStudySurvivesKill(const rollout::test::TempDir& dir, const std::string& db) {
@@ -353,10 +355,13 @@ void CheckStudySurvivesKill(const rollout::test::TempDir& dir, const std::string
     auto post = client.Post("/api/studies", spec);
     REQUIRE(post.status == 202);
     id = post.json()["id"];
+    // Killed once 10 have finished, 1 % of the study: a sanitizer build on a loaded machine can
+    // answer this poll slower than its workers run members (at 100 of 1200, every member can
+    // finish before the kill).
     for (int i = 0; i < 1000; ++i) {
       const json s = client.Get("/api/studies/" + id).json();
-      if (s["counts"]["succeeded"].get<int>() >= 100) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (s["counts"]["succeeded"].get<std::size_t>() >= kFinishedBeforeKill) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     REQUIRE(server.Signal(SIGKILL, std::chrono::seconds(10)));
   }
@@ -383,7 +388,7 @@ void CheckRestartedStudy(ServerBinary& server, const std::string& id,
     for (const auto& row : AllStudyMembers(client, id)) {
       if (row["status"] == "succeeded") finished_before[row["member"]] = row["run_id"];
     }
-    CHECK(finished_before.size() >= 100);
+    CHECK(finished_before.size() >= kFinishedBeforeKill);
     CHECK(finished_before.size() < 1200);
     const json study = WaitStudyFinished(client, id, std::chrono::seconds(120));
     CHECK(study["status"] == "succeeded");
