@@ -7,65 +7,31 @@
 
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
+#include "rollout/core/sampled_run.h"
 
 namespace rollout::core {
 namespace {
 
 using detail::Ended;
-using detail::RunOutput;
 using detail::SimulateContinuousWith;
 using OdeState = std::vector<double>;
 
-std::string Num(double v) { return FormatNumber(v); }
-
-// Sampled controller: inputs held over each period, classical RK4 with a fixed step inside it
-// (ball-plate.md 1.3). Samples are logged at the start of each period after the update.
+// The generic sampled instance (sampled_run.h): the controller's Update and the plant's
+// AdvanceRk4 through their interfaces, on dynamic-size vectors.
 SimStatus SimulateSampled(const SimulationModel& model, Sink& sink, RunControl* control) {
   const Plant& plant = *model.plant;
   const SampledController& ctl = *model.sampled;
-  const IntegrationOptions& opt = model.integration;
-  const double Ts = ctl.period();
-  const int substeps = std::max(1, static_cast<int>(std::lround(Ts / opt.fixed_step)));
-  const double h = Ts / substeps;
-  const long output_every =
-      opt.output_dt > 0 ? std::max(1L, std::lround(opt.output_dt / Ts)) : 1L;
-  const long last_period = static_cast<long>(std::ceil(model.t_end / Ts - 1e-9));
-
-  RunOutput out(model, sink);
-  NoiseSource noise(model.seed);
-  auto mem = ctl.MakeMemory(model.x0);
-  Eigen::VectorXd x = model.x0;
   Rk4Workspace work;
-  work.Resize(x.size());
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(plant.num_inputs());
-  std::vector<Event> events;
-  detail::ResetSchedule resets(model.resets);
-
-  SimStatus status;
-  for (long k = 0;; ++k) {
-    const double t = static_cast<double>(k) * Ts;
-    resets.ApplyDue(t + 1e-9 * Ts, t, out, x, events);
-    if (control != nullptr) {
-      const auto live = control->TakeResets(t);
-      if (!live.empty()) out.ApplyResets(t, live, x, events, false);
-    }
-    const SampledDecision decision = ctl.Update(t, x, noise, *mem, u, events);
-    out.Flush(events);
-    const bool last = k >= last_period || decision == SampledDecision::kFinished;
-    if (k % output_every == 0 || last) {
-      if (!out.Emit(t, x, u, *mem, status)) return out.Finish(status);
-    }
-    if (decision == SampledDecision::kFinished) {
-      return out.Finish(Ended(EndReason::kReachedEnd, t,
-                              "controller finished at t = " + Num(t) + " s"));
-    }
-    if (last) return out.Finish(Ended(EndReason::kReachedEnd, t, "reached the end"));
-    if (control != nullptr && control->cancel_requested()) {
-      return out.Finish(Ended(EndReason::kCancelled, t, "cancelled at t = " + Num(t) + " s"));
-    }
+  work.Resize(model.x0.size());
+  auto update = [&ctl](double t, const ConstVecRef& x, NoiseSource& noise, ControllerMemory& mem,
+                       VecRef u, std::vector<Event>& events) {
+    return ctl.Update(t, x, noise, mem, u, events);
+  };
+  auto advance = [&](double t, double h, int substeps, const ConstVecRef& u, VecRef x) {
     plant.AdvanceRk4(t, h, substeps, u, x, work);
-    if (!out.CheckState(t + Ts, x, status)) return out.Finish(status);
-  }
+  };
+  return detail::SimulateSampledWith<Eigen::VectorXd, Eigen::VectorXd>(model, sink, control,
+                                                                        update, advance);
 }
 
 // The generic instance: virtual calls per right-hand side on a dynamic-size state.
@@ -166,7 +132,12 @@ SimStatus Simulate(const SimulationModel& model, Sink& sink, RunControl* control
     return st;
   }
   sink.OnStart(model.Layout());
-  if (model.sampled) return SimulateSampled(model, sink, control);
+  if (model.sampled) {
+    if (const SpecializedRun run = model.sampled->specialized_run(*model.plant)) {
+      return run(model, sink, control);
+    }
+    return SimulateSampled(model, sink, control);
+  }
   if (const SpecializedRun run = model.law->specialized_run(*model.plant)) {
     return run(model, sink, control);
   }

@@ -1,11 +1,13 @@
 // The fast paths give the same bits as the generic loop: a law's specialized_run (a fixed-size
-// state, the closed loop inlined; continuous_run.h) and a plant's AdvanceRk4 override (rk4.h) are
-// compared with the same model run through forwarding wrappers that keep only the generic,
+// state, the closed loop inlined; continuous_run.h), a sampled controller's specialized_run (the
+// period's update and RK4 steps inlined; sampled_run.h) and a plant's AdvanceRk4 override (rk4.h)
+// are compared with the same model run through forwarding wrappers that keep only the generic,
 // virtual-per-evaluation interfaces. Every sample, event value and summary value must match
 // exactly: the fast paths are the same arithmetic, not an approximation of it.
 #include <catch2/catch.hpp>
 
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,7 +59,37 @@ class GenericPathLaw final : public rollout::core::FeedbackLaw {
   std::shared_ptr<const rollout::core::FeedbackLaw> law_;
 };
 
-// Forwards every Plant call except AdvanceRk4, so sampled runs take the generic RK4 loop.
+// Forwards every SampledController call except specialized_run, so Simulate takes the generic
+// sampled loop (with the plant's own AdvanceRk4).
+class GenericPathSampled final : public rollout::core::SampledController {
+ public:
+  explicit GenericPathSampled(std::shared_ptr<const rollout::core::SampledController> ctl)
+      : ctl_(std::move(ctl)) {}
+  double period() const override { return ctl_->period(); }
+  std::vector<rollout::core::ChannelInfo> channels() const override { return ctl_->channels(); }
+  std::unique_ptr<ControllerMemory> MakeMemory(const ConstVecRef& x0) const override {
+    return ctl_->MakeMemory(x0);
+  }
+  void CalcOutputs(double t, const ConstVecRef& x, const ConstVecRef& u,
+                   const ControllerMemory& memory, VecRef out) const override {
+    ctl_->CalcOutputs(t, x, u, memory, out);
+  }
+  std::unique_ptr<rollout::core::Summarizer> MakeSummarizer() const override {
+    return ctl_->MakeSummarizer();
+  }
+  rollout::core::SampledDecision Update(double t, const ConstVecRef& x,
+                                        rollout::core::NoiseSource& noise,
+                                        ControllerMemory& memory, VecRef u,
+                                        std::vector<rollout::core::Event>& events) const override {
+    return ctl_->Update(t, x, noise, memory, u, events);
+  }
+
+ private:
+  std::shared_ptr<const rollout::core::SampledController> ctl_;
+};
+
+// Forwards every Plant call except AdvanceRk4, so sampled runs take the generic loop (a sampled
+// controller's specialised run is for its concrete plant type) and the generic RK4 steps.
 class GenericPathPlant final : public rollout::core::Plant {
  public:
   explicit GenericPathPlant(std::shared_ptr<const rollout::core::Plant> plant)
@@ -80,15 +112,21 @@ class GenericPathPlant final : public rollout::core::Plant {
   std::shared_ptr<const rollout::core::Plant> plant_;
 };
 
-// Every number a run produced, in order: samples, event times and values, the summary.
-std::vector<double> EveryNumberOfRun(const rollout::core::SimulationModel& model) {
+// Every number a run produced, in order: samples, event times and values, the end time and
+// reason, the summary (the run under `control` if given).
+std::vector<double> EveryNumberOfRun(const rollout::core::SimulationModel& model,
+                                     rollout::core::RunControl* control = nullptr,
+                                     bool require_ok = true) {
   rollout::test::RecordingSink sink;
-  rollout::core::Simulate(model, sink);
-  REQUIRE(sink.status.ok());
+  rollout::core::Simulate(model, sink, control);
+  INFO(sink.status.message);
+  if (require_ok) REQUIRE(sink.status.ok());
   std::vector<double> all;
+  all.push_back(static_cast<double>(sink.status.reason));
   for (const auto& row : sink.rows) all.insert(all.end(), row.data(), row.data() + row.size());
   for (const auto& e : sink.events) {
     all.push_back(e.t);
+    all.push_back(static_cast<double>(std::hash<std::string>{}(e.type + "|" + e.detail)));
     for (const auto& kv : e.values) all.push_back(kv.second);
   }
   all.push_back(sink.status.t);
@@ -120,6 +158,87 @@ TEST_CASE("the specialised runs and plant steps give the generic loop's results 
     CHECK(SameBits(EveryNumberOfRun(*model), EveryNumberOfRun(generic)));
   }
   // Every built-in scenario has one: the unicycle and arm laws' specialised runs, the ball-plate
-  // plant's AdvanceRk4.
+  // controllers' specialised sampled runs (against the generic loop and the generic RK4 steps).
   CHECK(fast_paths == static_cast<int>(rollout::core::Scenarios().size()));
+}
+
+namespace {
+
+const char* const kBallPlatePresets[] = {
+    "ball_plate.position", "ball_plate.orientation", "ball_plate.simultaneous",
+    "ball_plate.simultaneous_radius_error", "ball_plate.simultaneous_perturbed"};
+
+// The same model with the controller behind GenericPathSampled: the generic sampled loop, the
+// controller's own Update and the plant's own AdvanceRk4 through their interfaces.
+rollout::core::SimulationModel GenericSampledLoopOf(const rollout::core::SimulationModel& model) {
+  rollout::core::SimulationModel generic = model;
+  generic.sampled = std::make_shared<GenericPathSampled>(model.sampled);
+  return generic;
+}
+
+// A live disturbance at the first period at or after t_reset, then a cancel after `cancel_after`
+// queries (the loop asks once per period).
+class ResetThenCancel final : public rollout::core::RunControl {
+ public:
+  ResetThenCancel(double t_reset, long cancel_after)
+      : t_reset_(t_reset), cancel_after_(cancel_after) {}
+  bool cancel_requested() const override { return ++queries_ > cancel_after_; }
+  std::vector<std::pair<std::string, double>> TakeResets(double t) override {
+    if (done_ || t < t_reset_) return {};
+    done_ = true;
+    return {{"yb", 0.01}, {"v", 0.4}, {"no_such_state", 1.0}};
+  }
+
+ private:
+  double t_reset_;
+  long cancel_after_;
+  mutable long queries_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace
+
+TEST_CASE("the ball-plate specialised sampled runs give the generic sampled loop's bits") {
+  for (const char* id : kBallPlatePresets) {
+    INFO(id);
+    // Samples every period (output_dt 0) and at the presets' 10 ms.
+    for (const double output_dt : {0.0, 0.01}) {
+      INFO("output_dt " << output_dt);
+      auto model = rollout::core::BuildScenario(id, {{"output_dt", output_dt}});
+      REQUIRE(model.ok());
+      REQUIRE(model->sampled->specialized_run(*model->plant) != nullptr);
+      const std::vector<double> fast = EveryNumberOfRun(*model);
+      CHECK(fast.size() > 10'000);
+      CHECK(SameBits(fast, EveryNumberOfRun(GenericSampledLoopOf(*model))));
+    }
+  }
+}
+
+TEST_CASE("the perturbed ball-plate preset's specialised run equals the generic loop for seeds") {
+  for (const double seed : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 123456789.0}) {
+    INFO("seed " << seed);
+    auto model = rollout::core::BuildScenario("ball_plate.simultaneous_perturbed",
+                                              {{"seed", seed}, {"duration", 30.0}});
+    REQUIRE(model.ok());
+    CHECK(SameBits(EveryNumberOfRun(*model), EveryNumberOfRun(GenericSampledLoopOf(*model))));
+  }
+}
+
+TEST_CASE("ball-plate specialised runs: scheduled and live resets and a cancel as generic") {
+  for (const char* id : kBallPlatePresets) {
+    INFO(id);
+    auto model = rollout::core::BuildScenario(id, {{"duration", 12.0}});
+    REQUIRE(model.ok());
+    // Scheduled resets at the start, at a period's start and between periods (acting at the
+    // next one); the chart angle goes through the plant's SetNamed. The live reset also has a
+    // rejected name (a "disturbance_rejected" event).
+    model->resets = {{0.0, {{"xb", 0.03}}},
+                     {2.5, {{"psi", 0.2}}},
+                     {4.0005, {{"xp", -0.01}, {"phi", 0.05}}}};
+    CHECK(SameBits(EveryNumberOfRun(*model), EveryNumberOfRun(GenericSampledLoopOf(*model))));
+    ResetThenCancel fast_control(3.0, 9000), generic_control(3.0, 9000);
+    const std::vector<double> fast = EveryNumberOfRun(*model, &fast_control, false);
+    CHECK(fast.front() == static_cast<double>(rollout::core::EndReason::kCancelled));
+    CHECK(SameBits(fast, EveryNumberOfRun(GenericSampledLoopOf(*model), &generic_control, false)));
+  }
 }

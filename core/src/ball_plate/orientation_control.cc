@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/time_state_run.h"
 #include "rollout/core/ball_plate/time_state_update.h"
 
 namespace rollout::core::ball_plate {
@@ -63,6 +64,10 @@ SampledDecision OrientationController::Update(double t, const ConstVecRef& x, No
                                              ControllerMemory& memory, VecRef u,
                                              std::vector<Event>& events) const {
   return UpdateAs<OrientationController>(t, x, noise, memory, u, events);
+}
+
+SpecializedRun OrientationController::specialized_run(const Plant& plant) const {
+  return SpecializedRunAs<OrientationController>(plant);
 }
 
 }  // namespace rollout::core::ball_plate

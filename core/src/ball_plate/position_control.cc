@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/time_state_run.h"
 #include "rollout/core/ball_plate/time_state_update.h"
 
 namespace rollout::core::ball_plate {
@@ -57,6 +58,10 @@ SampledDecision PositionController::Update(double t, const ConstVecRef& x, Noise
                                           ControllerMemory& memory, VecRef u,
                                           std::vector<Event>& events) const {
   return UpdateAs<PositionController>(t, x, noise, memory, u, events);
+}
+
+SpecializedRun PositionController::specialized_run(const Plant& plant) const {
+  return SpecializedRunAs<PositionController>(plant);
 }
 
 }  // namespace rollout::core::ball_plate

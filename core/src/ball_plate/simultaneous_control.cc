@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rollout/core/ball_plate/plant.h"
+#include "rollout/core/ball_plate/time_state_run.h"
 #include "rollout/core/ball_plate/time_state_update.h"
 #include "rollout/core/elementary/sincos.h"
 
@@ -112,6 +113,10 @@ SampledDecision SimultaneousController::Update(double t, const ConstVecRef& x, N
                                               ControllerMemory& memory, VecRef u,
                                               std::vector<Event>& events) const {
   return UpdateAs<SimultaneousController>(t, x, noise, memory, u, events);
+}
+
+SpecializedRun SimultaneousController::specialized_run(const Plant& plant) const {
+  return SpecializedRunAs<SimultaneousController>(plant);
 }
 
 }  // namespace rollout::core::ball_plate

@@ -24,8 +24,9 @@ struct SimulationModel;
 class Sink;
 class RunControl;
 
-// A whole run specialised on concrete plant and law types (continuous_run.h): the type erasure
-// happens once per run instead of at every right-hand side.
+// A whole run specialised on concrete plant and controller types (continuous_run.h,
+// sampled_run.h): the type erasure happens once per run instead of at every right-hand side or
+// control period.
 using SpecializedRun = SimStatus (*)(const SimulationModel& model, Sink& sink, RunControl* control);
 
 struct ControllerMemory {
@@ -72,6 +73,12 @@ class SampledController : public Controller {
   virtual SampledDecision Update(double t, const ConstVecRef& x, NoiseSource& noise,
                                  ControllerMemory& memory, VecRef u,
                                  std::vector<Event>& events) const = 0;
+  // The run specialised on this controller's concrete type and its plant's (fixed-size state and
+  // input, Update and the plant's steps inlined into the period; sampled_run.h), or nullptr for
+  // the generic loop. Simulate asks once per run with the model's plant; return nullptr if it is
+  // not the type specialised for. The specialised run must give the same results as the generic
+  // one.
+  virtual SpecializedRun specialized_run(const Plant& /*plant*/) const { return nullptr; }
 };
 
 class FeedbackLaw : public Controller {

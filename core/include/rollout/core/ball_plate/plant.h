@@ -25,6 +25,7 @@ class BallPlatePlant final : public Plant {
   explicit BallPlatePlant(double rho);
 
   double rho() const { return rho_; }
+  double inv_rho() const { return inv_rho_; }  // 1 / rho, the factor of omega (section 1.2)
 
   int num_states() const override { return kNumBallPlateStates; }
   int num_inputs() const override { return kNumBallPlateInputs; }

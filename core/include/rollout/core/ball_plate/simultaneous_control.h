@@ -34,6 +34,8 @@ class SimultaneousController final : public TimeStateController {
   SampledDecision Update(double t, const ConstVecRef& x, NoiseSource& noise,
                          ControllerMemory& memory, VecRef u,
                          std::vector<Event>& events) const override;
+  // The sampled run specialised on this controller and the ball-plate plant (time_state_run.h).
+  SpecializedRun specialized_run(const Plant& plant) const override;
 
  private:
   friend class TimeStateController;  // UpdateAs calls the hooks below directly

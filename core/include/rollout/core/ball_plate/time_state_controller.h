@@ -138,6 +138,12 @@ class TimeStateController : public SampledController {
   template <class Derived>
   SampledDecision UpdateAs(double t, const ConstVecRef& x, NoiseSource& noise,
                            ControllerMemory& memory, VecRef u, std::vector<Event>& events) const;
+  // The run specialised on Derived and BallPlatePlant (sampled_run.h: a fixed-size state and
+  // input, UpdateAs<Derived> and the plant's RK4 steps inlined into the period), for a final
+  // controller's specialized_run; nullptr unless `plant` is a BallPlatePlant. Defined in
+  // time_state_run.h.
+  template <class Derived>
+  static SpecializedRun SpecializedRunAs(const Plant& plant);
 
   // Whether a neglected variable eta exists (orientation, simultaneous: Control Strategy 2).
   virtual bool has_neglected_variable() const = 0;
@@ -172,6 +178,8 @@ class TimeStateController : public SampledController {
   template <class Derived>
   ControllerFrameCoordinates MeasureAs(const ConstVecRef& x, NoiseSource& noise,
                                        TimeStateMemory& m) const;
+  template <class Derived>
+  static SimStatus RunAs(const SimulationModel& model, Sink& sink, RunControl* control);
   void StartForwardPhase(double tau_start, TimeStateMemory& m) const;
   // The end of a phase (section 3): the reversal at tau = L, or the decisions at tau = 0.
   SupervisorStep EndPhase(double t, TimeStateMemory& m, std::vector<Event>& events) const;
