@@ -18,6 +18,7 @@ void ProjectAttitude(double* r);
 // additions in the same order, but no stage is stored); the plate's rates are the input in every
 // stage, so its stage values are p + dh u and p + dt u; phi (never read by the derivatives)
 // needs only the final sum.
+//
 // Every member is always inlined: a period's steps are one block of scalar arithmetic whose stage
 // values stay in registers, wherever the steps are instantiated (the plant's AdvanceRk4 or a
 // specialised run, whose source the inliner would otherwise leave them out of line in).
