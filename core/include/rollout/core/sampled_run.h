@@ -4,7 +4,7 @@
 // and the period's two actions, the controller's update and the plant's steps. simulate.cc
 // instantiates it once for every controller (virtual calls on dynamic-size vectors); a controller
 // may instantiate it on its concrete type and its plant's, with fixed-size vectors and both
-// actions inlined, and return that instance from SampledController::specialized_run (type
+// actions called directly, and return that instance from SampledController::specialized_run (type
 // erasure once per run). Both instances run this one loop, so the samples, events, resets, run
 // control and noise are handled the same way; the two actions must give the same bits as the
 // virtual calls. Internal to the core: include it only from core sources.

@@ -139,7 +139,7 @@ class TimeStateController : public SampledController {
   SampledDecision UpdateAs(double t, const ConstVecRef& x, NoiseSource& noise,
                            ControllerMemory& memory, VecRef u, std::vector<Event>& events) const;
   // The run specialised on Derived and BallPlatePlant (sampled_run.h: a fixed-size state and
-  // input, UpdateAs<Derived> and the plant's RK4 steps inlined into the period), for a final
+  // input, UpdateAs<Derived> and the plant's RK4 steps called directly), for a final
   // controller's specialized_run; nullptr unless `plant` is a BallPlatePlant. Defined in
   // time_state_run.h.
   template <class Derived>

@@ -1,9 +1,10 @@
 #pragma once
 // The sampled run specialised on a final time-state controller and the ball-plate plant
-// (TimeStateController::SpecializedRunAs): the generic loop of sampled_run.h on a fixed-size
-// 14-state and 3-input, with the controller's Update (time_state_update.h) and the plant's RK4
-// steps (held_step.h) inlined into the control period, so that the state and the held input do
-// not cross two virtual calls in memory every period. The same operations as the virtual Update
+// (TimeStateController::SpecializedRunAs): the loop of sampled_run.h on a fixed-size 14-state
+// and 3-input held by the loop, with the controller's update body (time_state_update.h) and the
+// plant's RK4 steps (held_step.h, inlined into one function) called directly instead of through
+// two virtual calls on heap vectors every period. (Inlining the steps into the loop itself was
+// measured 11 % slower, with 3 % fewer instructions.) The same operations as the virtual Update
 // and BallPlatePlant::AdvanceRk4, so the same bits (tests/core/specialized_run_test.cc). Included
 // only by the controllers' sources.
 #include <Eigen/Core>
