@@ -75,9 +75,9 @@ class SampledController : public Controller {
                                  std::vector<Event>& events) const = 0;
   // The run specialised on this controller's concrete type and its plant's (fixed-size state and
   // input, its update and the plant's steps called directly, not through the interfaces;
-  // sampled_run.h), or nullptr for the generic loop. Simulate asks once per run with the model's plant; return nullptr if it is
-  // not the type specialised for. The specialised run must give the same results as the generic
-  // one.
+  // sampled_run.h), or nullptr for the generic loop. Simulate asks once per run with the model's
+  // plant; return nullptr if it is not the type specialised for. The specialised run must give
+  // the same results as the generic one.
   virtual SpecializedRun specialized_run(const Plant& /*plant*/) const { return nullptr; }
 };
 
