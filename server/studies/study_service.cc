@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -372,12 +373,17 @@ void StudyService::AdoptAndReconcileLocked() {
       }
     }
   }
-  // A member's end whose notice this replica missed is read from the store.
-  for (auto& [id, st] : active_) {
-    if (st->done || st->in_flight == 0) continue;
+  // A member's end whose notice this replica missed is read from the store. Over a list taken
+  // first: applying the last end finishes the study, which moves it out of active_.
+  std::vector<std::pair<std::string, std::shared_ptr<ActiveStudy>>> waiting;
+  for (const auto& [id, st] : active_) {
+    if (!st->done && st->in_flight != 0) waiting.emplace_back(id, st);
+  }
+  for (const auto& [id, st] : waiting) {
     auto members = store_->Members(id);
     if (!members.ok()) continue;
     for (const StudyMemberRun& m : *members) {
+      if (st->done) break;
       if (IsFinalMemberStatus(m.status)) {
         ApplyFinishedLocked({id, m.run_id, m.status, m.member, SummaryJson(m.summary)});
       }

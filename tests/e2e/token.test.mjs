@@ -103,7 +103,15 @@ test('--token: a tab without the token asks when a live command is refused, reop
   await page.keyboard.press('Enter');
   await page.waitForSelector('[data-action=resume]', { timeout: 10000 });
   assert.match(await liveState(page), /paused/);
-  const held = Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+  // The stream reopened with the token replays the run's history: the page's count restarts from
+  // 0, so take the count once the replay has settled (the same twice, 400 ms apart).
+  let held = -1;
+  await until(async () => {
+    const now = Number(await page.getAttribute('.page[data-samples]', 'data-samples'));
+    const settled = now > 0 && now === held;
+    held = now;
+    return settled;
+  }, { interval: 400, message: 'the replayed history settles' });
   await page.waitForTimeout(800);
   assert.equal(Number(await page.getAttribute('.page[data-samples]', 'data-samples')), held, 'paused on the server');
   await page.click('[data-action=cancel]');
