@@ -156,12 +156,10 @@ TEST_CASE("replicas on PostgreSQL: the database crashes and comes back under loa
   CHECK(Metric(r2.port(), "rollout_lease_expiries_total") == 0);
 
   // The study's members that could not start waited for the database; the study finishes.
-  // Each poll on its own connection: a server may close an idle keep-alive connection at any
-  // time (RFC 9112 9.6); a kept connection was seen closed between two polls while the replica
-  // caught up after the outage.
+  HttpClient c1(r1.port());
   json study;
   for (int i = 0; i < 600; ++i) {
-    study = HttpClient(r1.port()).Get("/api/studies/" + study_id).json();
+    study = c1.Get("/api/studies/" + study_id).json();
     if (study.at("status") != "running" && study.at("status") != "queued") break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
