@@ -15,6 +15,9 @@ src="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 dockerfile="$src/Dockerfile"
 fail=0
 bad() { echo "FAIL: $*"; fail=1; }
+# grep that reads all of its input: with pipefail, `echo "$text" | grep -q` (or `| head -1`) can
+# fail when grep exits at its first match while echo is still writing (SIGPIPE to echo).
+has() { grep "$@" > /dev/null; }
 
 list_of() {  # NAME: the words of NAME=( ... ) in setup.sh
   sed -n "/^$1=(/,/)/p" "$src/scripts/setup.sh" | sed "s/^$1=(//; s/)//; s/#.*//" | tr -s ' \n' '\n' |
@@ -31,24 +34,24 @@ stages="$(grep -c '^FROM ' "$dockerfile")"
 [ "$stages" -ge 2 ] || bad "the Dockerfile has $stages stage(s); the image must not carry the build tools"
 build_stage="$(stage 1)"
 runtime_stage="$(stage "$stages")"
-echo "$build_stage" | head -1 | grep -q ' AS build$' || bad "the first stage is not 'AS build'"
+echo "$build_stage" | sed -n 1p | has ' AS build$' || bad "the first stage is not 'AS build'"
 apt_words() { sed -n '/apt-get install/,/rm -rf \/var\/lib\/apt/p' | tr -s ' \\\n' '\n'; }
 build_installs="$(echo "$build_stage" | apt_words)"
 runtime_installs="$(echo "$runtime_stage" | apt_words | grep -v '^-' | grep -v '^apt-get$\|^install$\|^&&$\|^rm$\|^/' || true)"
 
 for p in $build_packages; do
-  echo "$build_installs" | grep -qx -- "$p" || bad "the build stage does not install $p (BUILD_PACKAGES of setup.sh)"
+  echo "$build_installs" | has -x -- "$p" || bad "the build stage does not install $p (BUILD_PACKAGES of setup.sh)"
 done
-echo "$build_stage" | grep -q 'npm ci' || bad "the build stage does not install the viewer's npm libraries"
+echo "$build_stage" | has 'npm ci' || bad "the build stage does not install the viewer's npm libraries"
 for p in $runtime_installs; do
   case "$p" in
     *-dev|build-essential|cmake|gcc*|g++*|clang*|make|nodejs|npm) bad "the runtime stage installs $p";;
   esac
 done
-echo "$runtime_stage" | grep -q '^COPY --from=build ' || bad "the runtime stage copies nothing from the build stage"
+echo "$runtime_stage" | has '^COPY --from=build ' || bad "the runtime stage copies nothing from the build stage"
 user="$(echo "$runtime_stage" | sed -n 's/^USER  *//p' | tail -1)"
 [ -n "$user" ] && [ "$user" != root ] && [ "$user" != 0 ] || bad "the image runs as root (USER '$user')"
-echo "$runtime_stage" | grep -q '^ENTRYPOINT \["/usr/local/bin/rollout-server"\]' ||
+echo "$runtime_stage" | has '^ENTRYPOINT \["/usr/local/bin/rollout-server"\]' ||
   bad "the image does not start rollout-server"
 
 # The linked libraries' packages, from the real binaries.
@@ -60,7 +63,7 @@ for binary in "$@"; do
     pkg="${pkg%%:*}"
     [ -n "$pkg" ] || { bad "$(basename "$binary") links $lib, which no Debian package owns"; continue; }
     case "$pkg" in libc6|libstdc++6|libgcc-s1) checked=$((checked + 1)); continue;; esac
-    if ! echo "$runtime_installs" | grep -qx -- "$pkg"; then
+    if ! echo "$runtime_installs" | has -x -- "$pkg"; then
       bad "$(basename "$binary") links $lib (package $pkg), which the runtime stage does not install"
     fi
     checked=$((checked + 1))
