@@ -351,10 +351,21 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
                                    const ControllerMemory& memory, VecRef out) const {
   const auto& mem = static_cast<const TbgArmMemory&>(memory);
   const int n = arm_.num_links();
+  const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
+  const bool memo_hit = memo.valid && SameMemoKey(&memo.phi_prev, &mem.phi_prev, 1) &&
+                        SameMemoKey(x.data(), memo.state.data(), 2 * n);
+  TbgArmMemory::SampleMemo computed;
+  if (!memo_hit) computed = CalcSampleValues(x, mem.phi_prev);
+  WriteOutputs(x, u, mem, XiOf(x).xi, memo_hit ? memo : computed, out);
+}
+
+void TbgArmController::WriteOutputs(const ConstVecRef& x, const ConstVecRef& u,
+                                    const TbgArmMemory& mem, double xi,
+                                    const TbgArmMemory::SampleMemo& here, VecRef out) const {
+  const int n = arm_.num_links();
   const double p = settings_.p;
   const bool hold = mem.phase == TbgArmMemory::Phase::kHold;
   const JointVector qdot = x.segment(n, n);
-  const double xi = XiOf(x).xi;
   Eigen::Index k = 0;
   out[k++] = xi;
   out[k++] = tbg_.Rate(xi);
@@ -363,12 +374,6 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   for (int i = 0; i < n; ++i) out[k++] = x[i];
   for (int i = 0; i < n; ++i) out[k++] = qdot[i];
   for (int i = 0; i < n; ++i) out[k++] = u[i];
-  const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
-  const bool memo_hit = memo.valid && SameMemoKey(&memo.phi_prev, &mem.phi_prev, 1) &&
-                        SameMemoKey(x.data(), memo.state.data(), 2 * n);
-  TbgArmMemory::SampleMemo computed;
-  if (!memo_hit) computed = CalcSampleValues(x, mem.phi_prev);
-  const TbgArmMemory::SampleMemo& here = memo_hit ? memo : computed;
   out[k++] = here.p_ee.x();
   out[k++] = here.p_ee.y();
   out[k++] = here.task.x();
@@ -380,6 +385,42 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   out[k++] = here.manipulability;
   out[k++] = hold ? 1.0 : 0.0;
   assert(k == out.size());
+}
+
+template <int N, class P>
+void TbgArmController::Sample(const P& powers, const ConstVecRef& x,
+                              const ControllerMemory& memory, VecRef u, VecRef out) const {
+  // CalcInput then CalcOutputs from one reading of the clock and one evaluation of the law: the
+  // outputs' kinematic values are the law's (CalcInput's memo holds the same), xi is XiOf's (the
+  // powers P give the generator's own bits), so the channels are CalcOutputs' bits.
+  const auto& mem = static_cast<const TbgArmMemory&>(memory);
+  const double* q = x.data();
+  const double* qdot = x.data() + N;
+  const TimeBaseGenerator::XiPair xi = tbg_.XiFromClockWith(powers, {x[2 * N], x[2 * N + 1]});
+  TbgArmMemory::SampleMemo values;
+  if (mem.phase == TbgArmMemory::Phase::kHold) {
+    JointVectorN<N> tau, hg;
+    JointMatrixN<N> M;
+    CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
+    u = tau;
+    ArmKinematicsN<N> kin;
+    arm_.CalcKinematics<N>(q, qdot, kin);
+    FillSampleValues<N>(kin, qdot, task_.Position(kin.p_ee, mem.phi_prev), values);
+  } else {
+    TimeBaseGenerator::XiPair xi_law = xi;  // XiForLaw
+    xi_law.xi = std::max(xi_law.xi, 1e-3 * settings_.xi_sw);
+    TbgArmTermsN<N> terms;
+    const double a = tbg_.TimeScaleWith(powers, xi_law, settings_.p);
+    if (!CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
+      // A failed law (NaN torques, so a diverged sample) as the generic path gives it.
+      TbgArmController::CalcInput(0.0, x, memory, u);
+      TbgArmController::CalcOutputs(0.0, x, u, memory, out);
+      return;
+    }
+    u = terms.tau;
+    FillSampleValues<N>(terms.kin, qdot, terms.task.x, values);
+  }
+  WriteOutputs(x, u, mem, xi.xi, values, out);
 }
 
 std::unique_ptr<Summarizer> TbgArmController::MakeSummarizer() const {
@@ -513,7 +554,14 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
     law.TbgArmController::CalcInput(t, x, memory, tau);
     plant.TbgArmPlant::CalcDerivatives(t, x, tau, xdot);
   };
-  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
+  // A sample's input and channels from one evaluation of the law, flattened as the right-hand
+  // side is.
+  auto sample = [&law, &law_powers](double /*t*/, const ConstVecRef& x,
+                                    const ControllerMemory& memory, VecRef u,
+                                    VecRef channels) __attribute__((flatten)) {
+    law.Sample<N>(law_powers, x, memory, u, channels);
+  };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
 double TbgArmController::SwitchingFunction(double t, const ConstVecRef& x,

@@ -177,6 +177,14 @@ class TbgArmController final : public FeedbackLaw {
   static void FillSampleValues(const ArmKinematicsN<N>& kin, const double* qdot,
                                const Eigen::Vector2d& task, TbgArmMemory::SampleMemo& values);
   TbgArmMemory::SampleMemo CalcSampleValues(const ConstVecRef& x, double phi_prev) const;
+  // The channels (CalcOutputs) at x with input u, xi there and the kinematic values `here`.
+  void WriteOutputs(const ConstVecRef& x, const ConstVecRef& u, const TbgArmMemory& mem,
+                    double xi, const TbgArmMemory::SampleMemo& here, VecRef out) const;
+  // A sample of the specialised run: CalcInput's u then CalcOutputs' channels at x, their bits,
+  // from one evaluation of the law (P: the TBG's powers, as in RunSpecialized).
+  template <int N, class P>
+  void Sample(const P& powers, const ConstVecRef& x, const ControllerMemory& memory, VecRef u,
+              VecRef out) const;
   // P: the TBG's powers (time_base_generator.h), QuarterPowers for the presets' exponents.
   template <int N, class P>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
