@@ -1,6 +1,5 @@
 #include "rollout/core/arm/tbg_arm_controller.h"
 
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <bit>
@@ -34,17 +33,23 @@ void MatrixTimes(const JointMatrixN<N>& A, const JointVectorN<N>& x, JointVector
   }
 }
 
-// J M^-1 J^T = Y^T Y with Y = L^-1 J^T (M = L L^T; J: 2 x n): one forward substitution per
-// task row and three dot products, exactly symmetric.
+// J M^-1 J^T = Y^T D^-1 Y with Y = L^-1 J^T (M = L D L^T; J: 2 x n): one forward substitution
+// per task row and three dot products, exactly symmetric. Z = D^-1 Y is left for the plant's
+// accelerations (M^-1 J^T = L^-T Z).
 template <int N>
-Eigen::Matrix2d TaskInverseInertia(const SmallCholeskyN<N>& M_chol, const TaskJacobianN<N>& J) {
+Eigen::Matrix2d TaskInverseInertia(const SmallLdltN<N>& M_ldlt, const TaskJacobianN<N>& J,
+                                   JointByTaskN<N>& Z) {
   JointByTaskN<N> Y = J.transpose();
-  M_chol.ForwardSolveInPlace(Y);
+  M_ldlt.ForwardSolveInPlace(Y);
+  Z.resize(Y.rows(), 2);
   double a00 = 0.0, a01 = 0.0, a11 = 0.0;
   for (Eigen::Index k = 0; k < Y.rows(); ++k) {
-    a00 += Y(k, 0) * Y(k, 0);
-    a01 += Y(k, 0) * Y(k, 1);
-    a11 += Y(k, 1) * Y(k, 1);
+    const double inv_d = M_ldlt.inverse_diagonal(static_cast<int>(k));
+    Z(k, 0) = Y(k, 0) * inv_d;
+    Z(k, 1) = Y(k, 1) * inv_d;
+    a00 += Y(k, 0) * Z(k, 0);
+    a01 += Y(k, 0) * Z(k, 1);
+    a11 += Y(k, 1) * Z(k, 1);
   }
   Eigen::Matrix2d A;
   A << a00, a01, a01, a11;
@@ -158,6 +163,31 @@ template <int N>
 [[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(
     const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
     double phi_prev, TbgArmTermsN<N>& terms) const {
+  if (!CalcTaskTerms<N>(q, qdot, xi_pair, a_xi, phi_prev, terms)) return false;
+  CalcTorques<N>(terms);
+  return true;
+}
+
+template <int N>
+void TbgArmController::CalcTorques(TbgArmTermsN<N>& terms) {
+  // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
+  // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
+  // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
+  // F - Jbar^T tau* = M_x (F_c - J'q' - J r) = g (CalcTaskTerms): neither Jbar nor M^-1 J^T is
+  // formed.
+  const int n = static_cast<int>(terms.r.size());
+  const TaskJacobianN<N>& J = terms.task.J;
+  MatrixTimes<N>(terms.M, terms.r, terms.tau_star);
+  terms.tau_star += terms.hg;
+  const Eigen::Vector2d& g = terms.task_force;
+  terms.tau.resize(n);
+  for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
+}
+
+template <int N>
+[[gnu::flatten]] bool TbgArmController::CalcTaskTerms(
+    const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
+    double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
@@ -181,12 +211,12 @@ template <int N>
                (a * inv_k2_ - c) * terms.task.x_dot.array()).matrix();
 
   // Operational-space quantities (eq. 25 and below), by factorizations.
-  JointMatrixN<N> M;
+  JointMatrixN<N>& M = terms.M;
   JointVectorN<N>& hg = terms.hg;
   arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, qdot, M, hg);
-  SmallCholeskyN<N>& M_chol = terms.M_chol;
-  M_chol.Compute(M);
-  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_chol, J);  // J M^-1 J^T
+  SmallLdltN<N>& M_ldlt = terms.M_ldlt;
+  M_ldlt.Compute(M);
+  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_ldlt, J, terms.Z);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
   // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
   // when the task Jacobian has full rank): one division on the law's dependent chain (a
@@ -210,21 +240,15 @@ template <int N>
     const double inv_k3 = inv_k3_[static_cast<size_t>(i)];
     terms.r[i] = -(a * inv_k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] * inv_k3;
   }
-  // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
-  // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
-  // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
-  // F - Jbar^T tau* = M_x (F_c - J'q' - J r): neither Jbar nor M^-1 J^T is formed.
-  MatrixTimes<N>(M, terms.r, terms.tau_star);
-  terms.tau_star += hg;
+  // The task force of eq. 29's decomposition, F - Jbar^T tau* = M_x (F_c - J'q' - J r)
+  // (CalcTorques).
   double Jr0 = 0.0, Jr1 = 0.0;
   for (int i = 0; i < n; ++i) {
     Jr0 += J(0, i) * terms.r[i];
     Jr1 += J(1, i) * terms.r[i];
   }
   const Eigen::Vector2d task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
-  const Eigen::Vector2d g = terms.M_x * task_acc;
-  terms.tau.resize(n);
-  for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
+  terms.task_force = terms.M_x * task_acc;
   return true;
 }
 
@@ -246,9 +270,10 @@ double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const
   JointMatrixN<N> M;
   JointVectorN<N> hg;
   arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, zero.data(), M, hg);
-  SmallCholeskyN<N> M_chol;
-  M_chol.Compute(M);
-  return Condition2(TaskInverseInertia<N>(M_chol, task.J));
+  SmallLdltN<N> M_ldlt;
+  M_ldlt.Compute(M);
+  JointByTaskN<N> Z;
+  return Condition2(TaskInverseInertia<N>(M_ldlt, task.J, Z));
 }
 
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,
@@ -501,7 +526,7 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
   constexpr int kStates = 2 * N + 2;
   using State = std::array<double, kStates>;
   // CalcInput and TbgArmPlant::CalcDerivatives, sharing what both compute from the same state
-  // with the same arm and TBG: xi from the clock, M(q), h + g and the Cholesky factor of M. The
+  // with the same arm and TBG: xi from the clock, M(q), h + g and the L D L^T factors of M. The
   // law, the dynamics and the factorisation run on fixed-size N-link matrices, as the generic
   // path's CalcInput and CalcDerivatives do for N = 3, 4 (the same functions, so the same bits).
   auto closed_loop = [&](const State& s, State& ds, double t, const ControllerMemory& memory) {
@@ -517,14 +542,19 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       xi_law.xi = std::max(xi_law.xi, 1e-3 * law.settings_.xi_sw);
       TbgArmTermsN<N> terms;
       const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
-      if (law.CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
+      if (law.CalcTaskTerms<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
         TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
         CopyMemoKey(q, N, memo.q.data());
         memo.condition = terms.condition;
         memo.p_ee = terms.kin.p_ee;
         memo.valid = true;
-        qddot = terms.tau - terms.hg;
-        terms.M_chol.SolveInPlace(qddot);
+        // q'' = M^-1 (tau - h - g) with tau = M r + h + g + J^T f (CalcTorques, f the task
+        // force): q'' = r + M^-1 J^T f = r + L^-T (Z f), Z = D^-1 L^-1 J^T. The plant's M and
+        // h + g are the law's (the same arm), so they cancel.
+        const Eigen::Vector2d& f = terms.task_force;
+        for (int i = 0; i < N; ++i) qddot[i] = terms.Z(i, 0) * f[0] + terms.Z(i, 1) * f[1];
+        terms.M_ldlt.BackSolveInPlace(qddot);
+        qddot += terms.r;
         done = true;
       }
     } else {
@@ -532,7 +562,7 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       JointMatrixN<N> M;
       law.CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
       qddot = tau - hg;
-      SmallCholeskyN<N> chol;
+      SmallLdltN<N> chol;
       chol.Compute(M);
       chol.SolveInPlace(qddot);
       done = true;

@@ -52,7 +52,7 @@ void TbgArmPlant::CalcDerivatives(double /*t*/, const ConstVecRef& x, const Cons
     arm_.CalcDynamics<N>(c, s, x.data() + n, M, hg);
     JointVectorN<N> qddot(n);
     for (int i = 0; i < n; ++i) qddot[i] = u[i] - hg[i];
-    SmallCholeskyN<N> chol;
+    SmallLdltN<N> chol;
     chol.Compute(M);
     chol.SolveInPlace(qddot);
     xdot.head(n) = x.segment(n, n);

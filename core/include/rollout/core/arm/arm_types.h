@@ -35,44 +35,47 @@ using JointMatrix = JointMatrixN<Eigen::Dynamic>;
 using TaskJacobian = TaskJacobianN<Eigen::Dynamic>;
 using JointByTask = JointByTaskN<Eigen::Dynamic>;
 
-// Cholesky factorisation M = L L^T of a small symmetric positive-definite matrix (the mass
-// matrix: positive definite for every valid link table, it is the kinetic energy's Hessian) and
-// solves by forward and back substitution. Written out because Eigen's LDLT on fixed-capacity
-// matrices runs its general blocked kernels, ~10x the work at n = 3 or 4 (the plant and the law
-// both factorise M at every right-hand side). The reciprocals of L's diagonal are kept: a solve
-// multiplies by them (one division per row at the factorisation instead of two per solved
-// column).
+// Factorisation M = L D L^T of a small symmetric positive-definite matrix (the mass matrix:
+// positive definite for every valid link table, it is the kinetic energy's Hessian), L unit
+// lower triangular and D diagonal, and solves by forward and back substitution. Written out
+// because Eigen's LDLT on fixed-capacity matrices runs its general blocked kernels, ~10x the work
+// at n = 3 or 4 (the plant and the law both factorise M at every right-hand side). The square
+// root free form: each column costs one division where a Cholesky factor L L^T costs a square
+// root and a division, and these sit on the right-hand side's dependent chain. D's reciprocals
+// are kept: a solve multiplies by them.
 template <int N>
-class SmallCholeskyN {
+class SmallLdltN {
  public:
   // Returns false (and solves give NaN) if M is not numerically positive definite.
   bool Compute(const JointMatrixN<N>& M) {
     n_ = static_cast<int>(M.rows());
     const int n = size();
     L_.resize(n, n);
-    inv_diag_.resize(n);
+    LD_.resize(n, n);
+    inv_d_.resize(n);
     ok_ = true;
     for (int j = 0; j < n; ++j) {
+      // LD_(i, k) = L(i, k) d_k: d_j = M_jj - sum_k L_jk^2 d_k, L_ij = (M_ij - sum_k L_ik L_jk
+      // d_k) / d_j.
       double d = M(j, j);
-      for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
+      for (int k = 0; k < j; ++k) d -= LD_(j, k) * L_(j, k);
       if (!(d > 0.0)) {
         ok_ = false;
         return false;
       }
-      const double ljj = std::sqrt(d);
-      L_(j, j) = ljj;
-      const double inv = 1.0 / ljj;
-      inv_diag_[j] = inv;
+      const double inv = 1.0 / d;
+      inv_d_[j] = inv;
       for (int i = j + 1; i < n; ++i) {
         double s = M(i, j);
-        for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
+        for (int k = 0; k < j; ++k) s -= LD_(i, k) * L_(j, k);
+        LD_(i, j) = s;
         L_(i, j) = s * inv;
       }
     }
     return true;
   }
-  // B <- L^-1 B, column by column (B has n rows): the forward half of a solve. With
-  // Y = L^-1 B, B^T M^-1 B = Y^T Y.
+  // B <- L^-1 B, column by column (B has n rows; L has a unit diagonal). With Y = L^-1 B,
+  // B^T M^-1 B = Y^T D^-1 Y.
   template <class Mat>
   void ForwardSolveInPlace(Mat& B) const {
     if (!ok_) {
@@ -81,25 +84,40 @@ class SmallCholeskyN {
     }
     const int n = size();
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      for (int i = 0; i < n; ++i) {  // L y = b
+      for (int i = 1; i < n; ++i) {  // L y = b
         double s = B(i, c);
         for (int k = 0; k < i; ++k) s -= L_(i, k) * B(k, c);
-        B(i, c) = s * inv_diag_[i];
+        B(i, c) = s;
       }
     }
   }
-  // B <- M^-1 B, column by column (B has n rows): the forward half, then L^T x = y (each column
-  // on its own, so the halves' order over columns changes no operation).
+  // 1 / d_i.
+  double inverse_diagonal(int i) const { return inv_d_[i]; }
+  // B <- M^-1 B, column by column (B has n rows): the forward half, D^-1, then the back half
+  // (each column on its own, so the halves' order over columns changes no operation).
   template <class Mat>
   void SolveInPlace(Mat& B) const {
     ForwardSolveInPlace(B);
     if (!ok_) return;
     const int n = size();
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
-      for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+      for (int i = 0; i < n; ++i) B(i, c) *= inv_d_[i];
+    }
+    BackSolveInPlace(B);
+  }
+  // B <- L^-T B, column by column: the back half of a solve.
+  template <class Mat>
+  void BackSolveInPlace(Mat& B) const {
+    if (!ok_) {
+      B.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return;
+    }
+    const int n = size();
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
+      for (int i = n - 2; i >= 0; --i) {  // L^T x = y
         double s = B(i, c);
         for (int k = i + 1; k < n; ++k) s -= L_(k, i) * B(k, c);
-        B(i, c) = s * inv_diag_[i];
+        B(i, c) = s;
       }
     }
   }
@@ -108,13 +126,14 @@ class SmallCholeskyN {
   // The compile-time size when there is one (the loops unroll), else the factorised matrix's.
   int size() const { return N == Eigen::Dynamic ? n_ : N; }
 
-  JointMatrixN<N> L_;
-  JointVectorN<N> inv_diag_;
+  JointMatrixN<N> L_;   // below the diagonal (the unit diagonal is not stored)
+  JointMatrixN<N> LD_;  // L D below the diagonal
+  JointVectorN<N> inv_d_;
   int n_ = 0;
   bool ok_ = false;
 };
 
-using SmallCholesky = SmallCholeskyN<Eigen::Dynamic>;
+using SmallLdlt = SmallLdltN<Eigen::Dynamic>;
 
 // The dispatch on the link count: f(std::integral_constant<int, N>) with N = 3, 4 (fixed-size
 // evaluation, the loops unrolled) or Eigen::Dynamic for any other count. Code templated on N

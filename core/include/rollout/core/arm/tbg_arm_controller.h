@@ -57,7 +57,10 @@ struct TbgArmTermsN {
   JointVectorN<N> grad_Q;                          // dQ/dq
   JointVectorN<N> r, tau_star, tau;                // eqs. 48, 49, 29
   JointVectorN<N> hg;                              // h + g of the controller's arm
-  SmallCholeskyN<N> M_chol;                        // M = L L^T
+  JointMatrixN<N> M;                               // M(q) of the controller's arm
+  SmallLdltN<N> M_ldlt;                            // M = L D L^T
+  JointByTaskN<N> Z;                               // D^-1 L^-1 J^T
+  Eigen::Vector2d task_force = Eigen::Vector2d::Zero();  // M_x (F_c - J'q' - J r)
 };
 using TbgArmTerms = TbgArmTermsN<Eigen::Dynamic>;
 
@@ -130,6 +133,13 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   bool CalcTbgLawAtScale(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
                          double a, double phi_prev, TbgArmTermsN<N>& terms) const;
+  // The law's terms up to the task force (eq. 29's F - Jbar^T tau*), without the torques.
+  template <int N>
+  bool CalcTaskTerms(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
+                     double a, double phi_prev, TbgArmTermsN<N>& terms) const;
+  // tau* and tau (eqs. 49, 29) from CalcTaskTerms' terms.
+  template <int N>
+  static void CalcTorques(TbgArmTermsN<N>& terms);
   // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
   double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).

@@ -41,7 +41,7 @@ class TbgArmPlant final : public Plant {
   int num_inputs() const override { return arm_.num_links(); }
   // "q1".."qn" [rad], "dq1".."dqn" [rad/s], "z1_tbg", "z2_tbg" [1].
   std::vector<std::string> state_names() const override;
-  // q'' = M^-1 (tau - h - g) by a Cholesky factorization; the clock as above. No allocation.
+  // q'' = M^-1 (tau - h - g) by an L D L^T factorization; the clock as above. No allocation.
   void CalcDerivatives(double t, const ConstVecRef& x, const ConstVecRef& u,
                        VecRef xdot) const override;
   // Accepts the state names and "xi" (converted to the clock; must be in [0, 1]).
