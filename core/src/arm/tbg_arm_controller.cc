@@ -248,7 +248,11 @@ template <int N>
     Jr1 += J(1, i) * terms.r[i];
   }
   const Eigen::Vector2d task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
-  terms.task_force = terms.M_x * task_acc;
+  // M_x task_acc as adj(Lambda_inv) task_acc / det: the products need not wait for the division.
+  terms.task_force_det = Eigen::Vector2d(Lambda_inv(1, 1) * task_acc[0] - Lambda_inv(0, 1) * task_acc[1],
+                                         Lambda_inv(0, 0) * task_acc[1] - Lambda_inv(0, 1) * task_acc[0]);
+  terms.inv_det = inv_det;
+  terms.task_force = terms.task_force_det * inv_det;
   return true;
 }
 
@@ -293,15 +297,23 @@ template <int N>
                                                     const JointVector& q_sw, JointVectorN<N>& tau,
                                                     JointMatrixN<N>& M,
                                                     JointVectorN<N>& hg) const {
-  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
-  const double w = settings_.omega_hold;
   JointVectorN<N> c, s;
   arm_.CalcTrig<N>(q, c, s);
   arm_.CalcDynamics<N>(c, s, qdot, M, hg);
-  JointVectorN<N> qddot_ref(n);
-  for (int i = 0; i < n; ++i) qddot_ref[i] = -2.0 * w * qdot[i] - w * w * (q[i] - q_sw[i]);
+  JointVectorN<N> qddot_ref;
+  CalcHoldAcceleration<N>(q, qdot, q_sw, qddot_ref);
   MatrixTimes<N>(M, qddot_ref, tau);
   tau += hg;
+}
+
+template <int N>
+void TbgArmController::CalcHoldAcceleration(const double* q, const double* qdot,
+                                            const JointVector& q_sw,
+                                            JointVectorN<N>& qddot_ref) const {
+  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
+  const double w = settings_.omega_hold;
+  qddot_ref.resize(n);
+  for (int i = 0; i < n; ++i) qddot_ref[i] = -2.0 * w * qdot[i] - w * w * (q[i] - q_sw[i]);
 }
 
 std::vector<ChannelInfo> TbgArmController::channels() const {
@@ -551,20 +563,16 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
         // q'' = M^-1 (tau - h - g) with tau = M r + h + g + J^T f (CalcTorques, f the task
         // force): q'' = r + M^-1 J^T f = r + L^-T (Z f), Z = D^-1 L^-1 J^T. The plant's M and
         // h + g are the law's (the same arm), so they cancel.
-        const Eigen::Vector2d& f = terms.task_force;
+        const Eigen::Vector2d& f = terms.task_force_det;
         for (int i = 0; i < N; ++i) qddot[i] = terms.Z(i, 0) * f[0] + terms.Z(i, 1) * f[1];
         terms.M_ldlt.BackSolveInPlace(qddot);
-        qddot += terms.r;
+        for (int i = 0; i < N; ++i) qddot[i] = terms.r[i] + qddot[i] * terms.inv_det;
         done = true;
       }
     } else {
-      JointVectorN<N> tau, hg;
-      JointMatrixN<N> M;
-      law.CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
-      qddot = tau - hg;
-      SmallLdltN<N> chol;
-      chol.Compute(M);
-      chol.SolveInPlace(qddot);
+      // q'' = M^-1 (tau - h - g) with tau = M q''_ref + h + g (CalcHoldLaw): the hold law's
+      // reference acceleration, M and h + g being the law's (the same arm).
+      law.CalcHoldAcceleration<N>(q, qdot, mem.q_sw, qddot);
       done = true;
     }
     if (done) {

@@ -61,6 +61,8 @@ struct TbgArmTermsN {
   SmallLdltN<N> M_ldlt;                            // M = L D L^T
   JointByTaskN<N> Z;                               // D^-1 L^-1 J^T
   Eigen::Vector2d task_force = Eigen::Vector2d::Zero();  // M_x (F_c - J'q' - J r)
+  Eigen::Vector2d task_force_det = Eigen::Vector2d::Zero();  // the same times det(J M^-1 J^T)
+  double inv_det = 0.0;                                      // 1 / det(J M^-1 J^T)
 };
 using TbgArmTerms = TbgArmTermsN<Eigen::Dynamic>;
 
@@ -149,6 +151,10 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   void CalcHoldLaw(const double* q, const double* qdot, const JointVector& q_sw,
                    JointVectorN<N>& tau, JointMatrixN<N>& M, JointVectorN<N>& hg) const;
+  // The hold law's reference acceleration q''_ref = -2 w q' - w^2 (q - q_sw) (section 2.5).
+  template <int N>
+  void CalcHoldAcceleration(const double* q, const double* qdot, const JointVector& q_sw,
+                            JointVectorN<N>& qddot_ref) const;
   // Q and dQ/dq of the configured subtask (Q2 is not wrapped).
   double CalcSubtask(const ConstVecRef& q, const ArmKinematics& kin, VecRef grad) const;
   template <int N>
