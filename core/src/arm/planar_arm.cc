@@ -231,9 +231,22 @@ template <int N>
 void PlanarArm::CalcDynamics(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
                              const double* qdot, JointMatrixN<N>& M,
                              JointVectorN<N>& h_plus_g) const {
+  CalcMass<N>(cos_th, sin_th, M);
+  CalcBias<N>(cos_th, sin_th, qdot, h_plus_g);
+}
+
+template <int N>
+void PlanarArm::CalcMass(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
+                         JointMatrixN<N>& M) const {
   const int n = link_count<N>();
   M.resize(n, n);
   MassFromTrigOf<N>(links_, mass_a_.data(), mass_b_.data(), cos_th, sin_th, M);
+}
+
+template <int N>
+void PlanarArm::CalcBias(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
+                         const double* qdot, JointVectorN<N>& h_plus_g) const {
+  const int n = link_count<N>();
   // h + g = RNEA(q, q', 0; g0) (Rnea below with its angular accelerations at zero).
   h_plus_g.resize(n);
   std::array<Eigen::Vector2d, kLinkCapacity<N>> a_c, r_c, r_l;
@@ -413,6 +426,10 @@ double PlanarArm::CalcManipulabilityGradient(const ArmKinematicsN<N>& kin,
   template void PlanarArm::CalcDynamics<N>(const JointVectorN<N>&, const JointVectorN<N>&,     \
                                            const double*, JointMatrixN<N>&, JointVectorN<N>&)  \
       const;                                                                                   \
+  template void PlanarArm::CalcMass<N>(const JointVectorN<N>&, const JointVectorN<N>&,         \
+                                       JointMatrixN<N>&) const;                                \
+  template void PlanarArm::CalcBias<N>(const JointVectorN<N>&, const JointVectorN<N>&,         \
+                                       const double*, JointVectorN<N>&) const;                 \
   template void PlanarArm::CalcTrig<N>(const double*, JointVectorN<N>&, JointVectorN<N>&)       \
       const;                                                                                   \
   template double PlanarArm::CalcManipulabilityGradient<N>(const ArmKinematicsN<N>&,            \

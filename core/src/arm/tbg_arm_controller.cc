@@ -164,12 +164,12 @@ template <int N>
     const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
     double phi_prev, TbgArmTermsN<N>& terms) const {
   if (!CalcTaskTerms<N>(q, qdot, xi_pair, a_xi, phi_prev, terms)) return false;
-  CalcTorques<N>(terms);
+  CalcTorques<N>(qdot, terms);
   return true;
 }
 
 template <int N>
-void TbgArmController::CalcTorques(TbgArmTermsN<N>& terms) {
+void TbgArmController::CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) const {
   // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
   // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
   // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
@@ -177,6 +177,7 @@ void TbgArmController::CalcTorques(TbgArmTermsN<N>& terms) {
   // formed.
   const int n = static_cast<int>(terms.r.size());
   const TaskJacobianN<N>& J = terms.task.J;
+  arm_.CalcBias<N>(terms.kin.cos_th, terms.kin.sin_th, qdot, terms.hg);
   MatrixTimes<N>(terms.M, terms.r, terms.tau_star);
   terms.tau_star += terms.hg;
   const Eigen::Vector2d& g = terms.task_force;
@@ -212,8 +213,7 @@ template <int N>
 
   // Operational-space quantities (eq. 25 and below), by factorizations.
   JointMatrixN<N>& M = terms.M;
-  JointVectorN<N>& hg = terms.hg;
-  arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, qdot, M, hg);
+  arm_.CalcMass<N>(kin.cos_th, kin.sin_th, M);
   SmallLdltN<N>& M_ldlt = terms.M_ldlt;
   M_ldlt.Compute(M);
   const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_ldlt, J, terms.Z);  // J M^-1 J^T
@@ -272,8 +272,7 @@ double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const
   TaskValuesN<N> task;
   task_.Evaluate<N>(kin, zero.data(), phi_prev, task);
   JointMatrixN<N> M;
-  JointVectorN<N> hg;
-  arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, zero.data(), M, hg);
+  arm_.CalcMass<N>(kin.cos_th, kin.sin_th, M);
   SmallLdltN<N> M_ldlt;
   M_ldlt.Compute(M);
   JointByTaskN<N> Z;

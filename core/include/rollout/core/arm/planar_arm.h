@@ -82,6 +82,14 @@ class PlanarArm {
   template <int N>
   void CalcDynamics(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
                     const double* qdot, JointMatrixN<N>& M, JointVectorN<N>& h_plus_g) const;
+  // Its two halves: M(q) alone, and h + g alone (a law whose plant shares its M and h + g needs
+  // only M at a right-hand side).
+  template <int N>
+  void CalcMass(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th,
+                JointMatrixN<N>& M) const;
+  template <int N>
+  void CalcBias(const JointVectorN<N>& cos_th, const JointVectorN<N>& sin_th, const double* qdot,
+                JointVectorN<N>& h_plus_g) const;
   // cos, sin of the absolute link angles th_i = q_1 + ... + q_i (q: n values).
   template <int N>
   void CalcTrig(const double* q, JointVectorN<N>& cos_th, JointVectorN<N>& sin_th) const;

@@ -135,13 +135,14 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   bool CalcTbgLawAtScale(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
                          double a, double phi_prev, TbgArmTermsN<N>& terms) const;
-  // The law's terms up to the task force (eq. 29's F - Jbar^T tau*), without the torques.
+  // The law's terms up to the task force (eq. 29's F - Jbar^T tau*), without h + g and the
+  // torques.
   template <int N>
   bool CalcTaskTerms(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
                      double a, double phi_prev, TbgArmTermsN<N>& terms) const;
-  // tau* and tau (eqs. 49, 29) from CalcTaskTerms' terms.
+  // h + g, tau* and tau (eqs. 49, 29) from CalcTaskTerms' terms.
   template <int N>
-  static void CalcTorques(TbgArmTermsN<N>& terms);
+  void CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) const;
   // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
   double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
