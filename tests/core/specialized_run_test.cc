@@ -6,7 +6,10 @@
 // exactly: the fast paths are the same arithmetic, not an approximation of it.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <functional>
 #include <memory>
 #include <string>
@@ -155,11 +158,79 @@ TEST_CASE("the specialised runs and plant steps give the generic loop's results 
       generic.plant = std::make_shared<GenericPathPlant>(model->plant);
     }
     ++fast_paths;
+    // The arm's run cancels the matched model's M and h + g (next test): equal to rounding.
+    if (id.rfind("arm", 0) == 0) continue;
     CHECK(SameBits(EveryNumberOfRun(*model), EveryNumberOfRun(generic)));
   }
   // Every built-in scenario has one: the unicycle and arm laws' specialised runs, the ball-plate
   // controllers' specialised sampled runs (against the generic loop and the generic RK4 steps).
   CHECK(fast_paths == static_cast<int>(rollout::core::Scenarios().size()));
+}
+
+namespace {
+
+// The largest |a - b| / max(1, |b|) over every sample value, event time and value, the end time
+// and every summary value of two runs; +infinity if their shapes differ (rows, columns, event
+// types and value names, summary keys, end reason).
+double LargestScaledDifference(const rollout::test::RecordingSink& a,
+                               const rollout::test::RecordingSink& b) {
+  const double kDiffer = std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  auto take = [&worst](double x, double y) {
+    const double d = std::abs(x - y) / std::max(1.0, std::abs(y));
+    worst = std::max(worst, d == d ? d : std::numeric_limits<double>::infinity());
+  };
+  if (a.rows.size() != b.rows.size() || a.events.size() != b.events.size() ||
+      a.summary.size() != b.summary.size() || a.status.reason != b.status.reason) {
+    return kDiffer;
+  }
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    if (a.rows[i].size() != b.rows[i].size()) return kDiffer;
+    for (Eigen::Index j = 0; j < a.rows[i].size(); ++j) take(a.rows[i][j], b.rows[i][j]);
+  }
+  for (std::size_t i = 0; i < a.events.size(); ++i) {
+    const auto& ea = a.events[i];
+    const auto& eb = b.events[i];
+    if (ea.type != eb.type || ea.values.size() != eb.values.size()) return kDiffer;
+    take(ea.t, eb.t);
+    for (std::size_t k = 0; k < ea.values.size(); ++k) {
+      if (ea.values[k].first != eb.values[k].first) return kDiffer;
+      take(ea.values[k].second, eb.values[k].second);
+    }
+  }
+  take(a.status.t, b.status.t);
+  for (std::size_t k = 0; k < a.summary.size(); ++k) {
+    if (a.summary[k].first != b.summary[k].first) return kDiffer;
+    take(a.summary[k].second, b.summary[k].second);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("the arm's specialised runs equal the generic loop to rounding") {
+  // Its right-hand side uses that the plant's M and h + g are the law's (the same arm): the
+  // TBG law's q'' = M^-1 (tau - h - g) is r + M^-1 J^T f, the hold law's is its reference
+  // acceleration. The generic loop forms the torques and solves the plant's dynamics, so the two
+  // differ by rounding, integrated: every number within 1e-9 (relative above 1).
+  for (const char* id :
+       {"arm3.no_subtask", "arm3.joint1_target", "arm3.manipulability", "arm4.polar_circle"}) {
+    INFO(id);
+    auto model = rollout::core::BuildScenario(id, {});
+    REQUIRE(model.ok());
+    REQUIRE(model->law->specialized_run(*model->plant) != nullptr);
+    rollout::core::SimulationModel generic = *model;
+    generic.law = std::make_shared<GenericPathLaw>(model->law);
+    rollout::test::RecordingSink fast_sink, generic_sink;
+    rollout::core::Simulate(*model, fast_sink);
+    rollout::core::Simulate(generic, generic_sink);
+    REQUIRE(fast_sink.status.ok());
+    REQUIRE(generic_sink.status.ok());
+    const double worst = LargestScaledDifference(fast_sink, generic_sink);
+    INFO("largest scaled difference " << worst);
+    CHECK(worst <= 1e-9);  // 1.5e-11 to 3.3e-11 measured (torques near the hold, N m)
+    CHECK(worst > 0.0);    // not the generic loop itself
+  }
 }
 
 namespace {
