@@ -536,10 +536,10 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
   const P law_powers(law.tbg_), plant_powers(plant.tbg());
   constexpr int kStates = 2 * N + 2;
   using State = std::array<double, kStates>;
-  // CalcInput and TbgArmPlant::CalcDerivatives, sharing what both compute from the same state
-  // with the same arm and TBG: xi from the clock, M(q), h + g and the L D L^T factors of M. The
-  // law, the dynamics and the factorisation run on fixed-size N-link matrices, as the generic
-  // path's CalcInput and CalcDerivatives do for N = 3, 4 (the same functions, so the same bits).
+  // CalcInput then TbgArmPlant::CalcDerivatives with the same arm and TBG, in one: xi from the
+  // clock once, and the law's terms up to its task force, from which the plant's acceleration
+  // follows without the torques (below). The law and the factorisation run on fixed-size N-link
+  // matrices, as the generic path's CalcInput and CalcDerivatives do for N = 3, 4.
   auto closed_loop = [&](const State& s, State& ds, double t, const ControllerMemory& memory) {
     const auto& mem = static_cast<const TbgArmMemory&>(memory);
     const double* q = s.data();

@@ -182,8 +182,10 @@ class TbgArmController final : public FeedbackLaw {
   std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
                         std::vector<Event>& events) const override;
   // With a TbgArmPlant of the same arm and TBG (3 or 4 links): the run on a fixed-size state whose
-  // right-hand side computes xi, M, h + g and M's factorisation once for the law and the plant
-  // (the same values, so the same bits as the generic loop).
+  // right-hand side is the closed loop's acceleration with the matched model's M and h + g
+  // cancelled (q'' = r + M^-1 J^T f in the TBG phase, the reference acceleration in the hold),
+  // so it forms neither the torques nor h + g; the generic loop's results to rounding. Its
+  // samples' input and channels are CalcInput's and CalcOutputs' bits.
   SpecializedRun specialized_run(const Plant& plant) const override;
 
  private:
