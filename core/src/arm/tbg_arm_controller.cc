@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "rollout/core/arm/arm_summarizer.h"
+#include "rollout/core/arm/symmetric_adjugate.h"
 #include "rollout/core/arm/tbg_arm_plant.h"
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
@@ -163,7 +164,8 @@ template <int N>
 [[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(
     const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
     double phi_prev, TbgArmTermsN<N>& terms) const {
-  if (!CalcTaskTerms<N>(q, qdot, xi_pair, a_xi, phi_prev, terms)) return false;
+  CalcRequests<N>(q, qdot, xi_pair, a_xi, phi_prev, terms);
+  if (!CalcTaskForce<N>(terms)) return false;
   CalcTorques<N>(qdot, terms);
   return true;
 }
@@ -173,7 +175,7 @@ void TbgArmController::CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) c
   // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
   // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
   // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
-  // F - Jbar^T tau* = M_x (F_c - J'q' - J r) = g (CalcTaskTerms): neither Jbar nor M^-1 J^T is
+  // F - Jbar^T tau* = M_x (F_c - J'q' - J r) = f (CalcTaskForce): neither Jbar nor M^-1 J^T is
   // formed.
   const int n = static_cast<int>(terms.r.size());
   const TaskJacobianN<N>& J = terms.task.J;
@@ -186,7 +188,7 @@ void TbgArmController::CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) c
 }
 
 template <int N>
-[[gnu::flatten]] bool TbgArmController::CalcTaskTerms(
+[[gnu::flatten]] void TbgArmController::CalcRequests(
     const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
     double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
@@ -211,25 +213,7 @@ template <int N>
   terms.F_c = (-a * a * k1_over_k2_ * terms.e.array() -
                (a * inv_k2_ - c) * terms.task.x_dot.array()).matrix();
 
-  // Operational-space quantities (eq. 25 and below), by factorizations.
-  JointMatrixN<N>& M = terms.M;
-  arm_.CalcMass<N>(kin.cos_th, kin.sin_th, M);
-  SmallLdltN<N>& M_ldlt = terms.M_ldlt;
-  M_ldlt.Compute(M);
-  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_ldlt, J, terms.Z);  // J M^-1 J^T
-  terms.condition = Condition2(Lambda_inv);
-  // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
-  // when the task Jacobian has full rank): one division on the law's dependent chain (a
-  // Cholesky factor of Lambda_inv would take two square roots and three).
-  const double det = Lambda_inv.determinant();
-  if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
-    terms.condition = std::numeric_limits<double>::infinity();
-    return false;
-  }
-  const double inv_det = 1.0 / det;
-  terms.M_x(0, 0) = Lambda_inv(1, 1) * inv_det;
-  terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
-  terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
+  arm_.CalcMass<N>(kin.cos_th, kin.sin_th, terms.M);
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
   CalcSubtask<N>(q, kin, terms.grad_Q);
@@ -240,19 +224,81 @@ template <int N>
     const double inv_k3 = inv_k3_[static_cast<size_t>(i)];
     terms.r[i] = -(a * inv_k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] * inv_k3;
   }
-  // The task force of eq. 29's decomposition, F - Jbar^T tau* = M_x (F_c - J'q' - J r)
-  // (CalcTorques).
+  // The task acceleration the task force must produce, F_c - J'q' - J r (CalcTaskForce).
   double Jr0 = 0.0, Jr1 = 0.0;
   for (int i = 0; i < n; ++i) {
     Jr0 += J(0, i) * terms.r[i];
     Jr1 += J(1, i) * terms.r[i];
   }
-  const Eigen::Vector2d task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
-  // M_x task_acc as adj(Lambda_inv) task_acc / det: the products need not wait for the division.
-  terms.task_force_det = Eigen::Vector2d(Lambda_inv(1, 1) * task_acc[0] - Lambda_inv(0, 1) * task_acc[1],
-                                         Lambda_inv(0, 0) * task_acc[1] - Lambda_inv(0, 1) * task_acc[0]);
-  terms.inv_det = inv_det;
-  terms.task_force = terms.task_force_det * inv_det;
+  terms.task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
+}
+
+template <int N>
+[[gnu::flatten]] bool TbgArmController::CalcTaskForce(TbgArmTermsN<N>& terms) {
+  // Operational-space quantities (eq. 25 and below), by factorizations.
+  SmallLdltN<N>& M_ldlt = terms.M_ldlt;
+  M_ldlt.Compute(terms.M);
+  const Eigen::Matrix2d Lambda_inv =
+      TaskInverseInertia<N>(M_ldlt, terms.task.J, terms.Z);  // J M^-1 J^T
+  terms.condition = Condition2(Lambda_inv);
+  // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
+  // when the task Jacobian has full rank): one division (a Cholesky factor of Lambda_inv would
+  // take two square roots and three).
+  const double det = Lambda_inv.determinant();
+  if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
+    terms.condition = std::numeric_limits<double>::infinity();
+    return false;
+  }
+  const double inv_det = 1.0 / det;
+  terms.M_x(0, 0) = Lambda_inv(1, 1) * inv_det;
+  terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
+  terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
+  // The task force of eq. 29's decomposition, F - Jbar^T tau* = M_x (F_c - J'q' - J r)
+  // (CalcTorques), as adj(Lambda_inv) task_acc / det.
+  const Eigen::Vector2d& t = terms.task_acc;
+  terms.task_force = Eigen::Vector2d(Lambda_inv(1, 1) * t[0] - Lambda_inv(0, 1) * t[1],
+                                     Lambda_inv(0, 0) * t[1] - Lambda_inv(0, 1) * t[0]) *
+                     inv_det;
+  return true;
+}
+
+template <int N>
+bool TbgArmController::CalcMatchedAcceleration(const TbgArmTermsN<N>& terms,
+                                               JointVectorN<N>& qddot, double& condition) {
+  // q'' = M^-1 (tau - h - g) with tau = M r + h + g + J^T f (CalcTorques): q'' = r + M^-1 J^T f,
+  // f = M_x task_acc, M_x = (J M^-1 J^T)^-1 (eq. 25). With M^-1 = adj(M) / det(M), X = adj(M) J^T
+  // and P = J X = det(M) J M^-1 J^T: M_x = det(M) adj(P) / det(P), so
+  // q'' = r + X adj(P) task_acc / det(P), with one division, off the products' chain.
+  const TaskJacobianN<N>& J = terms.task.J;
+  JointMatrixN<N> adj;
+  const double det_M = SymmetricAdjugate<N>(terms.M, adj);
+  JointByTaskN<N> X;
+  for (int i = 0; i < N; ++i) {
+    double x0 = 0.0, x1 = 0.0;
+    for (int j = 0; j < N; ++j) {
+      x0 += adj(i, j) * J(0, j);
+      x1 += adj(i, j) * J(1, j);
+    }
+    X(i, 0) = x0;
+    X(i, 1) = x1;
+  }
+  double p00 = 0.0, p01 = 0.0, p11 = 0.0;
+  for (int i = 0; i < N; ++i) {
+    p00 += J(0, i) * X(i, 0);
+    p01 += J(0, i) * X(i, 1);
+    p11 += J(1, i) * X(i, 1);
+  }
+  Eigen::Matrix2d P;
+  P << p00, p01, p01, p11;
+  condition = Condition2(P);  // cond(J M^-1 J^T): P is it times det(M) > 0
+  const double det_P = p00 * p11 - p01 * p01;
+  if (!(det_M > 0.0) || !(p00 > 0.0) || !(det_P > 0.0) || !std::isfinite(condition)) {
+    return false;
+  }
+  const double inv_det_P = 1.0 / det_P;
+  const Eigen::Vector2d& t = terms.task_acc;
+  const double v0 = p11 * t[0] - p01 * t[1], v1 = p00 * t[1] - p01 * t[0];
+  for (int i = 0; i < N; ++i) qddot[i] = terms.r[i] + (X(i, 0) * v0 + X(i, 1) * v1) * inv_det_P;
   return true;
 }
 
@@ -553,19 +599,14 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       xi_law.xi = std::max(xi_law.xi, 1e-3 * law.settings_.xi_sw);
       TbgArmTermsN<N> terms;
       const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
-      if (law.CalcTaskTerms<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
+      law.CalcRequests<N>(q, qdot, xi_law, a, mem.phi_prev, terms);
+      double condition = 0.0;
+      if (CalcMatchedAcceleration<N>(terms, qddot, condition)) {
         TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
         CopyMemoKey(q, N, memo.q.data());
-        memo.condition = terms.condition;
+        memo.condition = condition;
         memo.p_ee = terms.kin.p_ee;
         memo.valid = true;
-        // q'' = M^-1 (tau - h - g) with tau = M r + h + g + J^T f (CalcTorques, f the task
-        // force): q'' = r + M^-1 J^T f = r + L^-T (Z f), Z = D^-1 L^-1 J^T. The plant's M and
-        // h + g are the law's (the same arm), so they cancel.
-        const Eigen::Vector2d& f = terms.task_force_det;
-        for (int i = 0; i < N; ++i) qddot[i] = terms.Z(i, 0) * f[0] + terms.Z(i, 1) * f[1];
-        terms.M_ldlt.BackSolveInPlace(qddot);
-        for (int i = 0; i < N; ++i) qddot[i] = terms.r[i] + qddot[i] * terms.inv_det;
         done = true;
       }
     } else {

@@ -60,9 +60,8 @@ struct TbgArmTermsN {
   JointMatrixN<N> M;                               // M(q) of the controller's arm
   SmallLdltN<N> M_ldlt;                            // M = L D L^T
   JointByTaskN<N> Z;                               // D^-1 L^-1 J^T
-  Eigen::Vector2d task_force = Eigen::Vector2d::Zero();  // M_x (F_c - J'q' - J r)
-  Eigen::Vector2d task_force_det = Eigen::Vector2d::Zero();  // the same times det(J M^-1 J^T)
-  double inv_det = 0.0;                                      // 1 / det(J M^-1 J^T)
+  Eigen::Vector2d task_acc = Eigen::Vector2d::Zero();    // F_c - J'q' - J r
+  Eigen::Vector2d task_force = Eigen::Vector2d::Zero();  // M_x task_acc
 };
 using TbgArmTerms = TbgArmTermsN<Eigen::Dynamic>;
 
@@ -77,8 +76,9 @@ struct TbgArmMemory final : ControllerMemory {
   // joint angles it was found at (J and M depend on q alone). Dormand-Prince's last stage (FSAL)
   // is evaluated at the accepted step's end, which is the state AfterStep checks when no cut
   // falls inside the step, so the check reads the value instead of recomputing the kinematics,
-  // M and its factor. The same operations give it, so the same bits. A cache of the run, written
-  // from the right-hand side, which sees the memory as const.
+  // M and its factor. The right-hand side finds it by cofactors (CalcMatchedAcceleration), so it
+  // is CalcCondition's value to rounding: only its comparison with max_condition reads it. A
+  // cache of the run, written from the right-hand side, which sees the memory as const.
   // The end effector there too: the polar task's branch tracking reads it (EndEffector gives
   // the kinematics' bits).
   struct ConditionMemo {
@@ -135,14 +135,25 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   bool CalcTbgLawAtScale(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
                          double a, double phi_prev, TbgArmTermsN<N>& terms) const;
-  // The law's terms up to the task force (eq. 29's F - Jbar^T tau*), without h + g and the
-  // torques.
+  // The law in three parts. CalcRequests: everything but the operational-space inversion and
+  // the torques (kinematics, task, a, c, F_c, M, r and the task acceleration F_c - J'q' - J r).
   template <int N>
-  bool CalcTaskTerms(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
-                     double a, double phi_prev, TbgArmTermsN<N>& terms) const;
-  // h + g, tau* and tau (eqs. 49, 29) from CalcTaskTerms' terms.
+  void CalcRequests(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
+                    double a, double phi_prev, TbgArmTermsN<N>& terms) const;
+  // M's factors, J M^-1 J^T, its condition, M_x and the task force f = M_x task_acc (eq. 25);
+  // false when J M^-1 J^T cannot be inverted.
+  template <int N>
+  static bool CalcTaskForce(TbgArmTermsN<N>& terms);
+  // h + g, tau* and tau (eqs. 49, 29) from the task force.
   template <int N>
   void CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) const;
+  // The plant's q'' under the law when the plant is the law's arm (N = 3, 4), from
+  // CalcRequests' terms, and cond(J M^-1 J^T): M and h + g cancel, q'' = r + M^-1 J^T f, by
+  // cofactors (symmetric_adjugate.h). False where CalcTaskForce would fail; the generic loop's
+  // q'' to rounding.
+  template <int N>
+  static bool CalcMatchedAcceleration(const TbgArmTermsN<N>& terms, JointVectorN<N>& qddot,
+                                      double& condition);
   // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
   double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
