@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "arm_test_support.h"
+#include "rollout/core/arm/symmetric_adjugate.h"
 #include "rollout/core/arm/task_space.h"
 #include "rollout/core/arm/tbg_arm_controller.h"
 #include "rollout/core/arm/tbg_arm_plant.h"
@@ -242,4 +243,93 @@ TEST_CASE("WrapAngle's inline case gives the formula's bits", "[arm]") {
     }
   }
   CHECK(differing == 0);
+}
+
+TEST_CASE("the symmetric adjugate: adj(M) M = det(M) I for 3 and 4 links", "[arm]") {
+  // Mass matrices of the two arms at scattered postures, and symmetric positive-definite matrices
+  // A A^T + I; det against Eigen's LU.
+  const PlanarArm arm3(ThreeLinkTable(), 9.81), arm4(FourLinkTable(), 0.0);
+  for (int k = 0; k < 50; ++k) {
+    const double s = 0.37 * k;
+    Eigen::Matrix3d M3;
+    arm3.CalcMassMatrix(Eigen::Vector3d(std::sin(s), 2.0 * std::cos(1.3 * s), s - 3.0), M3);
+    Eigen::Matrix4d M4;
+    arm4.CalcMassMatrix(Eigen::Vector4d(s, std::sin(2 * s), -std::cos(s), 0.5 * s), M4);
+    const Eigen::Matrix4d A = Eigen::Matrix4d::NullaryExpr(
+        [k](Eigen::Index i, Eigen::Index j) { return std::sin(1.0 + k + 3.0 * i + 7.0 * j); });
+    const Eigen::Matrix4d S4 = A * A.transpose() + Eigen::Matrix4d::Identity();
+    const Eigen::Matrix3d S3 = S4.topLeftCorner<3, 3>();
+    for (const Eigen::Matrix3d& M : {M3, S3}) {
+      JointMatrixN<3> m = M, adj;
+      const double det = SymmetricAdjugate<3>(m, adj);
+      CHECK(std::abs(det - M.determinant()) <= 1e-12 * std::abs(M.determinant()));
+      CHECK(((adj * M) - det * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <=
+            1e-12 * det * M.cwiseAbs().maxCoeff() * 10.0);
+    }
+    for (const Eigen::Matrix4d& M : {M4, S4}) {
+      JointMatrixN<4> m = M, adj;
+      const double det = SymmetricAdjugate<4>(m, adj);
+      CHECK(std::abs(det - M.determinant()) <= 1e-12 * std::abs(M.determinant()));
+      CHECK(((adj * M) - det * Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff() <=
+            1e-12 * det * M.cwiseAbs().maxCoeff() * 10.0);
+    }
+  }
+}
+
+namespace {
+
+// CalcMatchedAcceleration at (q, q', xi) against M^-1 (tau - h - g) from the law's own torques,
+// M and h + g, solved by Eigen's LDLT: the same q'' to rounding; the condition to rounding.
+template <int N>
+void CheckMatchedAcceleration(const TbgArmController& law, const double* q, const double* qd,
+                              const TimeBaseGenerator::XiPair& xi, double phi_prev) {
+  TbgArmTermsN<N> full;
+  REQUIRE(law.CalcTbgLaw<N>(q, qd, xi, phi_prev, full));
+  const Eigen::Matrix<double, N, N> M = full.M;
+  const Eigen::Matrix<double, N, 1> rhs = full.tau - full.hg;
+  const Eigen::Matrix<double, N, 1> expected = M.ldlt().solve(rhs);
+  TbgArmTermsN<N> terms;
+  law.CalcRequests<N>(q, qd, xi, law.tbg().TimeScale(xi, law.settings().p), phi_prev, terms);
+  JointVectorN<N> qddot;
+  double condition = 0.0;
+  REQUIRE(TbgArmController::CalcMatchedAcceleration<N>(terms, qddot, condition));
+  const double scale = std::max(1.0, expected.cwiseAbs().maxCoeff());
+  CHECK((qddot - expected).cwiseAbs().maxCoeff() <= 1e-11 * scale);
+  CHECK(std::abs(condition - full.condition) <= 1e-11 * full.condition);
+}
+
+}  // namespace
+
+TEST_CASE("the arm's matched acceleration is M^-1 (tau - h - g) under the law's torques",
+          "[arm]") {
+  for (int k = 0; k < 40; ++k) {
+    const double s = 0.23 * k;
+    const TimeBaseGenerator::XiPair xi{0.05 + 0.02 * k, 0.95 - 0.02 * k};
+    const Eigen::Vector3d q3(kPi + 0.05 + 0.3 * std::sin(s), -11 * kPi / 12 - 0.1 + 0.2 * s,
+                             -kPi / 3 + 0.2 * std::cos(s));
+    const Eigen::Vector3d qd3(0.3 * std::cos(s), -0.2 + 0.1 * s, std::sin(2 * s));
+    for (Subtask subtask : {Subtask::kNone, Subtask::kJointTarget, Subtask::kManipulability}) {
+      CheckMatchedAcceleration<3>(ThreeLink(subtask, 9.81), q3.data(), qd3.data(), xi, 0.0);
+    }
+    TbgArmSettings settings;
+    settings.x_target = Eigen::Vector2d(kPi / 2, 0.5);
+    settings.K3 = {1.0, 1.0, 1.0, 1.0};
+    settings.subtask = Subtask::kManipulability;
+    const TbgArmController law4(PlanarArm(FourLinkTable(), 0.0),
+                                TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), settings);
+    const Eigen::Vector4d q4(0.4 + 0.1 * s, 0.7 - 0.05 * s, -0.3 + std::sin(s), 0.9);
+    const Eigen::Vector4d qd4(0.1, -0.2 * std::cos(s), 0.05, 0.3 * std::sin(s));
+    CheckMatchedAcceleration<4>(law4, q4.data(), qd4.data(), xi, 0.5);
+  }
+  // Where J M^-1 J^T is singular (the stretched 3-link arm: J's x row is 0), both refuse.
+  const TbgArmController law = ThreeLink(Subtask::kNone, 9.81);
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  const TimeBaseGenerator::XiPair xi{0.5, 0.5};
+  TbgArmTermsN<3> full, terms;
+  CHECK_FALSE(law.CalcTbgLaw<3>(zero.data(), zero.data(), xi, 0.0, full));
+  law.CalcRequests<3>(zero.data(), zero.data(), xi, law.tbg().TimeScale(xi, law.settings().p), 0.0,
+                      terms);
+  JointVectorN<3> qddot;
+  double condition = 0.0;
+  CHECK_FALSE(TbgArmController::CalcMatchedAcceleration<3>(terms, qddot, condition));
 }

@@ -707,4 +707,15 @@ template bool TbgArmController::CalcTbgLaw<4>(const double*, const double*,
                                               const TimeBaseGenerator::XiPair&, double,
                                               TbgArmTermsN<4>&) const;
 
+template void TbgArmController::CalcRequests<3>(const double*, const double*,
+                                                const TimeBaseGenerator::XiPair&, double, double,
+                                                TbgArmTermsN<3>&) const;
+template void TbgArmController::CalcRequests<4>(const double*, const double*,
+                                                const TimeBaseGenerator::XiPair&, double, double,
+                                                TbgArmTermsN<4>&) const;
+template bool TbgArmController::CalcMatchedAcceleration<3>(const TbgArmTermsN<3>&,
+                                                           JointVectorN<3>&, double&);
+template bool TbgArmController::CalcMatchedAcceleration<4>(const TbgArmTermsN<4>&,
+                                                           JointVectorN<4>&, double&);
+
 }  // namespace rollout::core::arm
