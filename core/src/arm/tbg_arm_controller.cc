@@ -1,6 +1,5 @@
 #include "rollout/core/arm/tbg_arm_controller.h"
 
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <bit>
@@ -11,6 +10,7 @@
 #include <utility>
 
 #include "rollout/core/arm/arm_summarizer.h"
+#include "rollout/core/arm/symmetric_adjugate.h"
 #include "rollout/core/arm/tbg_arm_plant.h"
 #include "rollout/core/continuous_run.h"
 #include "rollout/core/format.h"
@@ -34,17 +34,23 @@ void MatrixTimes(const JointMatrixN<N>& A, const JointVectorN<N>& x, JointVector
   }
 }
 
-// J M^-1 J^T = Y^T Y with Y = L^-1 J^T (M = L L^T; J: 2 x n): one forward substitution per
-// task row and three dot products, exactly symmetric.
+// J M^-1 J^T = Y^T D^-1 Y with Y = L^-1 J^T (M = L D L^T; J: 2 x n): one forward substitution
+// per task row and three dot products, exactly symmetric. Z = D^-1 Y is left for the plant's
+// accelerations (M^-1 J^T = L^-T Z).
 template <int N>
-Eigen::Matrix2d TaskInverseInertia(const SmallCholeskyN<N>& M_chol, const TaskJacobianN<N>& J) {
+Eigen::Matrix2d TaskInverseInertia(const SmallLdltN<N>& M_ldlt, const TaskJacobianN<N>& J,
+                                   JointByTaskN<N>& Z) {
   JointByTaskN<N> Y = J.transpose();
-  M_chol.ForwardSolveInPlace(Y);
+  M_ldlt.ForwardSolveInPlace(Y);
+  Z.resize(Y.rows(), 2);
   double a00 = 0.0, a01 = 0.0, a11 = 0.0;
   for (Eigen::Index k = 0; k < Y.rows(); ++k) {
-    a00 += Y(k, 0) * Y(k, 0);
-    a01 += Y(k, 0) * Y(k, 1);
-    a11 += Y(k, 1) * Y(k, 1);
+    const double inv_d = M_ldlt.inverse_diagonal(static_cast<int>(k));
+    Z(k, 0) = Y(k, 0) * inv_d;
+    Z(k, 1) = Y(k, 1) * inv_d;
+    a00 += Y(k, 0) * Z(k, 0);
+    a01 += Y(k, 0) * Z(k, 1);
+    a11 += Y(k, 1) * Z(k, 1);
   }
   Eigen::Matrix2d A;
   A << a00, a01, a01, a11;
@@ -158,6 +164,33 @@ template <int N>
 [[gnu::flatten]] bool TbgArmController::CalcTbgLawAtScale(
     const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
     double phi_prev, TbgArmTermsN<N>& terms) const {
+  CalcRequests<N>(q, qdot, xi_pair, a_xi, phi_prev, terms);
+  if (!CalcTaskForce<N>(terms)) return false;
+  CalcTorques<N>(qdot, terms);
+  return true;
+}
+
+template <int N>
+void TbgArmController::CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) const {
+  // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
+  // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
+  // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
+  // F - Jbar^T tau* = M_x (F_c - J'q' - J r) = f (CalcTaskForce): neither Jbar nor M^-1 J^T is
+  // formed.
+  const int n = static_cast<int>(terms.r.size());
+  const TaskJacobianN<N>& J = terms.task.J;
+  arm_.CalcBias<N>(terms.kin.cos_th, terms.kin.sin_th, qdot, terms.hg);
+  MatrixTimes<N>(terms.M, terms.r, terms.tau_star);
+  terms.tau_star += terms.hg;
+  const Eigen::Vector2d& g = terms.task_force;
+  terms.tau.resize(n);
+  for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
+}
+
+template <int N>
+[[gnu::flatten]] void TbgArmController::CalcRequests(
+    const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi_pair, double a_xi,
+    double phi_prev, TbgArmTermsN<N>& terms) const {
   const double xi = xi_pair.xi;
   const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
   assert(n == arm_.num_links());
@@ -180,26 +213,7 @@ template <int N>
   terms.F_c = (-a * a * k1_over_k2_ * terms.e.array() -
                (a * inv_k2_ - c) * terms.task.x_dot.array()).matrix();
 
-  // Operational-space quantities (eq. 25 and below), by factorizations.
-  JointMatrixN<N> M;
-  JointVectorN<N>& hg = terms.hg;
-  arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, qdot, M, hg);
-  SmallCholeskyN<N>& M_chol = terms.M_chol;
-  M_chol.Compute(M);
-  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_chol, J);  // J M^-1 J^T
-  terms.condition = Condition2(Lambda_inv);
-  // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
-  // when the task Jacobian has full rank): one division on the law's dependent chain (a
-  // Cholesky factor of Lambda_inv would take two square roots and three).
-  const double det = Lambda_inv.determinant();
-  if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
-    terms.condition = std::numeric_limits<double>::infinity();
-    return false;
-  }
-  const double inv_det = 1.0 / det;
-  terms.M_x(0, 0) = Lambda_inv(1, 1) * inv_det;
-  terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
-  terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
+  arm_.CalcMass<N>(kin.cos_th, kin.sin_th, terms.M);
 
   // Null-space request r (eq. 48) with zeta = sign k_c xi^2 (eqs. 47, 53).
   CalcSubtask<N>(q, kin, terms.grad_Q);
@@ -210,21 +224,81 @@ template <int N>
     const double inv_k3 = inv_k3_[static_cast<size_t>(i)];
     terms.r[i] = -(a * inv_k3 - c) * qdot[i] - a * a * terms.zeta * terms.grad_Q[i] * inv_k3;
   }
-  // tau* = M r + h + g (eq. 49); tau = J^T F + G tau*, G = I - J^T Jbar^T (eq. 29), i.e.
-  // tau = tau* + J^T (F - Jbar^T tau*), with F = M_x (F_c - J'q') + Jbar^T (h + g) (eq. 41)
-  // and Jbar = M^-1 J^T M_x the dynamically consistent inverse. Jbar^T M = M_x J, so
-  // F - Jbar^T tau* = M_x (F_c - J'q' - J r): neither Jbar nor M^-1 J^T is formed.
-  MatrixTimes<N>(M, terms.r, terms.tau_star);
-  terms.tau_star += hg;
+  // The task acceleration the task force must produce, F_c - J'q' - J r (CalcTaskForce).
   double Jr0 = 0.0, Jr1 = 0.0;
   for (int i = 0; i < n; ++i) {
     Jr0 += J(0, i) * terms.r[i];
     Jr1 += J(1, i) * terms.r[i];
   }
-  const Eigen::Vector2d task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
-  const Eigen::Vector2d g = terms.M_x * task_acc;
-  terms.tau.resize(n);
-  for (int i = 0; i < n; ++i) terms.tau[i] = terms.tau_star[i] + (J(0, i) * g[0] + J(1, i) * g[1]);
+  terms.task_acc = terms.F_c - terms.task.drift - Eigen::Vector2d(Jr0, Jr1);
+}
+
+template <int N>
+[[gnu::flatten]] bool TbgArmController::CalcTaskForce(TbgArmTermsN<N>& terms) {
+  // Operational-space quantities (eq. 25 and below), by factorizations.
+  SmallLdltN<N>& M_ldlt = terms.M_ldlt;
+  M_ldlt.Compute(terms.M);
+  const Eigen::Matrix2d Lambda_inv =
+      TaskInverseInertia<N>(M_ldlt, terms.task.J, terms.Z);  // J M^-1 J^T
+  terms.condition = Condition2(Lambda_inv);
+  // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
+  // when the task Jacobian has full rank): one division (a Cholesky factor of Lambda_inv would
+  // take two square roots and three).
+  const double det = Lambda_inv.determinant();
+  if (!(Lambda_inv(0, 0) > 0.0) || !(det > 0.0) || !std::isfinite(terms.condition)) {
+    terms.condition = std::numeric_limits<double>::infinity();
+    return false;
+  }
+  const double inv_det = 1.0 / det;
+  terms.M_x(0, 0) = Lambda_inv(1, 1) * inv_det;
+  terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
+  terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
+  // The task force of eq. 29's decomposition, F - Jbar^T tau* = M_x (F_c - J'q' - J r)
+  // (CalcTorques), as adj(Lambda_inv) task_acc / det.
+  const Eigen::Vector2d& t = terms.task_acc;
+  terms.task_force = Eigen::Vector2d(Lambda_inv(1, 1) * t[0] - Lambda_inv(0, 1) * t[1],
+                                     Lambda_inv(0, 0) * t[1] - Lambda_inv(0, 1) * t[0]) *
+                     inv_det;
+  return true;
+}
+
+template <int N>
+bool TbgArmController::CalcMatchedAcceleration(const TbgArmTermsN<N>& terms,
+                                               JointVectorN<N>& qddot, double& condition) {
+  // q'' = M^-1 (tau - h - g) with tau = M r + h + g + J^T f (CalcTorques): q'' = r + M^-1 J^T f,
+  // f = M_x task_acc, M_x = (J M^-1 J^T)^-1 (eq. 25). With M^-1 = adj(M) / det(M), X = adj(M) J^T
+  // and P = J X = det(M) J M^-1 J^T: M_x = det(M) adj(P) / det(P), so
+  // q'' = r + X adj(P) task_acc / det(P), with one division, off the products' chain.
+  const TaskJacobianN<N>& J = terms.task.J;
+  JointMatrixN<N> adj;
+  const double det_M = SymmetricAdjugate<N>(terms.M, adj);
+  JointByTaskN<N> X;
+  for (int i = 0; i < N; ++i) {
+    double x0 = 0.0, x1 = 0.0;
+    for (int j = 0; j < N; ++j) {
+      x0 += adj(i, j) * J(0, j);
+      x1 += adj(i, j) * J(1, j);
+    }
+    X(i, 0) = x0;
+    X(i, 1) = x1;
+  }
+  double p00 = 0.0, p01 = 0.0, p11 = 0.0;
+  for (int i = 0; i < N; ++i) {
+    p00 += J(0, i) * X(i, 0);
+    p01 += J(0, i) * X(i, 1);
+    p11 += J(1, i) * X(i, 1);
+  }
+  Eigen::Matrix2d P;
+  P << p00, p01, p01, p11;
+  condition = Condition2(P);  // cond(J M^-1 J^T): P is it times det(M) > 0
+  const double det_P = p00 * p11 - p01 * p01;
+  if (!(det_M > 0.0) || !(p00 > 0.0) || !(det_P > 0.0) || !std::isfinite(condition)) {
+    return false;
+  }
+  const double inv_det_P = 1.0 / det_P;
+  const Eigen::Vector2d& t = terms.task_acc;
+  const double v0 = p11 * t[0] - p01 * t[1], v1 = p00 * t[1] - p01 * t[0];
+  for (int i = 0; i < N; ++i) qddot[i] = terms.r[i] + (X(i, 0) * v0 + X(i, 1) * v1) * inv_det_P;
   return true;
 }
 
@@ -244,11 +318,11 @@ double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const
   TaskValuesN<N> task;
   task_.Evaluate<N>(kin, zero.data(), phi_prev, task);
   JointMatrixN<N> M;
-  JointVectorN<N> hg;
-  arm_.CalcDynamics<N>(kin.cos_th, kin.sin_th, zero.data(), M, hg);
-  SmallCholeskyN<N> M_chol;
-  M_chol.Compute(M);
-  return Condition2(TaskInverseInertia<N>(M_chol, task.J));
+  arm_.CalcMass<N>(kin.cos_th, kin.sin_th, M);
+  SmallLdltN<N> M_ldlt;
+  M_ldlt.Compute(M);
+  JointByTaskN<N> Z;
+  return Condition2(TaskInverseInertia<N>(M_ldlt, task.J, Z));
 }
 
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,
@@ -268,15 +342,23 @@ template <int N>
                                                     const JointVector& q_sw, JointVectorN<N>& tau,
                                                     JointMatrixN<N>& M,
                                                     JointVectorN<N>& hg) const {
-  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
-  const double w = settings_.omega_hold;
   JointVectorN<N> c, s;
   arm_.CalcTrig<N>(q, c, s);
   arm_.CalcDynamics<N>(c, s, qdot, M, hg);
-  JointVectorN<N> qddot_ref(n);
-  for (int i = 0; i < n; ++i) qddot_ref[i] = -2.0 * w * qdot[i] - w * w * (q[i] - q_sw[i]);
+  JointVectorN<N> qddot_ref;
+  CalcHoldAcceleration<N>(q, qdot, q_sw, qddot_ref);
   MatrixTimes<N>(M, qddot_ref, tau);
   tau += hg;
+}
+
+template <int N>
+void TbgArmController::CalcHoldAcceleration(const double* q, const double* qdot,
+                                            const JointVector& q_sw,
+                                            JointVectorN<N>& qddot_ref) const {
+  const int n = N == Eigen::Dynamic ? arm_.num_links() : N;
+  const double w = settings_.omega_hold;
+  qddot_ref.resize(n);
+  for (int i = 0; i < n; ++i) qddot_ref[i] = -2.0 * w * qdot[i] - w * w * (q[i] - q_sw[i]);
 }
 
 std::vector<ChannelInfo> TbgArmController::channels() const {
@@ -351,10 +433,21 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
                                    const ControllerMemory& memory, VecRef out) const {
   const auto& mem = static_cast<const TbgArmMemory&>(memory);
   const int n = arm_.num_links();
+  const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
+  const bool memo_hit = memo.valid && SameMemoKey(&memo.phi_prev, &mem.phi_prev, 1) &&
+                        SameMemoKey(x.data(), memo.state.data(), 2 * n);
+  TbgArmMemory::SampleMemo computed;
+  if (!memo_hit) computed = CalcSampleValues(x, mem.phi_prev);
+  WriteOutputs(x, u, mem, XiOf(x).xi, memo_hit ? memo : computed, out);
+}
+
+void TbgArmController::WriteOutputs(const ConstVecRef& x, const ConstVecRef& u,
+                                    const TbgArmMemory& mem, double xi,
+                                    const TbgArmMemory::SampleMemo& here, VecRef out) const {
+  const int n = arm_.num_links();
   const double p = settings_.p;
   const bool hold = mem.phase == TbgArmMemory::Phase::kHold;
   const JointVector qdot = x.segment(n, n);
-  const double xi = XiOf(x).xi;
   Eigen::Index k = 0;
   out[k++] = xi;
   out[k++] = tbg_.Rate(xi);
@@ -363,12 +456,6 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   for (int i = 0; i < n; ++i) out[k++] = x[i];
   for (int i = 0; i < n; ++i) out[k++] = qdot[i];
   for (int i = 0; i < n; ++i) out[k++] = u[i];
-  const TbgArmMemory::SampleMemo& memo = mem.sample_memo;
-  const bool memo_hit = memo.valid && SameMemoKey(&memo.phi_prev, &mem.phi_prev, 1) &&
-                        SameMemoKey(x.data(), memo.state.data(), 2 * n);
-  TbgArmMemory::SampleMemo computed;
-  if (!memo_hit) computed = CalcSampleValues(x, mem.phi_prev);
-  const TbgArmMemory::SampleMemo& here = memo_hit ? memo : computed;
   out[k++] = here.p_ee.x();
   out[k++] = here.p_ee.y();
   out[k++] = here.task.x();
@@ -380,6 +467,42 @@ void TbgArmController::CalcOutputs(double /*t*/, const ConstVecRef& x, const Con
   out[k++] = here.manipulability;
   out[k++] = hold ? 1.0 : 0.0;
   assert(k == out.size());
+}
+
+template <int N, class P>
+void TbgArmController::Sample(const P& powers, const ConstVecRef& x,
+                              const ControllerMemory& memory, VecRef u, VecRef out) const {
+  // CalcInput then CalcOutputs from one reading of the clock and one evaluation of the law: the
+  // outputs' kinematic values are the law's (CalcInput's memo holds the same), xi is XiOf's (the
+  // powers P give the generator's own bits), so the channels are CalcOutputs' bits.
+  const auto& mem = static_cast<const TbgArmMemory&>(memory);
+  const double* q = x.data();
+  const double* qdot = x.data() + N;
+  const TimeBaseGenerator::XiPair xi = tbg_.XiFromClockWith(powers, {x[2 * N], x[2 * N + 1]});
+  TbgArmMemory::SampleMemo values;
+  if (mem.phase == TbgArmMemory::Phase::kHold) {
+    JointVectorN<N> tau, hg;
+    JointMatrixN<N> M;
+    CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
+    u = tau;
+    ArmKinematicsN<N> kin;
+    arm_.CalcKinematics<N>(q, qdot, kin);
+    FillSampleValues<N>(kin, qdot, task_.Position(kin.p_ee, mem.phi_prev), values);
+  } else {
+    TimeBaseGenerator::XiPair xi_law = xi;  // XiForLaw
+    xi_law.xi = std::max(xi_law.xi, 1e-3 * settings_.xi_sw);
+    TbgArmTermsN<N> terms;
+    const double a = tbg_.TimeScaleWith(powers, xi_law, settings_.p);
+    if (!CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
+      // A failed law (NaN torques, so a diverged sample) as the generic path gives it.
+      TbgArmController::CalcInput(0.0, x, memory, u);
+      TbgArmController::CalcOutputs(0.0, x, u, memory, out);
+      return;
+    }
+    u = terms.tau;
+    FillSampleValues<N>(terms.kin, qdot, terms.task.x, values);
+  }
+  WriteOutputs(x, u, mem, xi.xi, values, out);
 }
 
 std::unique_ptr<Summarizer> TbgArmController::MakeSummarizer() const {
@@ -459,10 +582,10 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
   const P law_powers(law.tbg_), plant_powers(plant.tbg());
   constexpr int kStates = 2 * N + 2;
   using State = std::array<double, kStates>;
-  // CalcInput and TbgArmPlant::CalcDerivatives, sharing what both compute from the same state
-  // with the same arm and TBG: xi from the clock, M(q), h + g and the Cholesky factor of M. The
-  // law, the dynamics and the factorisation run on fixed-size N-link matrices, as the generic
-  // path's CalcInput and CalcDerivatives do for N = 3, 4 (the same functions, so the same bits).
+  // CalcInput then TbgArmPlant::CalcDerivatives with the same arm and TBG, in one: xi from the
+  // clock once, and the law's terms up to its task force, from which the plant's acceleration
+  // follows without the torques (below). The law and the factorisation run on fixed-size N-link
+  // matrices, as the generic path's CalcInput and CalcDerivatives do for N = 3, 4.
   auto closed_loop = [&](const State& s, State& ds, double t, const ControllerMemory& memory) {
     const auto& mem = static_cast<const TbgArmMemory&>(memory);
     const double* q = s.data();
@@ -476,24 +599,20 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
       xi_law.xi = std::max(xi_law.xi, 1e-3 * law.settings_.xi_sw);
       TbgArmTermsN<N> terms;
       const double a = law.tbg_.TimeScaleWith(law_powers, xi_law, law.settings_.p);
-      if (law.CalcTbgLawAtScale<N>(q, qdot, xi_law, a, mem.phi_prev, terms)) {
+      law.CalcRequests<N>(q, qdot, xi_law, a, mem.phi_prev, terms);
+      double condition = 0.0;
+      if (CalcMatchedAcceleration<N>(terms, qddot, condition)) {
         TbgArmMemory::ConditionMemo& memo = mem.condition_memo;
         CopyMemoKey(q, N, memo.q.data());
-        memo.condition = terms.condition;
+        memo.condition = condition;
         memo.p_ee = terms.kin.p_ee;
         memo.valid = true;
-        qddot = terms.tau - terms.hg;
-        terms.M_chol.SolveInPlace(qddot);
         done = true;
       }
     } else {
-      JointVectorN<N> tau, hg;
-      JointMatrixN<N> M;
-      law.CalcHoldLaw<N>(q, qdot, mem.q_sw, tau, M, hg);
-      qddot = tau - hg;
-      SmallCholeskyN<N> chol;
-      chol.Compute(M);
-      chol.SolveInPlace(qddot);
+      // q'' = M^-1 (tau - h - g) with tau = M q''_ref + h + g (CalcHoldLaw): the hold law's
+      // reference acceleration, M and h + g being the law's (the same arm).
+      law.CalcHoldAcceleration<N>(q, qdot, mem.q_sw, qddot);
       done = true;
     }
     if (done) {
@@ -513,7 +632,14 @@ SimStatus TbgArmController::RunSpecialized(const SimulationModel& model, Sink& s
     law.TbgArmController::CalcInput(t, x, memory, tau);
     plant.TbgArmPlant::CalcDerivatives(t, x, tau, xdot);
   };
-  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop);
+  // A sample's input and channels from one evaluation of the law, flattened as the right-hand
+  // side is.
+  auto sample = [&law, &law_powers](double /*t*/, const ConstVecRef& x,
+                                    const ControllerMemory& memory, VecRef u,
+                                    VecRef channels) __attribute__((flatten)) {
+    law.Sample<N>(law_powers, x, memory, u, channels);
+  };
+  return detail::SimulateContinuousWith<State>(model, sink, control, closed_loop, sample);
 }
 
 double TbgArmController::SwitchingFunction(double t, const ConstVecRef& x,
@@ -580,5 +706,16 @@ template bool TbgArmController::CalcTbgLaw<3>(const double*, const double*,
 template bool TbgArmController::CalcTbgLaw<4>(const double*, const double*,
                                               const TimeBaseGenerator::XiPair&, double,
                                               TbgArmTermsN<4>&) const;
+
+template void TbgArmController::CalcRequests<3>(const double*, const double*,
+                                                const TimeBaseGenerator::XiPair&, double, double,
+                                                TbgArmTermsN<3>&) const;
+template void TbgArmController::CalcRequests<4>(const double*, const double*,
+                                                const TimeBaseGenerator::XiPair&, double, double,
+                                                TbgArmTermsN<4>&) const;
+template bool TbgArmController::CalcMatchedAcceleration<3>(const TbgArmTermsN<3>&,
+                                                           JointVectorN<3>&, double&);
+template bool TbgArmController::CalcMatchedAcceleration<4>(const TbgArmTermsN<4>&,
+                                                           JointVectorN<4>&, double&);
 
 }  // namespace rollout::core::arm

@@ -57,7 +57,11 @@ struct TbgArmTermsN {
   JointVectorN<N> grad_Q;                          // dQ/dq
   JointVectorN<N> r, tau_star, tau;                // eqs. 48, 49, 29
   JointVectorN<N> hg;                              // h + g of the controller's arm
-  SmallCholeskyN<N> M_chol;                        // M = L L^T
+  JointMatrixN<N> M;                               // M(q) of the controller's arm
+  SmallLdltN<N> M_ldlt;                            // M = L D L^T
+  JointByTaskN<N> Z;                               // D^-1 L^-1 J^T
+  Eigen::Vector2d task_acc = Eigen::Vector2d::Zero();    // F_c - J'q' - J r
+  Eigen::Vector2d task_force = Eigen::Vector2d::Zero();  // M_x task_acc
 };
 using TbgArmTerms = TbgArmTermsN<Eigen::Dynamic>;
 
@@ -72,8 +76,9 @@ struct TbgArmMemory final : ControllerMemory {
   // joint angles it was found at (J and M depend on q alone). Dormand-Prince's last stage (FSAL)
   // is evaluated at the accepted step's end, which is the state AfterStep checks when no cut
   // falls inside the step, so the check reads the value instead of recomputing the kinematics,
-  // M and its factor. The same operations give it, so the same bits. A cache of the run, written
-  // from the right-hand side, which sees the memory as const.
+  // M and its factor. The right-hand side finds it by cofactors (CalcMatchedAcceleration), so it
+  // is CalcCondition's value to rounding: only its comparison with max_condition reads it. A
+  // cache of the run, written from the right-hand side, which sees the memory as const.
   // The end effector there too: the polar task's branch tracking reads it (EndEffector gives
   // the kinematics' bits).
   struct ConditionMemo {
@@ -130,6 +135,25 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   bool CalcTbgLawAtScale(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
                          double a, double phi_prev, TbgArmTermsN<N>& terms) const;
+  // The law in three parts. CalcRequests: everything but the operational-space inversion and
+  // the torques (kinematics, task, a, c, F_c, M, r and the task acceleration F_c - J'q' - J r).
+  template <int N>
+  void CalcRequests(const double* q, const double* qdot, const TimeBaseGenerator::XiPair& xi,
+                    double a, double phi_prev, TbgArmTermsN<N>& terms) const;
+  // M's factors, J M^-1 J^T, its condition, M_x and the task force f = M_x task_acc (eq. 25);
+  // false when J M^-1 J^T cannot be inverted.
+  template <int N>
+  static bool CalcTaskForce(TbgArmTermsN<N>& terms);
+  // h + g, tau* and tau (eqs. 49, 29) from the task force.
+  template <int N>
+  void CalcTorques(const double* qdot, TbgArmTermsN<N>& terms) const;
+  // The plant's q'' under the law when the plant is the law's arm (N = 3, 4), from
+  // CalcRequests' terms, and cond(J M^-1 J^T): M and h + g cancel, q'' = r + M^-1 J^T f, by
+  // cofactors (symmetric_adjugate.h). False where CalcTaskForce would fail; the generic loop's
+  // q'' to rounding.
+  template <int N>
+  static bool CalcMatchedAcceleration(const TbgArmTermsN<N>& terms, JointVectorN<N>& qddot,
+                                      double& condition);
   // cond(J M^-1 J^T) at q (infinite if it cannot be factorised): the numerical-failure test.
   double CalcCondition(const ConstVecRef& q, double phi_prev) const;
   // Hold law (section 2.5): tau = h + g + M (-2 w q' - w^2 (q - q_sw)).
@@ -139,6 +163,10 @@ class TbgArmController final : public FeedbackLaw {
   template <int N>
   void CalcHoldLaw(const double* q, const double* qdot, const JointVector& q_sw,
                    JointVectorN<N>& tau, JointMatrixN<N>& M, JointVectorN<N>& hg) const;
+  // The hold law's reference acceleration q''_ref = -2 w q' - w^2 (q - q_sw) (section 2.5).
+  template <int N>
+  void CalcHoldAcceleration(const double* q, const double* qdot, const JointVector& q_sw,
+                            JointVectorN<N>& qddot_ref) const;
   // Q and dQ/dq of the configured subtask (Q2 is not wrapped).
   double CalcSubtask(const ConstVecRef& q, const ArmKinematics& kin, VecRef grad) const;
   template <int N>
@@ -165,8 +193,10 @@ class TbgArmController final : public FeedbackLaw {
   std::string AfterStep(double t_prev, double t, const ConstVecRef& x, ControllerMemory& memory,
                         std::vector<Event>& events) const override;
   // With a TbgArmPlant of the same arm and TBG (3 or 4 links): the run on a fixed-size state whose
-  // right-hand side computes xi, M, h + g and M's factorisation once for the law and the plant
-  // (the same values, so the same bits as the generic loop).
+  // right-hand side is the closed loop's acceleration with the matched model's M and h + g
+  // cancelled (q'' = r + M^-1 J^T f in the TBG phase, the reference acceleration in the hold),
+  // so it forms neither the torques nor h + g; the generic loop's results to rounding. Its
+  // samples' input and channels are CalcInput's and CalcOutputs' bits.
   SpecializedRun specialized_run(const Plant& plant) const override;
 
  private:
@@ -177,6 +207,14 @@ class TbgArmController final : public FeedbackLaw {
   static void FillSampleValues(const ArmKinematicsN<N>& kin, const double* qdot,
                                const Eigen::Vector2d& task, TbgArmMemory::SampleMemo& values);
   TbgArmMemory::SampleMemo CalcSampleValues(const ConstVecRef& x, double phi_prev) const;
+  // The channels (CalcOutputs) at x with input u, xi there and the kinematic values `here`.
+  void WriteOutputs(const ConstVecRef& x, const ConstVecRef& u, const TbgArmMemory& mem,
+                    double xi, const TbgArmMemory::SampleMemo& here, VecRef out) const;
+  // A sample of the specialised run: CalcInput's u then CalcOutputs' channels at x, their bits,
+  // from one evaluation of the law (P: the TBG's powers, as in RunSpecialized).
+  template <int N, class P>
+  void Sample(const P& powers, const ConstVecRef& x, const ControllerMemory& memory, VecRef u,
+              VecRef out) const;
   // P: the TBG's powers (time_base_generator.h), QuarterPowers for the presets' exponents.
   template <int N, class P>
   static SimStatus RunSpecialized(const SimulationModel& model, Sink& sink, RunControl* control);
