@@ -106,7 +106,9 @@ class FeedbackLaw : public Controller {
   // The run specialised on this law's concrete type and its plant's (a fixed-size state, the
   // right-hand side inlined; continuous_run.h), or nullptr for the generic loop. Simulate asks
   // once per run with the model's plant; return nullptr if it is not the type specialised for.
-  // The specialised run must give the same results as the generic one.
+  // The specialised run must give the generic one's results: the same bits, or the same to
+  // rounding where it uses an exact identity of its concrete plant that the generic loop cannot
+  // (the arm's matched model, tbg_arm_controller.h), with a test of each (specialized_run_test).
   virtual SpecializedRun specialized_run(const Plant& /*plant*/) const { return nullptr; }
 };
 
