@@ -1,36 +1,83 @@
 #include "rollout/core/measurement.h"
 
 #include <cmath>
+#include <cstddef>
 
 namespace rollout::core {
 namespace {
 
+// std::mt19937_64's parameters ([rand.predef]): w = 64, n = 312, m = 156, r = 31, and a, u, d,
+// s, b, t, c, l, f below.
+constexpr std::size_t kN = MersenneTwister64::kStateSize;
+constexpr std::size_t kM = 156;
+constexpr std::uint64_t kLowerMask = (std::uint64_t{1} << 31) - 1;  // the low r bits
+constexpr std::uint64_t kUpperMask = ~kLowerMask;
+constexpr std::uint64_t kTwistA = 0xb5026f5aa96619e9ULL;
+constexpr std::uint64_t kInitF = 6364136223846793005ULL;
+
+// X_i = X_{i+m-n} xor (Y >> 1) xor (a if Y is odd) with Y = upper(X_{i-n}) | lower(X_{i+1-n})
+// ([rand.eng.mers] 4); the odd case as a mask, so the loops have no branch.
+inline std::uint64_t TwistWord(std::uint64_t x_i, std::uint64_t x_next, std::uint64_t x_m) {
+  const std::uint64_t y = (x_i & kUpperMask) | (x_next & kLowerMask);
+  return x_m ^ (y >> 1) ^ ((std::uint64_t{0} - (y & 1)) & kTwistA);
+}
+
+// The output transformation of [rand.eng.mers] 5.
+inline std::uint64_t Temper(std::uint64_t z) {
+  z ^= (z >> 29) & 0x5555555555555555ULL;
+  z ^= (z << 17) & 0x71d67fffeda60000ULL;
+  z ^= (z << 37) & 0xfff7eee000000000ULL;
+  return z ^ (z >> 43);
+}
+
 // 53 random bits -> [0, 1) -> (-1, 1).
-double SignedUniform(std::mt19937_64& engine) {
-  const double u = static_cast<double>(engine() >> 11) * 0x1.0p-53;
+inline double SignedUniform(std::uint64_t bits) {
+  const double u = static_cast<double>(bits >> 11) * 0x1.0p-53;
   return 2.0 * u - 1.0;
 }
 
 }  // namespace
+
+MersenneTwister64::MersenneTwister64(std::uint64_t seed) {
+  // [rand.eng.mers] 8: X_{-n} = seed, X_i = f (X_{i-1} xor (X_{i-1} >> (w - 2))) + i.
+  x_[0] = seed;
+  for (std::size_t i = 1; i < kN; ++i) x_[i] = kInitF * (x_[i - 1] ^ (x_[i - 1] >> 62)) + i;
+}
+
+void MersenneTwister64::Generate(Block& out) {
+  // The twist in place in three runs: X_{i+m-n} is an old word for i < n - m and a new one after;
+  // the last word's successor is the new X_0. Within each run the words are independent lanes.
+  for (std::size_t i = 0; i < kN - kM; ++i) x_[i] = TwistWord(x_[i], x_[i + 1], x_[i + kM]);
+  for (std::size_t i = kN - kM; i < kN - 1; ++i) {
+    x_[i] = TwistWord(x_[i], x_[i + 1], x_[i + kM - kN]);
+  }
+  x_[kN - 1] = TwistWord(x_[kN - 1], x_[0], x_[kM - 1]);
+  for (std::size_t i = 0; i < kN; ++i) out[i] = Temper(x_[i]);
+}
 
 void NoiseSource::Refill() {
   // Marsaglia's polar method: points (a, b) uniform in the square, kept if 0 < s = a^2 + b^2 < 1,
   // give the two independent N(0, 1) values a m and b m with m = sqrt(-2 ln s / s). Every attempt
   // is written to the next free slot and the slot is kept only if accepted (no branch on the
   // acceptance), so the accepted points and their order are those of the attempt-by-attempt loop.
-  constexpr int kPairs = kBlock / 2;
-  std::array<double, kPairs> a{}, b{}, s{};
-  int kept = 0;
-  while (kept < kPairs) {
-    const double ai = SignedUniform(engine_);
-    const double bi = SignedUniform(engine_);
-    const double si = ai * ai + bi * bi;
-    a[static_cast<size_t>(kept)] = ai;
-    b[static_cast<size_t>(kept)] = bi;
-    s[static_cast<size_t>(kept)] = si;
-    kept += static_cast<int>(si < 1.0) & static_cast<int>(si != 0.0);
+  // An attempt never spans two twists (n is even), so a twist's attempts are the next 156 of
+  // that loop. A twist that keeps none (probability (1 - pi/4)^156) is followed by the next.
+  std::array<double, kAttempts> a{}, b{}, s{};
+  std::size_t kept = 0;
+  while (kept == 0) {
+    MersenneTwister64::Block bits;
+    engine_.Generate(bits);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(kAttempts); ++i) {
+      const double ai = SignedUniform(bits[2 * i]);
+      const double bi = SignedUniform(bits[2 * i + 1]);
+      const double si = ai * ai + bi * bi;
+      a[kept] = ai;
+      b[kept] = bi;
+      s[kept] = si;
+      kept += static_cast<std::size_t>(si < 1.0) & static_cast<std::size_t>(si != 0.0);
+    }
   }
-  for (size_t i = 0; i < static_cast<size_t>(kPairs); ++i) {
+  for (std::size_t i = 0; i < kept; ++i) {
     const double m = std::sqrt(-2.0 * std::log(s[i]) / s[i]);
     factor_[2 * i] = a[i];
     scale_[2 * i] = m;
@@ -38,6 +85,7 @@ void NoiseSource::Refill() {
     scale_[2 * i + 1] = 1.0;
   }
   next_ = 0;
+  count_ = static_cast<int>(2 * kept);
 }
 
 }  // namespace rollout::core

@@ -1,6 +1,7 @@
-// NoiseSource draws a block of polar-method pairs ahead (measurement.h). The values must be those
-// of the plain attempt-by-attempt polar method on the same engine, bit for bit, whatever the
-// sigmas of the calls: a stored seed reproduces its run.
+// NoiseSource draws a whole twist of polar-method attempts ahead (measurement.h), from its own
+// MersenneTwister64. The engine must give std::mt19937_64's outputs, and the values those of the
+// plain attempt-by-attempt polar method on the standard engine, bit for bit, whatever the sigmas
+// of the calls: a stored seed reproduces its run.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -65,6 +66,32 @@ TEST_CASE("NoiseSource gives the one-at-a-time polar method's values bit for bit
     }
     CHECK(mismatches == 0);
   }
+}
+
+TEST_CASE("MersenneTwister64 gives std::mt19937_64's outputs") {
+  // The standard fixes the engine's sequence; the own engine must give it exactly over many
+  // twists, from seeds that exercise the seeding's full 64 bits (0, all ones, the default seed).
+  for (const std::uint64_t seed :
+       {0ULL, 1ULL, 5489ULL, 42ULL, 0x8000000000000000ULL, 0xFFFFFFFFFFFFFFFFULL}) {
+    INFO("seed " << seed);
+    rollout::core::MersenneTwister64 engine(seed);
+    std::mt19937_64 reference(seed);
+    rollout::core::MersenneTwister64::Block block;
+    long mismatches = 0;
+    // 3200 twists: 998 400 outputs per seed.
+    for (int twist = 0; twist < 3200; ++twist) {
+      engine.Generate(block);
+      for (const std::uint64_t value : block) mismatches += value != reference() ? 1 : 0;
+    }
+    CHECK(mismatches == 0);
+  }
+  // [rand.predef]: the 10000th output of a default-constructed std::mt19937_64 (seed 5489).
+  constexpr int kN = rollout::core::MersenneTwister64::kStateSize;
+  rollout::core::MersenneTwister64 engine(5489);
+  rollout::core::MersenneTwister64::Block block;
+  for (int twist = 0; twist <= 9999 / kN; ++twist) engine.Generate(block);
+  const std::uint64_t value = block[9999 % kN];
+  CHECK(value == 9981545732273789042ULL);
 }
 
 TEST_CASE("NoiseSource with sigma 0 only returns exact zeros") {

@@ -4,9 +4,25 @@
 // bit (STYLE.md 5). No global random state.
 #include <array>
 #include <cstdint>
-#include <random>
 
 namespace rollout::core {
+
+// The 64-bit Mersenne Twister, std::mt19937_64: the C++ standard fixes its output sequence
+// ([rand.eng.mers], [rand.predef]), so this gives the standard engine's values from the same seed.
+// It makes a whole twist's outputs at once (the state's 312 words twisted, then all tempered)
+// in loops of independent 64-bit lane operations the compiler vectorises, instead of an index
+// check and the tempering per call.
+class MersenneTwister64 {
+ public:
+  static constexpr int kStateSize = 312;  // n
+  using Block = std::array<std::uint64_t, kStateSize>;
+  explicit MersenneTwister64(std::uint64_t seed);
+  // The engine's next 312 outputs, in order (the standard engine's next 312 calls).
+  void Generate(Block& out);
+
+ private:
+  Block x_;  // the state X_{i-n} .. X_{i-1} after the last twist
+};
 
 class NoiseSource {
  public:
@@ -16,7 +32,7 @@ class NoiseSource {
   // distribution implementation). sigma == 0 returns 0 without consuming randomness.
   double Gaussian(double sigma) {
     if (sigma == 0.0) return 0.0;
-    if (next_ == kBlock) Refill();
+    if (next_ == count_) Refill();
     // (sigma a) m for the first of a pair, (sigma (b m)) 1 for the second: the polar method's
     // two values with its own operation order.
     const double g = sigma * factor_[next_] * scale_[next_];
@@ -25,16 +41,17 @@ class NoiseSource {
   }
 
  private:
-  // Draws per refill (pairs of the polar method). The draws do not depend on the run, so they are
-  // made a block ahead: the rejection loop then runs without a branch per attempt, and the
-  // logarithms of a block are independent of each other and of the simulation's dependency chain.
-  static constexpr int kBlock = 128;
-  static_assert(kBlock % 2 == 0);
+  // The attempts of the polar method one twist of the engine gives (two outputs each). The draws
+  // do not depend on the run, so a whole twist's are made at once: the rejection then runs
+  // without a branch per attempt, and the logarithms of a block are independent of each other
+  // and of the simulation's dependency chain.
+  static constexpr int kAttempts = MersenneTwister64::kStateSize / 2;
+  static constexpr int kBlock = 2 * kAttempts;  // at most two Gaussians per attempt
   void Refill();
-  std::mt19937_64 engine_;
-  // Gaussian i of the block is sigma * factor_[i] * scale_[i].
+  MersenneTwister64 engine_;
+  // Gaussian i of the block is sigma * factor_[i] * scale_[i], for i < count_.
   std::array<double, kBlock> factor_{}, scale_{};
-  int next_ = kBlock;
+  int next_ = 0, count_ = 0;
 };
 
 }  // namespace rollout::core
