@@ -44,16 +44,46 @@ MersenneTwister64::MersenneTwister64(std::uint64_t seed) {
   for (std::size_t i = 1; i < kN; ++i) x_[i] = kInitF * (x_[i - 1] ^ (x_[i - 1] >> 62)) + i;
 }
 
-void MersenneTwister64::Generate(Block& out) {
-  // The twist in place in three runs: X_{i+m-n} is an old word for i < n - m and a new one after;
-  // the last word's successor is the new X_0. Within each run the words are independent lanes.
-  for (std::size_t i = 0; i < kN - kM; ++i) x_[i] = TwistWord(x_[i], x_[i + 1], x_[i + kM]);
-  for (std::size_t i = kN - kM; i < kN - 1; ++i) {
-    x_[i] = TwistWord(x_[i], x_[i + 1], x_[i + kM - kN]);
-  }
-  x_[kN - 1] = TwistWord(x_[kN - 1], x_[0], x_[kM - 1]);
-  for (std::size_t i = 0; i < kN; ++i) out[i] = Temper(x_[i]);
+namespace {
+
+// The twist in place in three runs: X_{i+m-n} is an old word for i < n - m and a new one after;
+// the last word's successor is the new X_0. Within each run the words are independent lanes.
+// Then the tempering of all 312.
+[[gnu::always_inline]] inline void TwistAndTemper(MersenneTwister64::Block& x,
+                                                  MersenneTwister64::Block& out) {
+  for (std::size_t i = 0; i < kN - kM; ++i) x[i] = TwistWord(x[i], x[i + 1], x[i + kM]);
+  for (std::size_t i = kN - kM; i < kN - 1; ++i) x[i] = TwistWord(x[i], x[i + 1], x[i + kM - kN]);
+  x[kN - 1] = TwistWord(x[kN - 1], x[0], x[kM - 1]);
+  for (std::size_t i = 0; i < kN; ++i) out[i] = Temper(x[i]);
 }
+
+void TwistAndTemperBaseline(MersenneTwister64::Block& x, MersenneTwister64::Block& out) {
+  TwistAndTemper(x, out);
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+// The same integer operations on four 64-bit lanes where the processor has AVX2 (no floating
+// point here, so nothing that could round differently).
+[[gnu::target("avx2")]] void TwistAndTemperAvx2(MersenneTwister64::Block& x,
+                                                MersenneTwister64::Block& out) {
+  TwistAndTemper(x, out);
+}
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+#endif
+
+}  // namespace
+
+void MersenneTwister64::Generate(Block& out) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (kHasAvx2) {
+    TwistAndTemperAvx2(x_, out);
+    return;
+  }
+#endif
+  TwistAndTemperBaseline(x_, out);
+}
+
+void MersenneTwister64::GenerateBaseline(Block& out) { TwistAndTemperBaseline(x_, out); }
 
 void NoiseSource::Refill() {
   // Marsaglia's polar method: points (a, b) uniform in the square, kept if 0 < s = a^2 + b^2 < 1,

@@ -78,9 +78,14 @@ TEST_CASE("MersenneTwister64 gives std::mt19937_64's outputs") {
     std::mt19937_64 reference(seed);
     rollout::core::MersenneTwister64::Block block;
     long mismatches = 0;
-    // 3200 twists: 998 400 outputs per seed.
+    // 3200 twists: 998 400 outputs per seed, through the processor's path (AVX2 where it has
+    // it) and the baseline one in turns, so each twist starts from the other path's state.
     for (int twist = 0; twist < 3200; ++twist) {
-      engine.Generate(block);
+      if (twist % 2 == 0) {
+        engine.Generate(block);
+      } else {
+        engine.GenerateBaseline(block);
+      }
       for (const std::uint64_t value : block) mismatches += value != reference() ? 1 : 0;
     }
     CHECK(mismatches == 0);

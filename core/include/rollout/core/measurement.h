@@ -17,8 +17,12 @@ class MersenneTwister64 {
   static constexpr int kStateSize = 312;  // n
   using Block = std::array<std::uint64_t, kStateSize>;
   explicit MersenneTwister64(std::uint64_t seed);
-  // The engine's next 312 outputs, in order (the standard engine's next 312 calls).
+  // The engine's next 312 outputs, in order (the standard engine's next 312 calls). On x86-64
+  // with AVX2 the same integer operations run four lanes wide.
   void Generate(Block& out);
+  // The same with the baseline instruction set only, whatever the processor (for the test that
+  // holds both paths to the standard engine).
+  void GenerateBaseline(Block& out);
 
  private:
   Block x_;  // the state X_{i-n} .. X_{i-1} after the last twist
