@@ -106,22 +106,3 @@ TEST_CASE("NoiseSource with sigma 0 only returns exact zeros") {
   // Nothing was consumed: the next values are the sequence's first.
   for (int i = 0; i < 10; ++i) CHECK(SameBits(noise.Gaussian(1.0), reference.Gaussian(1.0)));
 }
-
-TEST_CASE("NoiseSource draws of 8 at once give the one-at-a-time values") {
-  // The controllers draw their 8 coordinates' noise in one call; mixed with single draws, so the
-  // 8 straddle the block's end at every offset, and with sigma 0 (nothing consumed).
-  for (const std::uint64_t seed : {0ULL, 5ULL, 0xFFFFFFFFFFFFFFFFULL}) {
-    INFO("seed " << seed);
-    rollout::core::NoiseSource noise(seed);
-    PolarOneAtATime reference(seed);
-    long mismatches = 0;
-    for (int i = 0; i < 40000; ++i) {
-      const double sigma = i % 7 == 3 ? 0.0 : (i % 2 == 0 ? 0.002 : 1.5);
-      double e[8];
-      noise.Gaussians<8>(sigma, e);
-      for (const double value : e) mismatches += SameBits(value, reference.Gaussian(sigma)) ? 0 : 1;
-      if (i % 3 == 0) mismatches += SameBits(noise.Gaussian(0.7), reference.Gaussian(0.7)) ? 0 : 1;
-    }
-    CHECK(mismatches == 0);
-  }
-}

@@ -43,21 +43,6 @@ class NoiseSource {
     ++next_;
     return g;
   }
-  // The values of N calls Gaussian(sigma), in order, into out[0..N-1]. When the block holds N
-  // more values (all but about one call in 30 of a controller's 8 draws), it reads them in one
-  // loop without a refill check per value: the same products, so the same bits.
-  template <int N>
-  void Gaussians(double sigma, double* out) {
-    static_assert(N > 0 && N <= kBlock);
-    if (sigma == 0.0 || count_ - next_ < N) {
-      for (int i = 0; i < N; ++i) out[i] = Gaussian(sigma);
-      return;
-    }
-    const double* factor = factor_.data() + next_;
-    const double* scale = scale_.data() + next_;
-    for (int i = 0; i < N; ++i) out[i] = sigma * factor[i] * scale[i];
-    next_ += N;
-  }
 
  private:
   // The attempts of the polar method one twist of the engine gives (two outputs each). The draws

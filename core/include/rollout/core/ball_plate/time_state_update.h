@@ -61,17 +61,16 @@ template <class Derived>
       ToControllerFrameInline(x, m.cos_A, m.sin_A, m.v_c_ref, chart);
   if (chart) m.v_c_ref = truth.v;
   // Section 9: independent zero-mean Gaussian noise on each of the 8 coordinates, in this order.
-  double e[8];
-  noise.Gaussians<8>(config_.noise_std, e);
+  const double s = config_.noise_std;
   ControllerFrameCoordinates& q = m.measured;
-  q.xb = truth.xb + e[0];
-  q.yb = truth.yb + e[1];
-  q.xp = truth.xp + e[2];
-  q.yp = truth.yp + e[3];
-  q.phi = truth.phi + e[4];
-  q.u = truth.u + e[5];
-  q.v = truth.v + e[6];
-  q.psi = truth.psi + e[7];
+  q.xb = truth.xb + noise.Gaussian(s);
+  q.yb = truth.yb + noise.Gaussian(s);
+  q.xp = truth.xp + noise.Gaussian(s);
+  q.yp = truth.yp + noise.Gaussian(s);
+  q.phi = truth.phi + noise.Gaussian(s);
+  q.u = truth.u + noise.Gaussian(s);
+  q.v = truth.v + noise.Gaussian(s);
+  q.psi = truth.psi + noise.Gaussian(s);
   self.FormStateControl(q, m.values);
   m.errors = self.CalcErrors(m.values.xi, m.values.eta);
   return truth;
