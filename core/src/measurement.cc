@@ -92,7 +92,8 @@ void NoiseSource::Refill() {
   // acceptance), so the accepted points and their order are those of the attempt-by-attempt loop.
   // An attempt never spans two twists (n is even), so a twist's attempts are the next 156 of
   // that loop. A twist that keeps none (probability (1 - pi/4)^156) is followed by the next.
-  std::array<double, kAttempts> a{}, b{}, s{};
+  // Not zeroed: slot i is written before it is kept, and only kept slots are read.
+  std::array<double, kAttempts> a, b, s;
   std::size_t kept = 0;
   while (kept == 0) {
     MersenneTwister64::Block bits;
@@ -104,7 +105,8 @@ void NoiseSource::Refill() {
       a[kept] = ai;
       b[kept] = bi;
       s[kept] = si;
-      kept += static_cast<std::size_t>(si < 1.0) & static_cast<std::size_t>(si != 0.0);
+      // s != 0 written as s > 0 (s >= 0 always): a comparison without the unordered case.
+      kept += static_cast<std::size_t>(si < 1.0) & static_cast<std::size_t>(si > 0.0);
     }
   }
   for (std::size_t i = 0; i < kept; ++i) {
