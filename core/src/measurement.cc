@@ -68,7 +68,11 @@ void TwistAndTemperBaseline(MersenneTwister64::Block& x, MersenneTwister64::Bloc
                                                 MersenneTwister64::Block& out) {
   TwistAndTemper(x, out);
 }
-const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+bool HasAvx2() {
+  __builtin_cpu_init();  // this runs from a static initialiser, maybe before libgcc's own
+  return __builtin_cpu_supports("avx2") != 0;
+}
+const bool kHasAvx2 = HasAvx2();
 #endif
 
 }  // namespace
