@@ -245,6 +245,20 @@ TEST_CASE("WrapAngle's inline case gives the formula's bits", "[arm]") {
   CHECK(differing == 0);
 }
 
+namespace {
+
+// adj(M) M = det(M) I and det(M) against Eigen's LU, to rounding.
+template <int N>
+void CheckAdjugate(const Eigen::Matrix<double, N, N>& M) {
+  JointMatrixN<N> m = M, adj;
+  const double det = SymmetricAdjugate<N>(m, adj);
+  CHECK(std::abs(det - M.determinant()) <= 1e-12 * std::abs(M.determinant()));
+  CHECK(((adj * M) - det * Eigen::Matrix<double, N, N>::Identity()).cwiseAbs().maxCoeff() <=
+        1e-12 * det * M.cwiseAbs().maxCoeff() * 10.0);
+}
+
+}  // namespace
+
 TEST_CASE("the symmetric adjugate: adj(M) M = det(M) I for 3 and 4 links", "[arm]") {
   // Mass matrices of the two arms at scattered postures, and symmetric positive-definite matrices
   // A A^T + I; det against Eigen's LU.
@@ -259,20 +273,8 @@ TEST_CASE("the symmetric adjugate: adj(M) M = det(M) I for 3 and 4 links", "[arm
         [k](Eigen::Index i, Eigen::Index j) { return std::sin(1.0 + k + 3.0 * i + 7.0 * j); });
     const Eigen::Matrix4d S4 = A * A.transpose() + Eigen::Matrix4d::Identity();
     const Eigen::Matrix3d S3 = S4.topLeftCorner<3, 3>();
-    for (const Eigen::Matrix3d& M : {M3, S3}) {
-      JointMatrixN<3> m = M, adj;
-      const double det = SymmetricAdjugate<3>(m, adj);
-      CHECK(std::abs(det - M.determinant()) <= 1e-12 * std::abs(M.determinant()));
-      CHECK(((adj * M) - det * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <=
-            1e-12 * det * M.cwiseAbs().maxCoeff() * 10.0);
-    }
-    for (const Eigen::Matrix4d& M : {M4, S4}) {
-      JointMatrixN<4> m = M, adj;
-      const double det = SymmetricAdjugate<4>(m, adj);
-      CHECK(std::abs(det - M.determinant()) <= 1e-12 * std::abs(M.determinant()));
-      CHECK(((adj * M) - det * Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff() <=
-            1e-12 * det * M.cwiseAbs().maxCoeff() * 10.0);
-    }
+    for (const Eigen::Matrix3d& M : {M3, S3}) CheckAdjugate<3>(M);
+    for (const Eigen::Matrix4d& M : {M4, S4}) CheckAdjugate<4>(M);
   }
 }
 

@@ -35,22 +35,18 @@ void MatrixTimes(const JointMatrixN<N>& A, const JointVectorN<N>& x, JointVector
 }
 
 // J M^-1 J^T = Y^T D^-1 Y with Y = L^-1 J^T (M = L D L^T; J: 2 x n): one forward substitution
-// per task row and three dot products, exactly symmetric. Z = D^-1 Y is left for the plant's
-// accelerations (M^-1 J^T = L^-T Z).
+// per task row and three dot products, exactly symmetric.
 template <int N>
-Eigen::Matrix2d TaskInverseInertia(const SmallLdltN<N>& M_ldlt, const TaskJacobianN<N>& J,
-                                   JointByTaskN<N>& Z) {
+Eigen::Matrix2d TaskInverseInertia(const SmallLdltN<N>& M_ldlt, const TaskJacobianN<N>& J) {
   JointByTaskN<N> Y = J.transpose();
   M_ldlt.ForwardSolveInPlace(Y);
-  Z.resize(Y.rows(), 2);
   double a00 = 0.0, a01 = 0.0, a11 = 0.0;
   for (Eigen::Index k = 0; k < Y.rows(); ++k) {
     const double inv_d = M_ldlt.inverse_diagonal(static_cast<int>(k));
-    Z(k, 0) = Y(k, 0) * inv_d;
-    Z(k, 1) = Y(k, 1) * inv_d;
-    a00 += Y(k, 0) * Z(k, 0);
-    a01 += Y(k, 0) * Z(k, 1);
-    a11 += Y(k, 1) * Z(k, 1);
+    const double z0 = Y(k, 0) * inv_d, z1 = Y(k, 1) * inv_d;
+    a00 += Y(k, 0) * z0;
+    a01 += Y(k, 0) * z1;
+    a11 += Y(k, 1) * z1;
   }
   Eigen::Matrix2d A;
   A << a00, a01, a01, a11;
@@ -238,8 +234,7 @@ template <int N>
   // Operational-space quantities (eq. 25 and below), by factorizations.
   SmallLdltN<N>& M_ldlt = terms.M_ldlt;
   M_ldlt.Compute(terms.M);
-  const Eigen::Matrix2d Lambda_inv =
-      TaskInverseInertia<N>(M_ldlt, terms.task.J, terms.Z);  // J M^-1 J^T
+  const Eigen::Matrix2d Lambda_inv = TaskInverseInertia<N>(M_ldlt, terms.task.J);  // J M^-1 J^T
   terms.condition = Condition2(Lambda_inv);
   // M_x = Lambda_inv^-1 = adj(Lambda_inv) / det (eq. 25; 2 x 2 symmetric positive definite
   // when the task Jacobian has full rank): one division (a Cholesky factor of Lambda_inv would
@@ -321,8 +316,7 @@ double TbgArmController::CalcConditionOf(const double* q, double phi_prev) const
   arm_.CalcMass<N>(kin.cos_th, kin.sin_th, M);
   SmallLdltN<N> M_ldlt;
   M_ldlt.Compute(M);
-  JointByTaskN<N> Z;
-  return Condition2(TaskInverseInertia<N>(M_ldlt, task.J, Z));
+  return Condition2(TaskInverseInertia<N>(M_ldlt, task.J));
 }
 
 void TbgArmController::CalcHoldLaw(const ConstVecRef& q, const ConstVecRef& qdot,

@@ -59,7 +59,6 @@ struct TbgArmTermsN {
   JointVectorN<N> hg;                              // h + g of the controller's arm
   JointMatrixN<N> M;                               // M(q) of the controller's arm
   SmallLdltN<N> M_ldlt;                            // M = L D L^T
-  JointByTaskN<N> Z;                               // D^-1 L^-1 J^T
   Eigen::Vector2d task_acc = Eigen::Vector2d::Zero();    // F_c - J'q' - J r
   Eigen::Vector2d task_force = Eigen::Vector2d::Zero();  // M_x task_acc
 };
