@@ -249,11 +249,8 @@ template <int N>
   terms.M_x(1, 0) = terms.M_x(0, 1) = -Lambda_inv(0, 1) * inv_det;
   terms.M_x(1, 1) = Lambda_inv(0, 0) * inv_det;
   // The task force of eq. 29's decomposition, F - Jbar^T tau* = M_x (F_c - J'q' - J r)
-  // (CalcTorques), as adj(Lambda_inv) task_acc / det.
-  const Eigen::Vector2d& t = terms.task_acc;
-  terms.task_force = Eigen::Vector2d(Lambda_inv(1, 1) * t[0] - Lambda_inv(0, 1) * t[1],
-                                     Lambda_inv(0, 0) * t[1] - Lambda_inv(0, 1) * t[0]) *
-                     inv_det;
+  // (CalcTorques).
+  terms.task_force = terms.M_x * terms.task_acc;
   return true;
 }
 
