@@ -7,3 +7,6 @@ target_link_libraries(rollout_core PUBLIC Eigen3::Eigen Boost::headers)
 # EIGEN_NO_IO: Eigen's operator<< is unavailable, so no stream output can creep into the core.
 target_compile_definitions(rollout_core PUBLIC EIGEN_NO_IO)
 rollout_target_defaults(rollout_core)
+# The noise's polar scales (sqrt of a positive value) vectorise only without errno; nothing in the
+# core reads errno.
+set_source_files_properties(src/measurement.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

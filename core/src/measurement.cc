@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "rollout/core/elementary/log.h"
+
 namespace rollout::core {
 namespace {
 
@@ -77,6 +79,39 @@ const bool kHasAvx2 = HasAvx2();
 
 }  // namespace
 
+namespace {
+
+// m = sqrt(-2 ln s / s) for each s: independent lanes of IEEE operations (LogPositiveNormal, a
+// division, a square root), so the two- and four-lane forms give the same bits. This file is
+// compiled with -fno-math-errno (core/CMakeLists.txt): the square root of a positive value sets
+// no errno, and without the flag its error path keeps the loop scalar.
+[[gnu::always_inline]] inline void CalcPolarScales(const double* s, double* m, int n) {
+  for (int i = 0; i < n; ++i) m[i] = std::sqrt(-2.0 * LogPositiveNormal(s[i]) / s[i]);
+}
+
+void PolarScalesBaselineImpl(const double* s, double* m, int n) { CalcPolarScales(s, m, n); }
+
+#if defined(__GNUC__) && defined(__x86_64__)
+// "avx2" enables no FMA, so no multiply and add is fused into one rounding here.
+[[gnu::target("avx2")]] void PolarScalesAvx2(const double* s, double* m, int n) {
+  CalcPolarScales(s, m, n);
+}
+#endif
+
+}  // namespace
+
+void PolarScales(const double* s, double* m, int n) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (kHasAvx2) {
+    PolarScalesAvx2(s, m, n);
+    return;
+  }
+#endif
+  PolarScalesBaselineImpl(s, m, n);
+}
+
+void PolarScalesBaseline(const double* s, double* m, int n) { PolarScalesBaselineImpl(s, m, n); }
+
 void MersenneTwister64::Generate(Block& out) {
 #if defined(__GNUC__) && defined(__x86_64__)
   if (kHasAvx2) {
@@ -113,11 +148,12 @@ void NoiseSource::Refill() {
       kept += static_cast<std::size_t>(si < 1.0) & static_cast<std::size_t>(si > 0.0);
     }
   }
+  std::array<double, kAttempts> m;
+  PolarScales(s.data(), m.data(), static_cast<int>(kept));
   for (std::size_t i = 0; i < kept; ++i) {
-    const double m = std::sqrt(-2.0 * std::log(s[i]) / s[i]);
     factor_[2 * i] = a[i];
-    scale_[2 * i] = m;
-    factor_[2 * i + 1] = b[i] * m;
+    scale_[2 * i] = m[i];
+    factor_[2 * i + 1] = b[i] * m[i];
     scale_[2 * i + 1] = 1.0;
   }
   next_ = 0;

@@ -28,12 +28,19 @@ class MersenneTwister64 {
   Block x_;  // the state X_{i-n} .. X_{i-1} after the last twist
 };
 
+// The polar method's scale m_i = sqrt(-2 ln s_i / s_i) for n values s_i in (0, 1), with
+// LogPositiveNormal; on x86-64 with AVX2 four lanes wide. The Baseline form runs the baseline
+// instruction set whatever the processor (the test holds both to the scalar formula, bit for bit).
+void PolarScales(const double* s, double* m, int n);
+void PolarScalesBaseline(const double* s, double* m, int n);
+
 class NoiseSource {
  public:
   explicit NoiseSource(std::uint64_t seed) : engine_(seed) {}
-  // A zero-mean Gaussian sample with standard deviation `sigma` (Marsaglia polar method, so the
-  // sequence depends only on the 64-bit Mersenne Twister, not on the standard library's
-  // distribution implementation). sigma == 0 returns 0 without consuming randomness.
+  // A zero-mean Gaussian sample with standard deviation `sigma` (Marsaglia polar method, with the
+  // core's own logarithm, elementary/log.h: the sequence depends only on the 64-bit Mersenne
+  // Twister and IEEE arithmetic, not on the standard library's distributions or its libm).
+  // sigma == 0 returns 0 without consuming randomness.
   double Gaussian(double sigma) {
     if (sigma == 0.0) return 0.0;
     if (next_ == count_) Refill();
