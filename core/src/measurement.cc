@@ -1,6 +1,5 @@
 #include "rollout/core/measurement.h"
 
-#include <bit>
 #include <cmath>
 #include <cstddef>
 
@@ -33,15 +32,9 @@ inline std::uint64_t Temper(std::uint64_t z) {
   return z ^ (z >> 43);
 }
 
-// 53 random bits -> [0, 1) -> (-1, 1). The integer x < 2^53 is converted as (2^84 + hi 2^32) -
-// 2^84 plus (2^52 + lo) - 2^52 with hi, lo its upper 21 and lower 32 bits: every step is exact,
-// so this is static_cast<double>(x), in lane operations (no 64-bit integer conversion below
-// AVX-512).
+// 53 random bits -> [0, 1) -> (-1, 1).
 inline double SignedUniform(std::uint64_t bits) {
-  const std::uint64_t x = bits >> 11;
-  const double hi = std::bit_cast<double>(0x4530000000000000ULL | (x >> 32)) - 0x1.0p84;
-  const double lo = std::bit_cast<double>(0x4330000000000000ULL | (x & 0xffffffffULL)) - 0x1.0p52;
-  const double u = (hi + lo) * 0x1.0p-53;
+  const double u = static_cast<double>(bits >> 11) * 0x1.0p-53;
   return 2.0 * u - 1.0;
 }
 
@@ -96,33 +89,6 @@ namespace {
   for (int i = 0; i < n; ++i) m[i] = std::sqrt(-2.0 * LogPositiveNormal(s[i]) / s[i]);
 }
 
-// A twist's polar attempts: the point (a, b) from outputs 2i and 2i + 1, s = a^2 + b^2, and
-// whether it is kept (0 < s < 1; s != 0 written as s > 0, since s >= 0: a comparison without the
-// unordered case). Independent lanes, integer operations and exact or IEEE-rounded ones only.
-[[gnu::always_inline]] inline void CalcPolarAttemptsImpl(const MersenneTwister64::Block& bits,
-                                                         PolarAttempts& out) {
-  for (std::size_t i = 0; i < PolarAttempts::kCount; ++i) {
-    const double a = SignedUniform(bits[2 * i]);
-    const double b = SignedUniform(bits[2 * i + 1]);
-    const double s = a * a + b * b;
-    out.a[i] = a;
-    out.b[i] = b;
-    out.s[i] = s;
-    out.kept[i] = static_cast<std::uint64_t>(s < 1.0) & static_cast<std::uint64_t>(s > 0.0);
-  }
-}
-
-void PolarAttemptsBaselineImpl(const MersenneTwister64::Block& bits, PolarAttempts& out) {
-  CalcPolarAttemptsImpl(bits, out);
-}
-
-#if defined(__GNUC__) && defined(__x86_64__)
-[[gnu::target("avx2")]] void PolarAttemptsAvx2(const MersenneTwister64::Block& bits,
-                                               PolarAttempts& out) {
-  CalcPolarAttemptsImpl(bits, out);
-}
-#endif
-
 void PolarScalesBaselineImpl(const double* s, double* m, int n) { CalcPolarScales(s, m, n); }
 
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -146,20 +112,6 @@ void PolarScales(const double* s, double* m, int n) {
 
 void PolarScalesBaseline(const double* s, double* m, int n) { PolarScalesBaselineImpl(s, m, n); }
 
-void CalcPolarAttempts(const MersenneTwister64::Block& bits, PolarAttempts& out) {
-#if defined(__GNUC__) && defined(__x86_64__)
-  if (kHasAvx2) {
-    PolarAttemptsAvx2(bits, out);
-    return;
-  }
-#endif
-  PolarAttemptsBaselineImpl(bits, out);
-}
-
-void CalcPolarAttemptsBaseline(const MersenneTwister64::Block& bits, PolarAttempts& out) {
-  PolarAttemptsBaselineImpl(bits, out);
-}
-
 void MersenneTwister64::Generate(Block& out) {
 #if defined(__GNUC__) && defined(__x86_64__)
   if (kHasAvx2) {
@@ -174,25 +126,26 @@ void MersenneTwister64::GenerateBaseline(Block& out) { TwistAndTemperBaseline(x_
 
 void NoiseSource::Refill() {
   // Marsaglia's polar method: points (a, b) uniform in the square, kept if 0 < s = a^2 + b^2 < 1,
-  // give the two independent N(0, 1) values a m and b m with m = sqrt(-2 ln s / s). A twist's
-  // attempts are formed at once, then every attempt is copied to the next free slot and the slot
-  // kept only if accepted (no branch on the acceptance), so the accepted points and their order
-  // are those of the attempt-by-attempt loop. An attempt never spans two twists (n is even), so a
-  // twist's attempts are the next 156 of that loop. A twist that keeps none (probability
-  // (1 - pi/4)^156) is followed by the next.
+  // give the two independent N(0, 1) values a m and b m with m = sqrt(-2 ln s / s). Every attempt
+  // is written to the next free slot and the slot is kept only if accepted (no branch on the
+  // acceptance), so the accepted points and their order are those of the attempt-by-attempt loop.
+  // An attempt never spans two twists (n is even), so a twist's attempts are the next 156 of
+  // that loop. A twist that keeps none (probability (1 - pi/4)^156) is followed by the next.
   // Not zeroed: slot i is written before it is kept, and only kept slots are read.
   std::array<double, kAttempts> a, b, s;
   std::size_t kept = 0;
   while (kept == 0) {
     MersenneTwister64::Block bits;
     engine_.Generate(bits);
-    PolarAttempts attempts;
-    CalcPolarAttempts(bits, attempts);
-    for (std::size_t i = 0; i < PolarAttempts::kCount; ++i) {
-      a[kept] = attempts.a[i];
-      b[kept] = attempts.b[i];
-      s[kept] = attempts.s[i];
-      kept += attempts.kept[i];
+    for (std::size_t i = 0; i < static_cast<std::size_t>(kAttempts); ++i) {
+      const double ai = SignedUniform(bits[2 * i]);
+      const double bi = SignedUniform(bits[2 * i + 1]);
+      const double si = ai * ai + bi * bi;
+      a[kept] = ai;
+      b[kept] = bi;
+      s[kept] = si;
+      // s != 0 written as s > 0 (s >= 0 always): a comparison without the unordered case.
+      kept += static_cast<std::size_t>(si < 1.0) & static_cast<std::size_t>(si > 0.0);
     }
   }
   std::array<double, kAttempts> m;

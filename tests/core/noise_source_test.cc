@@ -173,36 +173,3 @@ TEST_CASE("PolarScales gives the scalar formula's bits on both instruction sets"
   CHECK(values > 25000);
   CHECK(mismatches == 0);
 }
-
-TEST_CASE("CalcPolarAttempts gives the scalar attempts' values on both instruction sets") {
-  // The attempts of 200 twists from two seeds against the standard engine's outputs converted
-  // with static_cast<double>, through the processor's path and the baseline one.
-  long mismatches = 0, kept = 0;
-  for (const std::uint64_t seed : {9ULL, 0xFFFFFFFFFFFFFFFFULL}) {
-    rollout::core::MersenneTwister64 engine(seed);
-    rollout::core::MersenneTwister64::Block bits;
-    rollout::core::PolarAttempts fast, baseline;
-    for (int twist = 0; twist < 200; ++twist) {
-      engine.Generate(bits);
-      rollout::core::CalcPolarAttempts(bits, fast);
-      rollout::core::CalcPolarAttemptsBaseline(bits, baseline);
-      for (std::size_t i = 0; i < rollout::core::PolarAttempts::kCount; ++i) {
-        const double a = 2.0 * (static_cast<double>(bits[2 * i] >> 11) * 0x1.0p-53) - 1.0;
-        const double b = 2.0 * (static_cast<double>(bits[2 * i + 1] >> 11) * 0x1.0p-53) - 1.0;
-        const double s = a * a + b * b;
-        const std::uint64_t keep = s < 1.0 && s != 0.0 ? 1 : 0;
-        for (const rollout::core::PolarAttempts* p : {&fast, &baseline}) {
-          mismatches += SameBits(p->a[i], a) && SameBits(p->b[i], b) && SameBits(p->s[i], s) &&
-                                p->kept[i] == keep
-                            ? 0
-                            : 1;
-        }
-        kept += static_cast<long>(keep);
-      }
-    }
-  }
-  CHECK(mismatches == 0);
-  // About pi/4 of the 62 400 attempts are kept.
-  CHECK(kept > 48000);
-  CHECK(kept < 50000);
-}

@@ -3,7 +3,6 @@
 // from a NoiseSource seeded by the run's seed, so the same request gives the same samples bit for
 // bit (STYLE.md 5). No global random state.
 #include <array>
-#include <cstddef>
 #include <cstdint>
 
 namespace rollout::core {
@@ -34,18 +33,6 @@ class MersenneTwister64 {
 // instruction set whatever the processor (the test holds both to the scalar formula, bit for bit).
 void PolarScales(const double* s, double* m, int n);
 void PolarScalesBaseline(const double* s, double* m, int n);
-
-// A twist's 156 attempts of the polar method: the point (a, b) from outputs 2i and 2i + 1 (53 bits
-// each, to (-1, 1)), s = a^2 + b^2, and kept = 1 where 0 < s < 1. On x86-64 with AVX2 four lanes
-// wide (integer and exact operations and IEEE roundings only: the same values on every path); the
-// Baseline form with the baseline instruction set whatever the processor.
-struct PolarAttempts {
-  static constexpr std::size_t kCount = MersenneTwister64::kStateSize / 2;
-  std::array<double, kCount> a, b, s;
-  std::array<std::uint64_t, kCount> kept;
-};
-void CalcPolarAttempts(const MersenneTwister64::Block& bits, PolarAttempts& out);
-void CalcPolarAttemptsBaseline(const MersenneTwister64::Block& bits, PolarAttempts& out);
 
 class NoiseSource {
  public:
