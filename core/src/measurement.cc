@@ -77,10 +77,6 @@ bool HasAvx2() {
 const bool kHasAvx2 = HasAvx2();
 #endif
 
-}  // namespace
-
-namespace {
-
 // m = sqrt(-2 ln s / s) for each s: independent lanes of IEEE operations (LogPositiveNormal, a
 // division, a square root), so the two- and four-lane forms give the same bits. This file is
 // compiled with -fno-math-errno (core/CMakeLists.txt): the square root of a positive value sets
@@ -88,8 +84,6 @@ namespace {
 [[gnu::always_inline]] inline void CalcPolarScales(const double* s, double* m, int n) {
   for (int i = 0; i < n; ++i) m[i] = std::sqrt(-2.0 * LogPositiveNormal(s[i]) / s[i]);
 }
-
-void PolarScalesBaselineImpl(const double* s, double* m, int n) { CalcPolarScales(s, m, n); }
 
 #if defined(__GNUC__) && defined(__x86_64__)
 // "avx2" enables no FMA, so no multiply and add is fused into one rounding here.
@@ -100,6 +94,8 @@ void PolarScalesBaselineImpl(const double* s, double* m, int n) { CalcPolarScale
 
 }  // namespace
 
+void PolarScalesBaseline(const double* s, double* m, int n) { CalcPolarScales(s, m, n); }
+
 void PolarScales(const double* s, double* m, int n) {
 #if defined(__GNUC__) && defined(__x86_64__)
   if (kHasAvx2) {
@@ -107,10 +103,8 @@ void PolarScales(const double* s, double* m, int n) {
     return;
   }
 #endif
-  PolarScalesBaselineImpl(s, m, n);
+  PolarScalesBaseline(s, m, n);
 }
-
-void PolarScalesBaseline(const double* s, double* m, int n) { PolarScalesBaselineImpl(s, m, n); }
 
 void MersenneTwister64::Generate(Block& out) {
 #if defined(__GNUC__) && defined(__x86_64__)

@@ -40,6 +40,16 @@ TbgArmController ThreeLink(Subtask subtask, double g0) {
   return TbgArmController(PlanarArm(ThreeLinkTable(), g0), TaskSpace::Cartesian(), ArmTbg(), s);
 }
 
+// The 4-link arm under the polar task about (0, 0.4) with the manipulability subtask.
+TbgArmController FourLinkPolar(const Eigen::Vector2d& x_target) {
+  TbgArmSettings s;
+  s.x_target = x_target;
+  s.K3 = {1.0, 1.0, 1.0, 1.0};
+  s.subtask = Subtask::kManipulability;
+  return TbgArmController(PlanarArm(FourLinkTable(), 0.0),
+                          TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), s);
+}
+
 double MaxAbs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
 
 }  // namespace
@@ -75,12 +85,7 @@ TEST_CASE("3-link law: reference outputs of section 4.3", "[arm]") {
 }
 
 TEST_CASE("4-link polar law: reference outputs of section 4.3", "[arm]") {
-  TbgArmSettings s;
-  s.x_target = Eigen::Vector2d(2 * kPi, 0.2);
-  s.K3 = {1.0, 1.0, 1.0, 1.0};
-  s.subtask = Subtask::kManipulability;
-  const TbgArmController law(PlanarArm(FourLinkTable(), 0.0),
-                             TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), s);
+  const TbgArmController law = FourLinkPolar(Eigen::Vector2d(2 * kPi, 0.2));
   const Eigen::Vector4d q(0.0, kPi / 6, kPi / 3, kPi / 3), qd(0.1, 0.2, -0.1, 0.3);
   TbgArmTerms terms;
   REQUIRE(law.CalcTbgLaw(q, qd, 0.5, 0.0, terms));
@@ -201,12 +206,7 @@ TEST_CASE("the fixed-size (3 and 4 links) and dynamic-size law give the same bit
     }
     CHECK(fixed.condition == dynamic.condition);
   }
-  TbgArmSettings s;
-  s.x_target = Eigen::Vector2d(kPi / 2, 0.5);
-  s.K3 = {1.0, 1.0, 1.0, 1.0};
-  s.subtask = Subtask::kManipulability;
-  const TbgArmController law4(PlanarArm(FourLinkTable(), 0.0),
-                              TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), s);
+  const TbgArmController law4 = FourLinkPolar(Eigen::Vector2d(kPi / 2, 0.5));
   const Eigen::Vector4d q4(0.4, 0.7, -0.3, 0.9), qd4(0.1, -0.2, 0.05, 0.3);
   TbgArmTermsN<4> fixed;
   TbgArmTerms dynamic;
@@ -313,12 +313,7 @@ TEST_CASE("the arm's matched acceleration is M^-1 (tau - h - g) under the law's 
     for (Subtask subtask : {Subtask::kNone, Subtask::kJointTarget, Subtask::kManipulability}) {
       CheckMatchedAcceleration<3>(ThreeLink(subtask, 9.81), q3.data(), qd3.data(), xi, 0.0);
     }
-    TbgArmSettings settings;
-    settings.x_target = Eigen::Vector2d(kPi / 2, 0.5);
-    settings.K3 = {1.0, 1.0, 1.0, 1.0};
-    settings.subtask = Subtask::kManipulability;
-    const TbgArmController law4(PlanarArm(FourLinkTable(), 0.0),
-                                TaskSpace::Polar(Eigen::Vector2d(0.0, 0.4)), ArmTbg(), settings);
+    const TbgArmController law4 = FourLinkPolar(Eigen::Vector2d(kPi / 2, 0.5));
     const Eigen::Vector4d q4(0.4 + 0.1 * s, 0.7 - 0.05 * s, -0.3 + std::sin(s), 0.9);
     const Eigen::Vector4d qd4(0.1, -0.2 * std::cos(s), 0.05, 0.3 * std::sin(s));
     CheckMatchedAcceleration<4>(law4, q4.data(), qd4.data(), xi, 0.5);
